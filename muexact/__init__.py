@@ -1,0 +1,63 @@
+"""muexact: exact ground truth and fast sampling planners for mixed-uncertainty path planning.
+
+The public API is re-exported here lazily, so that ``import muexact`` stays cheap and heavy
+dependencies (numpy, networkx, python-sat, matplotlib) load only when the part that needs them
+is used.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+__version__ = "0.1.0"
+
+#: public name -> "module:attribute"
+_EXPORTS: dict[str, str] = {
+    # errors
+    "MuexactError": "muexact.errors:MuexactError",
+    "InputError": "muexact.errors:InputError",
+    # exact probability (Eqs. (1)-(2))
+    "collision_probability": "muexact.probability:collision_probability",
+    "p_coll_from_hits": "muexact.probability:p_coll_from_hits",
+    "Interval": "muexact.interval:Interval",
+    # data model
+    "Obstacle": "muexact.model:Obstacle",
+    "Scenario": "muexact.model:Scenario",
+    "Map": "muexact.model:Map",
+    "Environment": "muexact.model:Environment",
+    "GridObstacle": "muexact.grid:GridObstacle",
+    "GridProblem": "muexact.grid:GridProblem",
+    "PathEvaluation": "muexact.grid:PathEvaluation",
+    "evaluate_path": "muexact.grid:evaluate_path",
+    "p_coll": "muexact.grid:p_coll",
+    # files
+    "load_grid": "muexact.gridio:load_grid",
+    "parse_grid": "muexact.gridio:parse_grid",
+    "dump_grid": "muexact.gridio:dump_grid",
+    "grid_to_json": "muexact.gridio:grid_to_json",
+    "Solution": "muexact.solution:Solution",
+    "load_solution": "muexact.solution:load_solution",
+    # checking
+    "check_solution": "muexact.check:check_solution",
+    "CheckReport": "muexact.check:CheckReport",
+    # later layers
+    "solve": "muexact.solvers:solve",
+    "plan": "muexact.planning:plan",
+}
+
+__all__ = ["__version__", *_EXPORTS]
+
+
+def __getattr__(name: str) -> Any:
+    target = _EXPORTS.get(name)
+    if target is None:
+        raise AttributeError(f"module 'muexact' has no attribute {name!r}")
+    modname, attr = target.split(":")
+    value = getattr(importlib.import_module(modname), attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

@@ -1,0 +1,1 @@
+"""Subcommands of the ``muexact`` command line, one module each (see ``muexact.cli``)."""

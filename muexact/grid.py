@@ -1,0 +1,238 @@
+"""The MUFPP-S / MUMCPP-S grid problem of Section III-C, with exact path evaluation.
+
+Cells are ``(x, y)`` with ``0 <= x < width`` and ``0 <= y < height``. The robot is a set of
+footprint offsets from its anchor; a placement (an anchor) is legal when every footprint cell is
+inside the grid and not static. A move shifts the anchor by one cell in one of four directions.
+Obstacles are deterministic sets of cells, so each scenario is either hit or not, and ``p_coll``
+is Eqs. (1)-(2) with every ``p^k`` in {0, 1}, computed in exact ``Fraction`` arithmetic.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from functools import cached_property
+from types import MappingProxyType
+from typing import Any
+
+from muexact.errors import InputError, PathError
+from muexact.model import Map, check_probability
+from muexact.probability import p_coll_from_hits
+
+Cell = tuple[int, int]
+
+#: Largest accepted width or height, and largest accepted number of cells (width * height).
+MAX_SIDE = 1_000_000
+MAX_CELLS = 1 << 24
+
+MOVES: tuple[Cell, ...] = ((1, 0), (-1, 0), (0, 1), (0, -1))
+
+
+@dataclass(frozen=True)
+class GridObstacle:
+    """A deterministic obstacle: a set of grid cells (it exists whenever its scenario is true)."""
+
+    cells: frozenset[Cell]
+    name: str | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "cells", frozenset(self.cells))
+        if not self.cells:
+            raise InputError("cells", "an obstacle needs at least one cell")
+
+
+@dataclass(frozen=True)
+class PathEvaluation:
+    """What an independent re-evaluation of a path finds: legality, hits, exact risk, cost."""
+
+    legal: bool
+    reason: str | None
+    cost: int | None
+    hit_scenarios: frozenset[tuple[int, int]]
+    p_coll: Fraction | None
+
+
+@dataclass(frozen=True)
+class GridProblem:
+    """A MUFPP-S instance (and MUMCPP-S, with cost = number of moves)."""
+
+    width: int
+    height: int
+    start: Cell
+    goal: tuple[Cell, ...]
+    maps: tuple[Map[GridObstacle], ...] = ()
+    static: frozenset[Cell] = frozenset()
+    footprint: tuple[Cell, ...] = ((0, 0),)
+    p_max: Fraction = Fraction(0)
+    extra: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        for name in ("width", "height"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise InputError(f"/{name}", f"must be an integer, got {v!r}")
+            if v < 1:
+                raise InputError(f"/{name}", f"must be at least 1, got {v}")
+            if v > MAX_SIDE:
+                raise InputError(f"/{name}", f"{v} exceeds the limit of {MAX_SIDE}")
+        if self.width * self.height > MAX_CELLS:
+            raise InputError(
+                "/width", f"{self.width} x {self.height} cells exceed the limit of {MAX_CELLS}"
+            )
+        object.__setattr__(self, "static", frozenset(self.static))
+        object.__setattr__(self, "footprint", tuple(self.footprint))
+        object.__setattr__(self, "goal", tuple(self.goal))
+        object.__setattr__(self, "maps", tuple(self.maps))
+        object.__setattr__(self, "p_max", check_probability(self.p_max, "/p_max"))
+        object.__setattr__(self, "extra", MappingProxyType(dict(self.extra)))
+        for c in self.static:
+            self._inside(c, "/static")
+        if not self.footprint:
+            raise InputError("/footprint", "the footprint is empty")
+        if len(set(self.footprint)) != len(self.footprint):
+            raise InputError("/footprint", "the footprint lists a cell twice")
+        for i, m in enumerate(self.maps):
+            for j, s in enumerate(m.scenarios):
+                for k, o in enumerate(s.obstacles):
+                    for c in o.cells:
+                        self._inside(c, f"/maps/{i}/scenarios/{j}/obstacles/{k}")
+        if not self.is_legal(self.start):
+            raise InputError("/start", f"start {list(self.start)} is not a legal placement")
+        if not self.goal:
+            raise InputError("/goal", "the goal list is empty")
+        for k, g in enumerate(self.goal):
+            if not self.is_legal(g):
+                raise InputError(f"/goal/{k}", f"goal {list(g)} is not a legal placement")
+
+    def _inside(self, c: Cell, where: str) -> None:
+        x, y = c
+        if not (0 <= x < self.width and 0 <= y < self.height):
+            raise InputError(where, f"cell {[x, y]} is outside the {self.width} x {self.height} grid")
+
+    # ---------------------------------------------------------------- placements and moves
+    def placement(self, anchor: Cell) -> list[Cell]:
+        """The cells covered by the footprint at ``anchor`` (possibly outside the grid)."""
+        ax, ay = anchor
+        return [(ax + dx, ay + dy) for dx, dy in self.footprint]
+
+    def is_legal(self, anchor: Cell) -> bool:
+        """True when every footprint cell is inside the grid and not static."""
+        w, h, static = self.width, self.height, self.static
+        for x, y in self.placement(anchor):
+            if not (0 <= x < w and 0 <= y < h) or (x, y) in static:
+                return False
+        return True
+
+    def neighbours(self, anchor: Cell) -> list[Cell]:
+        """Legal placements one move away from ``anchor``."""
+        ax, ay = anchor
+        return [(ax + dx, ay + dy) for dx, dy in MOVES if self.is_legal((ax + dx, ay + dy))]
+
+    @cached_property
+    def goal_set(self) -> frozenset[Cell]:
+        """The goal anchors as a set."""
+        return frozenset(self.goal)
+
+    # ---------------------------------------------------------------- uncertainty
+    @cached_property
+    def scenario_probs(self) -> tuple[tuple[Fraction, ...], ...]:
+        """``scenario_probs[i][j] = p_ij``."""
+        return tuple(tuple(s.p for s in m.scenarios) for m in self.maps)
+
+    @cached_property
+    def cell_scenarios(self) -> Mapping[Cell, frozenset[tuple[int, int]]]:
+        """For each cell on some obstacle, the scenarios ``(i, j)`` that a visit to it hits."""
+        acc: dict[Cell, set[tuple[int, int]]] = {}
+        for i, m in enumerate(self.maps):
+            for j, s in enumerate(m.scenarios):
+                for o in s.obstacles:
+                    for c in o.cells:
+                        acc.setdefault(c, set()).add((i, j))
+        return MappingProxyType({c: frozenset(v) for c, v in acc.items()})
+
+    def placement_hits(self, anchor: Cell) -> frozenset[tuple[int, int]]:
+        """Scenarios hit by the footprint at ``anchor``."""
+        cs = self.cell_scenarios
+        out: set[tuple[int, int]] = set()
+        for c in self.placement(anchor):
+            hs = cs.get(c)
+            if hs:
+                out.update(hs)
+        return frozenset(out)
+
+    def p_coll_of_hits(self, hits: Iterable[tuple[int, int]]) -> Fraction:
+        """Exact ``p_coll`` of any path that hits exactly the scenarios ``hits``."""
+        result: Fraction = p_coll_from_hits(self.scenario_probs, frozenset(hits))
+        return result
+
+    @property
+    def num_scenarios(self) -> int:
+        """Total number of scenarios over all maps."""
+        return sum(len(m.scenarios) for m in self.maps)
+
+
+def evaluate_path(problem: GridProblem, path: Sequence[Sequence[int]]) -> PathEvaluation:
+    """Re-check a path move by move and compute its exact ``p_coll`` and cost.
+
+    >>> from muexact.grid import GridProblem
+    >>> prob = GridProblem(width=2, height=1, start=(0, 0), goal=((1, 0),))
+    >>> evaluate_path(prob, [[0, 0], [1, 0]]).cost
+    1
+    """
+    empty: frozenset[tuple[int, int]] = frozenset()
+    if not path:
+        return PathEvaluation(False, "the path is empty", None, empty, None)
+    anchors: list[Cell] = []
+    for k, a in enumerate(path):
+        if (
+            not isinstance(a, (list, tuple))
+            or len(a) != 2
+            or any(isinstance(v, bool) or not isinstance(v, int) for v in a)
+        ):
+            return PathEvaluation(False, f"step {k}: {a!r} is not an [x, y] cell", None, empty, None)
+        anchors.append((a[0], a[1]))
+    if anchors[0] != problem.start:
+        return PathEvaluation(
+            False,
+            f"the path starts at {list(anchors[0])}, not at the start {list(problem.start)}",
+            None, empty, None,
+        )
+    hits: set[tuple[int, int]] = set()
+    prev: Cell | None = None
+    for k, a in enumerate(anchors):
+        if not problem.is_legal(a):
+            return PathEvaluation(
+                False, f"step {k}: placement {list(a)} is not legal", None, empty, None
+            )
+        if prev is not None and abs(a[0] - prev[0]) + abs(a[1] - prev[1]) != 1:
+            return PathEvaluation(
+                False,
+                f"step {k}: {list(prev)} -> {list(a)} is not a move to a 4-neighbour",
+                None, empty, None,
+            )
+        hits.update(problem.placement_hits(a))
+        prev = a
+    if anchors[-1] not in problem.goal_set:
+        return PathEvaluation(
+            False, f"the path ends at {list(anchors[-1])}, which is not a goal", None, empty, None
+        )
+    fh = frozenset(hits)
+    return PathEvaluation(True, None, len(anchors) - 1, fh, problem.p_coll_of_hits(fh))
+
+
+def p_coll(problem: GridProblem, path: Sequence[Sequence[int]]) -> Fraction:
+    """Exact collision probability (Eqs. (1)-(2)) of a legal path; raises PathError otherwise.
+
+    >>> from fractions import Fraction
+    >>> from muexact import Map, Scenario
+    >>> from muexact.grid import GridObstacle, GridProblem
+    >>> m = Map((Scenario(Fraction(1, 4), (GridObstacle({(1, 0)}),)), Scenario(Fraction(3, 4))))
+    >>> prob = GridProblem(width=2, height=1, start=(0, 0), goal=((1, 0),), maps=(m,))
+    >>> p_coll(prob, [[0, 0], [1, 0]])
+    Fraction(1, 4)
+    """
+    ev = evaluate_path(problem, path)
+    if not ev.legal or ev.p_coll is None:
+        raise PathError(ev.reason or "illegal path")
+    return ev.p_coll

@@ -1,0 +1,140 @@
+"""Reading and writing JSON with exact numbers and careful errors.
+
+JSON numbers with a fraction or exponent are kept as the decimal text they spell
+(:class:`JsonDecimal`), never as floats, so ``0.15`` reads as ``Fraction(3, 20)``. Writers refuse
+to overwrite the files a command read.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+from muexact.errors import FormatError, InputError
+
+#: Largest input file accepted, in bytes.
+MAX_FILE_BYTES = 512 * 1024 * 1024
+
+
+class JsonDecimal(str):
+    """The literal text of a JSON number that has a fraction or an exponent (``0.15``, ``1e-2``)."""
+
+
+def _reject_constant(name: str) -> Any:
+    raise FormatError("", f"{name} is not a number JSON allows")
+
+
+def loads(text: str, what: str = "input") -> Any:
+    """Parse JSON text, keeping non-integer numbers exact; raise FormatError on malformed JSON."""
+    try:
+        return json.loads(text, parse_float=JsonDecimal, parse_constant=_reject_constant)
+    except json.JSONDecodeError as exc:
+        raise FormatError("", f"{what} is not valid JSON ({exc.msg} at line {exc.lineno}, "
+                              f"column {exc.colno})") from None
+    except RecursionError:
+        raise FormatError("", f"{what} is nested too deeply") from None
+
+
+def read_json(path: str | os.PathLike[str]) -> Any:
+    """Read and parse a JSON file, with one-line errors for missing, huge or malformed files."""
+    p = Path(path)
+    try:
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise FormatError(str(p), f"file is {size} bytes, above the limit of {MAX_FILE_BYTES}")
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(str(p), "no such file") from None
+    except IsADirectoryError:
+        raise InputError(str(p), "is a directory, not a file") from None
+    except UnicodeDecodeError:
+        raise FormatError(str(p), "is not UTF-8 text") from None
+    except OSError as exc:
+        raise InputError(str(p), exc.strerror or str(exc)) from None
+    return loads(text, what=str(p))
+
+
+def fraction(value: Any, where: str) -> Fraction:
+    """An exact rational from a JSON value: int, decimal literal, or a string "3/10" / "0.15"."""
+    if isinstance(value, bool):
+        raise InputError(where, f"expected a number, got {json.dumps(value)}")
+    if isinstance(value, int):
+        return Fraction(value)
+    if isinstance(value, str):
+        text = value.strip()
+        try:
+            return Fraction(text)
+        except (ValueError, ZeroDivisionError):
+            raise InputError(where, f"{value!r} is not a number (use e.g. \"3/10\" or \"0.15\")") from None
+    raise InputError(where, f"expected a number, got {type(value).__name__}")
+
+
+def probability(value: Any, where: str) -> Fraction:
+    """An exact probability in [0, 1]."""
+    p = fraction(value, where)
+    if p < 0:
+        raise InputError(where, f"probability {p} is negative")
+    if p > 1:
+        raise InputError(where, f"probability {p} is above 1")
+    return p
+
+
+def integer(value: Any, where: str) -> int:
+    """A JSON integer (``3.0`` and ``true`` are refused)."""
+    if isinstance(value, bool) or not isinstance(value, int) or isinstance(value, JsonDecimal):
+        raise InputError(where, f"expected an integer, got {_show(value)}")
+    return value
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, JsonDecimal):
+        return str(value)
+    try:
+        text = json.dumps(value)
+    except (TypeError, ValueError):
+        text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def dumps(data: Any) -> str:
+    """Serialise to JSON text (Fractions as their ``str``)."""
+    return json.dumps(data, default=_default, indent=None, separators=(",", ":")) + "\n"
+
+
+def dumps_pretty(data: Any) -> str:
+    """Serialise to indented JSON text (Fractions as their ``str``)."""
+    return json.dumps(data, default=_default, indent=2) + "\n"
+
+
+def _default(obj: Any) -> Any:
+    if isinstance(obj, Fraction):
+        return str(obj)
+    if isinstance(obj, (set, frozenset, tuple)):
+        return list(obj)
+    raise TypeError(f"cannot serialise {type(obj).__name__}")
+
+
+def write_text(path: str | os.PathLike[str], text: str,
+               protect: Iterable[str | os.PathLike[str]] = ()) -> None:
+    """Write ``text`` to ``path`` atomically, refusing to overwrite any of the ``protect`` files."""
+    p = Path(path)
+    target = os.path.realpath(p)
+    for q in protect:
+        if os.path.realpath(q) == target:
+            raise InputError(str(p), "refusing to overwrite an input file")
+    if p.is_dir():
+        raise InputError(str(p), "is a directory")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(str(p), f"directory {parent} does not exist")
+    tmp = p.with_name(f".{p.name}.tmp{os.getpid()}")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, p)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise InputError(str(p), exc.strerror or str(exc)) from None
