@@ -53,7 +53,8 @@ def _certificate_claims(problem: GridProblem, solution: Solution) -> tuple[list[
     try:
         from muexact import certificate
     except ImportError:
-        return [Claim("certificate is verified", False, "this muexact has no certificate checker")], []
+        missing = Claim("certificate is verified", False, "this muexact has no certificate checker")
+        return [missing], []
     verified: tuple[list[Claim], list[str]] = certificate.verify(problem, solution)
     return verified
 
@@ -70,9 +71,10 @@ def check_solution(problem: GridProblem, solution: Solution) -> CheckReport:
         if ev.legal:
             p_coll, cost = ev.p_coll, ev.cost
             if solution.p_coll is not None:
+                same = solution.p_coll == p_coll
                 claims.append(Claim(
-                    "stated p_coll equals the recomputed one", solution.p_coll == p_coll,
-                    "" if solution.p_coll == p_coll else f"stated {solution.p_coll}, recomputed {p_coll}",
+                    "stated p_coll equals the recomputed one", same,
+                    "" if same else f"stated {solution.p_coll}, recomputed {p_coll}",
                 ))
             if solution.cost is not None:
                 claims.append(Claim(

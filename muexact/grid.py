@@ -108,7 +108,9 @@ class GridProblem:
     def _inside(self, c: Cell, where: str) -> None:
         x, y = c
         if not (0 <= x < self.width and 0 <= y < self.height):
-            raise InputError(where, f"cell {[x, y]} is outside the {self.width} x {self.height} grid")
+            raise InputError(
+                where, f"cell {[x, y]} is outside the {self.width} x {self.height} grid"
+            )
 
     # ---------------------------------------------------------------- placements and moves
     def placement(self, anchor: Cell) -> list[Cell]:
@@ -190,7 +192,8 @@ def evaluate_path(problem: GridProblem, path: Sequence[Sequence[int]]) -> PathEv
             or len(a) != 2
             or any(isinstance(v, bool) or not isinstance(v, int) for v in a)
         ):
-            return PathEvaluation(False, f"step {k}: {a!r} is not an [x, y] cell", None, empty, None)
+            reason = f"step {k}: {a!r} is not an [x, y] cell"
+            return PathEvaluation(False, reason, None, empty, None)
         anchors.append((a[0], a[1]))
     if anchors[0] != problem.start:
         return PathEvaluation(

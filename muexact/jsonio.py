@@ -59,17 +59,26 @@ def read_json(path: str | os.PathLike[str]) -> Any:
 
 
 def fraction(value: Any, where: str) -> Fraction:
-    """An exact rational from a JSON value: int, decimal literal, or a string "3/10" / "0.15"."""
+    """An exact rational from a JSON value: int, decimal literal, or a string "3/10" / "0.15".
+
+    A Python float is read as the shortest decimal that spells it (``0.1`` is 1/10).
+    """
     if isinstance(value, bool):
         raise InputError(where, f"expected a number, got {json.dumps(value)}")
     if isinstance(value, int):
         return Fraction(value)
+    if isinstance(value, float):
+        # a Python float given directly (not parsed from JSON text): the decimal its repr spells
+        if value != value or value in (float("inf"), float("-inf")):
+            raise InputError(where, f"{value!r} is not a finite number")
+        return Fraction(repr(value))
     if isinstance(value, str):
         text = value.strip()
         try:
             return Fraction(text)
         except (ValueError, ZeroDivisionError):
-            raise InputError(where, f"{value!r} is not a number (use e.g. \"3/10\" or \"0.15\")") from None
+            hint = 'use e.g. "3/10" or "0.15"'
+            raise InputError(where, f"{value!r} is not a number ({hint})") from None
     raise InputError(where, f"expected a number, got {type(value).__name__}")
 
 

@@ -16,7 +16,7 @@ from typing import Any, Generic, TypeVar
 
 from muexact.errors import InputError
 
-O = TypeVar("O")
+Obs = TypeVar("Obs")
 
 Point = tuple[float, float]
 Pose = tuple[float, float, float]
@@ -41,11 +41,11 @@ def check_probability(p: Any, where: str) -> Fraction:
 
 
 @dataclass(frozen=True)
-class Scenario(Generic[O]):
+class Scenario(Generic[Obs]):
     """One possible truth of a map: obstacles that all exist together, with probability ``p``."""
 
     p: Fraction
-    obstacles: tuple[O, ...] = ()
+    obstacles: tuple[Obs, ...] = ()
     name: str | None = None
 
     def __post_init__(self) -> None:
@@ -54,10 +54,10 @@ class Scenario(Generic[O]):
 
 
 @dataclass(frozen=True)
-class Map(Generic[O]):
+class Map(Generic[Obs]):
     """An independent map: a categorical distribution over scenarios (exactly one is true)."""
 
-    scenarios: tuple[Scenario[O], ...]
+    scenarios: tuple[Scenario[Obs], ...]
     name: str | None = None
 
     def __post_init__(self) -> None:

@@ -49,7 +49,7 @@ def collision_probability(maps: Iterable[MapTerms], one: Any = 1) -> Any:
 def p_coll_from_hits(
     scenario_probs: Sequence[Sequence[Any]], hit: Collection[tuple[int, int]]
 ) -> Any:
-    """Deterministic case: every ``p^k`` is 0 or 1, so a map contributes the mass of its hit scenarios.
+    """Deterministic case: every ``p^k`` is 0 or 1; a map contributes the mass of its hit scenarios.
 
     ``scenario_probs[i][j]`` is ``p_ij``; ``hit`` holds the ``(i, j)`` of scenarios the path hits.
 

@@ -36,7 +36,9 @@ class Solution:
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
-            raise InputError("/status", f"must be one of {', '.join(STATUSES)}; got {self.status!r}")
+            raise InputError(
+                "/status", f"must be one of {', '.join(STATUSES)}; got {self.status!r}"
+            )
         if self.objective not in OBJECTIVES:
             raise InputError(
                 "/objective", f"must be one of {', '.join(OBJECTIVES)}; got {self.objective!r}"
@@ -86,7 +88,8 @@ def parse_solution(data: Any) -> Solution:
         for k, a in enumerate(path_val):
             if not isinstance(a, list) or len(a) != 2:
                 raise InputError(f"/path/{k}", "a path step is [x, y]")
-            cells.append((jsonio.integer(a[0], f"/path/{k}/0"), jsonio.integer(a[1], f"/path/{k}/1")))
+            x = jsonio.integer(a[0], f"/path/{k}/0")
+            cells.append((x, jsonio.integer(a[1], f"/path/{k}/1")))
         path = tuple(cells)
     pc = data.get("p_coll")
     p_coll = None if pc is None else jsonio.fraction(pc, "/p_coll")

@@ -77,5 +77,5 @@ def run(args: argparse.Namespace) -> int:
                 continue  # that layer is not installed in this build
             raise
         status |= getattr(mod, fname)(out, write)
-    write("demo finished: all checks passed\n" if status == 0 else "demo finished: a check FAILED\n")
+    write("demo finished: " + ("all checks passed\n" if status == 0 else "a check FAILED\n"))
     return status
