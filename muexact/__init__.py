@@ -41,6 +41,7 @@ _EXPORTS: dict[str, str] = {
     # checking
     "check_solution": "muexact.check:check_solution",
     "CheckReport": "muexact.check:CheckReport",
+    # hypothesis strategies live in muexact.strategies (import it explicitly)
     # later layers
     "solve": "muexact.solvers:solve",
     "plan": "muexact.planning:plan",

@@ -1,0 +1,116 @@
+"""Hypothesis strategies for muexact's objects: composable, public, for your own test suites.
+
+Use them to test a planner or solver of your own against muexact's exact ground truth::
+
+    from hypothesis import given
+    from muexact import strategies as mst
+
+    @given(mst.grid_problems(max_side=6))
+    def test_my_solver(problem):
+        answer = my_solver(problem)
+        assert muexact.check_solution(problem, answer).valid
+
+Every strategy draws exact ``Fraction`` probabilities; maps always sum to exactly 1.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+from hypothesis import strategies as st
+
+from muexact.grid import Cell, GridObstacle, GridProblem
+from muexact.model import Map, Scenario
+
+
+def probabilities(max_denominator: int = 20) -> st.SearchStrategy[Fraction]:
+    """Exact probabilities in [0, 1]."""
+    return st.fractions(min_value=0, max_value=1, max_denominator=max_denominator)
+
+
+@st.composite
+def distributions(draw: st.DrawFn, min_size: int = 1, max_size: int = 4,
+                  max_weight: int = 9) -> tuple[Fraction, ...]:
+    """A categorical distribution: exact probabilities that sum to exactly 1 (zeros allowed)."""
+    weights = draw(st.lists(st.integers(0, max_weight), min_size=min_size, max_size=max_size))
+    if sum(weights) == 0:
+        weights[draw(st.integers(0, len(weights) - 1))] = 1
+    total = sum(weights)
+    return tuple(Fraction(w, total) for w in weights)
+
+
+@st.composite
+def footprints(draw: st.DrawFn, max_cells: int = 3) -> tuple[Cell, ...]:
+    """A 4-connected footprint containing the anchor offset (0, 0)."""
+    cells = [(0, 0)]
+    for _ in range(draw(st.integers(0, max_cells - 1))):
+        x, y = draw(st.sampled_from(cells))
+        dx, dy = draw(st.sampled_from(((1, 0), (-1, 0), (0, 1), (0, -1))))
+        if (x + dx, y + dy) not in cells:
+            cells.append((x + dx, y + dy))
+    return tuple(cells)
+
+
+@st.composite
+def grid_problems(
+    draw: st.DrawFn,
+    max_side: int = 6,
+    max_maps: int = 3,
+    max_scenarios: int = 3,
+    max_obstacles: int = 2,
+    max_footprint: int = 1,
+    static_density: float = 0.2,
+) -> GridProblem:
+    """A valid MUFPP-S instance: legal start and goals; obstacles may share cells and lie on static.
+
+    Goals are legal but not necessarily reachable, and ``p_max`` is any exact probability, so
+    feasible and infeasible instances both occur.
+    """
+    w = draw(st.integers(1, max_side))
+    h = draw(st.integers(1, max_side))
+    cells = [(x, y) for x in range(w) for y in range(h)]
+    fp = draw(footprints(max_footprint))
+    static = frozenset(c for c in cells if draw(st.floats(0, 1)) < static_density)
+
+    def legal(a: Cell) -> bool:
+        return all(0 <= a[0] + dx < w and 0 <= a[1] + dy < h and (a[0] + dx, a[1] + dy)
+                   not in static for dx, dy in fp)
+
+    anchors = [(x, y) for x in range(-3, w + 3) for y in range(-3, h + 3) if legal((x, y))]
+    if not anchors:  # make room: drop the static cells
+        static = frozenset()
+        anchors = [(x, y) for x in range(-3, w + 3) for y in range(-3, h + 3) if legal((x, y))]
+    if not anchors:  # the footprint does not fit in the grid: shrink it to the anchor
+        fp = ((0, 0),)
+        anchors = cells
+    start = draw(st.sampled_from(anchors))
+    goal = tuple(draw(st.lists(st.sampled_from(anchors), min_size=1, max_size=2, unique=True)))
+    pool: list[frozenset[Cell]] = []  # earlier obstacles, so scenarios can share cells
+    maps = []
+    for _ in range(draw(st.integers(0, max_maps))):
+        probs = draw(distributions(1, max_scenarios))
+        scenarios = []
+        for p in probs:
+            obstacles = []
+            for _ in range(draw(st.integers(0, max_obstacles))):
+                if pool and draw(st.booleans()) and draw(st.booleans()):
+                    ob = draw(st.sampled_from(pool))
+                else:
+                    ob = frozenset(draw(st.lists(st.sampled_from(cells), min_size=1, max_size=3)))
+                    pool.append(ob)
+                obstacles.append(GridObstacle(ob))
+            scenarios.append(Scenario(p, tuple(obstacles)))
+        maps.append(Map(tuple(scenarios)))
+    return GridProblem(width=w, height=h, start=start, goal=goal, maps=tuple(maps),
+                       static=static, footprint=fp, p_max=draw(probabilities()))
+
+
+@st.composite
+def cnf_formulas(draw: st.DrawFn, max_vars: int = 8, max_clauses: int = 40,
+                 clause_len: tuple[int, int] = (1, 3)) -> tuple[int, tuple[tuple[int, ...], ...]]:
+    """A CNF formula as ``(num_vars, clauses)`` with DIMACS-style non-zero integer literals."""
+    n = draw(st.integers(1, max_vars))
+    lit = st.integers(1, n).flatmap(lambda v: st.sampled_from((v, -v)))
+    clause = st.lists(lit, min_size=clause_len[0], max_size=clause_len[1]).map(tuple)
+    clauses = draw(st.lists(clause, min_size=0, max_size=max_clauses))
+    return n, tuple(clauses)
