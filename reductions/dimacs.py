@@ -1,0 +1,186 @@
+"""CNF formulas and a DIMACS reader that accepts what real files contain.
+
+Accepted: ``c`` comment lines (anywhere), a ``p cnf VARS CLAUSES`` header with any spacing,
+clauses split across lines or several on one line, and the SATLIB ``%`` trailer (everything
+from a line starting with ``%`` on is ignored). A clause count that differs from the header and
+a last clause without its terminating ``0`` are warnings (kept in :attr:`CNF.warnings`); a
+literal beyond the declared variable count, a non-integer token or a bad header is an
+:class:`~muexact.errors.InputError` naming the line.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from muexact.errors import InputError
+
+#: Largest DIMACS file accepted, in bytes.
+MAX_DIMACS_BYTES = 256 * 1024 * 1024
+
+Clause = tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class CNF:
+    """A CNF formula over variables ``1..num_vars``; a clause is a tuple of nonzero literals.
+
+    ``warnings`` holds what the reader tolerated (e.g. a clause count differing from the header);
+    it does not take part in equality.
+
+    >>> CNF(3, ((1, -2, -3), (-1, -2, 3))).num_clauses
+    2
+    """
+
+    num_vars: int
+    clauses: tuple[Clause, ...]
+    warnings: tuple[str, ...] = field(default=(), compare=False)
+
+    def __post_init__(self) -> None:
+        n = self.num_vars
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise InputError("num_vars", f"must be a non-negative integer, got {n!r}")
+        clauses = tuple(tuple(c) for c in self.clauses)
+        for k, c in enumerate(clauses):
+            for lit in c:
+                if isinstance(lit, bool) or not isinstance(lit, int) or lit == 0:
+                    raise InputError(f"clauses/{k}", f"literal {lit!r} is not a nonzero integer")
+                if abs(lit) > n:
+                    raise InputError(
+                        f"clauses/{k}", f"literal {lit} is beyond the {n} declared variables"
+                    )
+        object.__setattr__(self, "clauses", clauses)
+        object.__setattr__(self, "warnings", tuple(self.warnings))
+
+    @property
+    def num_clauses(self) -> int:
+        """Number of clauses (repeated clauses count each time)."""
+        return len(self.clauses)
+
+    @classmethod
+    def from_clauses(cls, clauses: Iterable[Sequence[int]], num_vars: int | None = None) -> CNF:
+        """A formula from literal lists; ``num_vars`` defaults to the largest variable used.
+
+        >>> CNF.from_clauses([[1, -2], [2]]).num_vars
+        2
+        """
+        cl = tuple(tuple(c) for c in clauses)
+        if num_vars is None:
+            num_vars = max((abs(x) for c in cl for x in c if isinstance(x, int)), default=0)
+        return cls(num_vars, cl)
+
+    def satisfied_by(self, values: Sequence[bool]) -> bool:
+        """True when ``values[v - 1]`` (the value of variable ``v``) makes every clause true."""
+        return self.first_falsified(values) is None
+
+    def first_falsified(self, values: Sequence[bool]) -> int | None:
+        """Index of the first clause that ``values`` leaves false, or None if it is a model."""
+        for k, c in enumerate(self.clauses):
+            if not any(values[abs(x) - 1] == (x > 0) for x in c):
+                return k
+        return None
+
+    def to_dimacs(self) -> str:
+        """The formula as DIMACS text (header plus one clause per line).
+
+        >>> print(CNF(2, ((1, -2),)).to_dimacs(), end="")
+        p cnf 2 1
+        1 -2 0
+        """
+        lines = [f"p cnf {self.num_vars} {len(self.clauses)}"]
+        lines.extend(" ".join(str(x) for x in c) + (" 0" if c else "0") for c in self.clauses)
+        return "\n".join(lines) + "\n"
+
+
+def _int_token(tok: str, where: str, what: str) -> int:
+    try:
+        return int(tok, 10)
+    except ValueError:
+        raise InputError(where, f"{what} {tok!r} is not an integer") from None
+
+
+def parse_dimacs(text: str, source: str = "") -> CNF:
+    """Parse DIMACS CNF text; ``source`` (a file name) prefixes the ``where`` of errors.
+
+    >>> f = parse_dimacs("c example\\np cnf 3  2 \\n1 -2\\n -3 0 -1 -2 3 0\\n%\\n0\\n")
+    >>> f.clauses
+    ((1, -2, -3), (-1, -2, 3))
+    """
+    prefix = f"{source}: " if source else ""
+    header: tuple[int, int] | None = None
+    header_line = 0
+    clauses: list[Clause] = []
+    current: list[int] = []
+    warnings: list[str] = []
+    current_line = 0
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line or line[0] == "c":
+            continue
+        if line[0] == "%":
+            break
+        where = f"{prefix}line {lineno}"
+        if line[0] == "p":
+            parts = line.split()
+            if header is not None:
+                raise InputError(where, f"a second header (the first is on line {header_line})")
+            if len(parts) != 4 or parts[0] != "p" or parts[1] != "cnf":
+                raise InputError(where, f"bad header {line!r}: expected 'p cnf VARIABLES CLAUSES'")
+            nv = _int_token(parts[2], where, "header variable count")
+            nc = _int_token(parts[3], where, "header clause count")
+            if nv < 0 or nc < 0:
+                raise InputError(where, f"bad header {line!r}: counts must be non-negative")
+            header = (nv, nc)
+            header_line = lineno
+            continue
+        if header is None:
+            raise InputError(where, "clause data before the 'p cnf VARIABLES CLAUSES' header")
+        nv = header[0]
+        for tok in line.split():
+            lit = _int_token(tok, where, "token")
+            if lit == 0:
+                clauses.append(tuple(current))
+                current = []
+                continue
+            if abs(lit) > nv:
+                raise InputError(where, f"literal {lit} is beyond the {nv} declared variables")
+            if not current:
+                current_line = lineno
+            current.append(lit)
+    if header is None:
+        raise InputError(f"{prefix}line 1" if prefix else "header",
+                         "no 'p cnf VARIABLES CLAUSES' header")
+    if current:
+        warnings.append(f"{prefix}line {current_line}: the last clause is not terminated by 0 "
+                        "(accepted as a clause)")
+        clauses.append(tuple(current))
+    if len(clauses) != header[1]:
+        warnings.append(f"{prefix}line {header_line}: the header declares {header[1]} clauses, "
+                        f"the file holds {len(clauses)}")
+    return CNF(header[0], tuple(clauses), tuple(warnings))
+
+
+def load_dimacs(path: str | os.PathLike[str]) -> CNF:
+    """Read a DIMACS CNF file; errors are one line naming the file and the line.
+
+    >>> load_dimacs("no/such.cnf")
+    Traceback (most recent call last):
+    muexact.errors.InputError: no/such.cnf: no such file
+    """
+    p = Path(path)
+    try:
+        size = p.stat().st_size
+        if size > MAX_DIMACS_BYTES:
+            raise InputError(str(p), f"file is {size} bytes, above the limit of {MAX_DIMACS_BYTES}")
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(str(p), "no such file") from None
+    except IsADirectoryError:
+        raise InputError(str(p), "is a directory, not a file") from None
+    except UnicodeDecodeError:
+        raise InputError(str(p), "is not UTF-8 text") from None
+    except OSError as exc:
+        raise InputError(str(p), exc.strerror or str(exc)) from None
+    return parse_dimacs(text, source=str(p))
