@@ -1,0 +1,322 @@
+"""Validated, frozen settings of the sequential tests, with the paper's defaults per ``p_max``.
+
+Every probability and error rate is held as an exact ``Fraction`` (a float given by the caller is
+read as the shortest decimal that spells it, so ``0.1`` is 1/10), so that the decision tables built
+from a configuration are exact and the exact OC of a configuration is well defined.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from decimal import Decimal, localcontext
+from fractions import Fraction
+from statistics import NormalDist
+from typing import Any
+
+from muexact.errors import ParameterError
+
+#: the paper's error rates and step (Section VI)
+PAPER_ALPHA = Fraction(1, 20)
+PAPER_BETA = Fraction(1, 5)
+PAPER_STEP = 10
+
+Number = int | float | str | Fraction
+
+
+def as_fraction(value: Any, name: str) -> Fraction:
+    """Read a parameter exactly: int, Fraction, a decimal/fraction string, or a float (by repr).
+
+    >>> as_fraction(0.1, "p_max"), as_fraction("11/100", "p")
+    (Fraction(1, 10), Fraction(11, 100))
+    """
+    if isinstance(value, bool):
+        raise ParameterError(name, f"expected a number, got {value!r}")
+    if isinstance(value, Fraction):
+        return value
+    if isinstance(value, int):
+        return Fraction(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ParameterError(name, f"{value!r} is not a finite number")
+        return Fraction(repr(value))
+    if isinstance(value, str):
+        try:
+            return Fraction(value.strip())
+        except (ValueError, ZeroDivisionError):
+            raise ParameterError(
+                name, f"{value!r} is not a number (use e.g. \"11/100\" or \"0.11\")"
+            ) from None
+    raise ParameterError(name, f"expected a number, got {type(value).__name__}")
+
+
+def _as_int(value: Any, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ParameterError(name, f"expected an integer, got {value!r}")
+    return int(value)
+
+
+def _open_unit(value: Fraction, name: str) -> None:
+    if not 0 < value < 1:
+        raise ParameterError(name, f"must lie strictly between 0 and 1, got {value}")
+
+
+def _error_rate(value: Fraction, name: str) -> None:
+    if not 0 < value < Fraction(1, 2):
+        raise ParameterError(name, f"must lie strictly between 0 and 1/2, got {value}")
+
+
+def _positive_int(value: int, name: str) -> None:
+    if value <= 0:
+        raise ParameterError(name, f"must be a positive integer, got {value}")
+
+
+def ceil_log_ratio(num: Fraction, den: Fraction) -> int:
+    """``ceil(log(num) / log(den))`` decided exactly (ties resolved by exact integer powers).
+
+    >>> ceil_log_ratio(Fraction(1, 8), Fraction(1, 2))
+    3
+    """
+    if num <= 0 or den <= 0 or den == 1:
+        raise ParameterError("log ratio", f"undefined for {num} and {den}")
+    with localcontext() as ctx:
+        ctx.prec = 60
+        x = (Decimal(num.numerator).ln() - Decimal(num.denominator).ln()) / (
+            Decimal(den.numerator).ln() - Decimal(den.denominator).ln()
+        )
+        r = int(x.to_integral_value())
+        if abs(x - r) < Decimal(10) ** -40:
+            if r >= 0 and den**r == num or r < 0 and (1 / den) ** (-r) == num:
+                return r
+        return math.ceil(x)
+
+
+def ln_decimal(x: Fraction, prec: int = 60) -> Decimal:
+    """``ln(x)`` to ``prec`` significant digits (correctly rounded pieces, ``decimal`` module)."""
+    with localcontext() as ctx:
+        ctx.prec = prec
+        return Decimal(x.numerator).ln() - Decimal(x.denominator).ln()
+
+
+def ceil_ln_over(x: Fraction, p: Fraction) -> int:
+    """``ceil(ln(x) / p)`` for rational ``x != 1``: ``ln(x)`` is irrational, so there is no tie.
+
+    >>> ceil_ln_over(Fraction(20), Fraction(1, 100))
+    300
+    """
+    if x <= 0 or x == 1 or p <= 0:
+        raise ParameterError("log bound", f"undefined for {x} and {p}")
+    with localcontext() as ctx:
+        ctx.prec = 60
+        return math.ceil(ln_decimal(x) * p.denominator / p.numerator)
+
+
+@dataclass(frozen=True)
+class PaperSettings:
+    """The published settings for one ``p_max``: indifference half-width, error rates, budget."""
+
+    p_max: Fraction
+    half_width: Fraction
+    alpha: Fraction
+    beta: Fraction
+    max_samples: int
+    step: int
+
+
+def defaults(p_max: Number) -> PaperSettings:
+    """The paper's settings: ``d = p_max/2, N_max = 300`` if ``p_max <= 0.01``, else ``0.01, 250``.
+
+    >>> s = defaults("0.1"); (s.half_width, s.max_samples)
+    (Fraction(1, 100), 250)
+    """
+    p = as_fraction(p_max, "p_max")
+    _open_unit(p, "p_max")
+    if p <= Fraction(1, 100):
+        return PaperSettings(p, p / 2, PAPER_ALPHA, PAPER_BETA, 300, PAPER_STEP)
+    return PaperSettings(p, Fraction(1, 100), PAPER_ALPHA, PAPER_BETA, 250, PAPER_STEP)
+
+
+def checkpoints_from(first: int, step: int, max_samples: int) -> tuple[int, ...]:
+    """Cumulative sample counts ``first, first+step, ...``, the last cut at ``max_samples``.
+
+    >>> checkpoints_from(2, 10, 30)
+    (2, 12, 22, 30)
+    """
+    out = list(range(first, max_samples, step))
+    out.append(max_samples)
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class SPRTConfig:
+    """Algorithm 1 with the published settings' semantics (see docs/sprt.md).
+
+    ``p0 = p_max + d`` (H0, unsafe), ``p1 = p_max - d`` (H1, safe); ``first_step`` is the number of
+    samples drawn before the first check; ``conservative`` is ``"I"`` (undecided -> unsafe) or
+    ``"II"`` (undecided -> safe).
+    """
+
+    p_max: Fraction
+    half_width: Fraction
+    alpha: Fraction
+    beta: Fraction
+    max_samples: int
+    step: int
+    first_step: int
+    conservative: str
+
+    @property
+    def p0(self) -> Fraction:
+        """The unsafe simple hypothesis H0."""
+        return self.p_max + self.half_width
+
+    @property
+    def p1(self) -> Fraction:
+        """The safe simple hypothesis H1."""
+        return self.p_max - self.half_width
+
+    @property
+    def checkpoints(self) -> tuple[int, ...]:
+        """Cumulative sample counts after which the test checks."""
+        return checkpoints_from(self.first_step, self.step, self.max_samples)
+
+    @property
+    def log_thresholds(self) -> tuple[float, float]:
+        """``(A, B) = (log(beta/(1-alpha)), log((1-beta)/alpha))`` as floats."""
+        return (math.log(self.beta / (1 - self.alpha)), math.log((1 - self.beta) / self.alpha))
+
+    @property
+    def log_ratios(self) -> tuple[float, float]:
+        """Per-collision ``log(p1/p0)`` and per-clean-sample ``log((1-p1)/(1-p0))`` (floats)."""
+        return (math.log(self.p1 / self.p0), math.log((1 - self.p1) / (1 - self.p0)))
+
+    def first_safe_checkpoint(self) -> int | None:
+        """The first check point at which all-clean samples reach ``B`` (``None``: never)."""
+        need = ceil_log_ratio((1 - self.beta) / self.alpha, (1 - self.p1) / (1 - self.p0))
+        for c in self.checkpoints:
+            if c >= need:
+                return c
+        return None
+
+
+def sprt_config(
+    p_max: Number,
+    *,
+    half_width: Number | None = None,
+    alpha: Number | None = None,
+    beta: Number | None = None,
+    max_samples: int | None = None,
+    step: int | None = None,
+    first_step: int | None = None,
+    conservative: str = "I",
+) -> SPRTConfig:
+    """Validate SPRT settings, filling the paper's defaults for ``p_max`` (``defaults``).
+
+    The default first step is the smallest sample count that could end the test,
+    ``min(ceil(B / log((1-p1)/(1-p0))), ceil(A / log(p1/p0)))``.
+
+    >>> c = sprt_config("0.1"); (c.p0, c.p1, c.first_step, c.max_samples)
+    (Fraction(11, 100), Fraction(9, 100), 8, 250)
+    """
+    d = defaults(p_max)
+    hw = d.half_width if half_width is None else as_fraction(half_width, "half_width")
+    a = d.alpha if alpha is None else as_fraction(alpha, "alpha")
+    b = d.beta if beta is None else as_fraction(beta, "beta")
+    n_max = d.max_samples if max_samples is None else _as_int(max_samples, "max_samples")
+    st = d.step if step is None else _as_int(step, "step")
+    if hw <= 0:
+        raise ParameterError("half_width", f"must be positive, got {hw}")
+    _open_unit(d.p_max + hw, "p0 = p_max + half_width")
+    _open_unit(d.p_max - hw, "p1 = p_max - half_width")
+    _error_rate(a, "alpha")
+    _error_rate(b, "beta")
+    _positive_int(st, "step")
+    _positive_int(n_max, "max_samples")
+    if conservative not in ("I", "II"):
+        raise ParameterError("conservative", f"must be 'I' or 'II', got {conservative!r}")
+    p0, p1 = d.p_max + hw, d.p_max - hw
+    if first_step is None:
+        fs = min(
+            ceil_log_ratio((1 - b) / a, (1 - p1) / (1 - p0)),
+            ceil_log_ratio(b / (1 - a), p1 / p0),
+        )
+    else:
+        fs = _as_int(first_step, "first_step")
+        _positive_int(fs, "first_step")
+    if n_max < fs:
+        raise ParameterError(
+            "max_samples", f"N_max = {n_max} is below the first step ({fs} samples)"
+        )
+    return SPRTConfig(d.p_max, hw, a, b, n_max, st, fs, conservative)
+
+
+@dataclass(frozen=True)
+class ZTestConfig:
+    """The naive Monte Carlo z-test of Section VI (Ross, Simulation, ch. 2).
+
+    ``z`` is the ``1 - alpha`` normal quantile (a float, taken exactly as the rational it spells);
+    ``initial_samples`` is the size of the first batch.
+    """
+
+    p_max: Fraction
+    alpha: Fraction
+    max_samples: int
+    step: int
+    initial_samples: int
+    z: float
+
+    @property
+    def checkpoints(self) -> tuple[int, ...]:
+        """Cumulative sample counts after which the test checks."""
+        return checkpoints_from(self.initial_samples, self.step, self.max_samples)
+
+
+def ztest_config(
+    p_max: Number,
+    *,
+    alpha: Number | None = None,
+    max_samples: int | None = None,
+    step: int | None = None,
+    initial_samples: int | None = None,
+    half_width: Number | None = None,
+    beta: Number | None = None,
+    z: float | None = None,
+) -> ZTestConfig:
+    """Validate z-test settings with the paper's defaults.
+
+    The default first batch is ``max(N_init, ceil(log(1/alpha)/p_max))`` where ``N_init`` is the
+    first check point at which the SPRT with the same settings (``half_width``, ``beta`` are used
+    only for this) could declare safe: 300, 128 and 110 samples for ``p_max`` 0.01, 0.1, 0.25.
+
+    >>> ztest_config("0.01").initial_samples, ztest_config("0.25").initial_samples
+    (300, 110)
+    """
+    d = defaults(p_max)
+    a = d.alpha if alpha is None else as_fraction(alpha, "alpha")
+    _error_rate(a, "alpha")
+    n_max = d.max_samples if max_samples is None else _as_int(max_samples, "max_samples")
+    st = d.step if step is None else _as_int(step, "step")
+    _positive_int(st, "step")
+    _positive_int(n_max, "max_samples")
+    if z is None:
+        zq = NormalDist().inv_cdf(1 - float(a))
+    else:
+        if isinstance(z, bool) or not isinstance(z, (int, float)) or not z > 0:
+            raise ParameterError("z", f"must be a positive number, got {z!r}")
+        zq = float(z)
+    if initial_samples is None:
+        need = ceil_ln_over(1 / a, d.p_max)
+        sprt = sprt_config(
+            p_max, half_width=half_width, alpha=a, beta=beta, max_samples=n_max, step=st
+        )
+        n_init = sprt.first_safe_checkpoint()
+        init = max(n_init or 0, need)
+    else:
+        init = _as_int(initial_samples, "initial_samples")
+        _positive_int(init, "initial_samples")
+    if n_max < init:
+        raise ParameterError(
+            "max_samples", f"N_max = {n_max} is below the first step ({init} samples)"
+        )
+    return ZTestConfig(d.p_max, a, n_max, st, init, zq)
+
