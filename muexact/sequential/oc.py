@@ -167,7 +167,7 @@ def oc_curve(table: DecisionTable, ps: Any) -> tuple[np.ndarray, np.ndarray]:
 
     >>> from muexact.sequential import decision_table
     >>> ps, en = oc_curve(decision_table("sprt", 0.1), [0.0, 0.05])
-    >>> en[0]
+    >>> float(en[0])
     128.0
     """
     ocs = [_oc_float(table, float(_true_p(float(p)))) for p in ps]

@@ -41,7 +41,7 @@ class DecisionTable:
     ``0`` go on (the last row has no ``0``). ``test`` names the rule and ``config`` its settings.
 
     >>> t = decision_table("sprt", "0.1")
-    >>> t.checkpoints[:3], int(t.verdict[0][0]), int(t.verdict[0][2])
+    >>> t.checkpoints[:3], int(t.verdict[0][7]), int(t.verdict[0][8])
     ((8, 18, 28), 0, -1)
     """
 
