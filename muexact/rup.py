@@ -1,0 +1,229 @@
+"""A small forward RUP checker for DRUP refutations (the proofs cadical195 / glucose4 emit).
+
+A DRUP proof is a list of steps: ``"l1 l2 ... 0"`` adds a lemma, ``"d l1 l2 ... 0"`` deletes a
+clause. Each added lemma must be a *reverse unit propagation* consequence of the live clauses:
+assigning the negation of its literals and unit-propagating must reach a conflict. The proof is a
+refutation when the empty lemma is derived this way. Deletions only ever shrink the database, so
+honouring them can never make a wrong proof pass. Propagation uses two watched literals per clause.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+Step = str | Sequence[int]
+
+
+@dataclass(frozen=True)
+class RupResult:
+    """Outcome of a check: ``valid`` when the empty clause was derived by RUP steps only."""
+
+    valid: bool
+    lemmas_checked: int
+    deletions: int
+    reason: str = ""
+
+
+def _parse_step(step: Step) -> tuple[bool, list[int]]:
+    """``(is_deletion, literals)`` of one proof step (text or a list of ints)."""
+    if isinstance(step, str):
+        toks = step.split()
+        dele = bool(toks) and toks[0] == "d"
+        if dele:
+            toks = toks[1:]
+        if not toks or toks[-1] != "0":
+            raise ValueError(f"proof step {step!r} does not end with 0")
+        lits = [int(t) for t in toks[:-1]]
+    else:
+        dele = False
+        lits = [int(t) for t in step]
+    if any(v == 0 for v in lits):
+        raise ValueError(f"proof step {step!r} has a 0 inside")
+    return dele, lits
+
+
+class _Db:
+    """Clause database with two watched literals and a persistent root-level assignment.
+
+    Root-level units (from unit clauses and lemmas) stay assigned; each query assigns the
+    negated lemma on top, propagates, and undoes back to the root. A deletion of a clause that is
+    the reason of a root-level literal is ignored (as drat-trim does), which is always sound.
+    """
+
+    def __init__(self, num_vars: int) -> None:
+        self.nv = num_vars
+        self.val = [0] * (num_vars + 1)  # +1 true, -1 false, 0 unassigned (by variable)
+        self.reason = [-1] * (num_vars + 1)  # root-level reason clause id, by variable
+        self.trail: list[int] = []
+        self.clauses: list[list[int]] = []
+        self.alive: list[bool] = []
+        self.watch: dict[int, list[int]] = {}
+        self.by_key: dict[tuple[int, ...], list[int]] = {}
+        self.root_conflict = False
+        self.ignored_deletions = 0
+
+    def _grow(self, lits: Iterable[int]) -> None:
+        m = max((abs(v) for v in lits), default=0)
+        if m > self.nv:
+            self.val.extend([0] * (m - self.nv))
+            self.reason.extend([-1] * (m - self.nv))
+            self.nv = m
+
+    def _value(self, lit: int) -> int:
+        v = self.val[abs(lit)]
+        return v if lit > 0 else -v
+
+    def _assign(self, lit: int, cid: int, root: bool) -> None:
+        self.val[abs(lit)] = 1 if lit > 0 else -1
+        if root:
+            self.reason[abs(lit)] = cid
+        self.trail.append(lit)
+
+    def add(self, lits: list[int]) -> None:
+        clause = list(dict.fromkeys(lits))  # drop repeated literals, keep order
+        s = set(clause)
+        if any(-v in s for v in clause):
+            return  # a tautology is implied by anything and never propagates
+        self._grow(clause)
+        if self.root_conflict:
+            return
+        cid = len(self.clauses)
+        clause.sort(key=lambda v: self._value(v) < 0)  # non-false literals first
+        self.clauses.append(clause)
+        self.alive.append(True)
+        self.by_key.setdefault(tuple(sorted(clause)), []).append(cid)
+        if len(clause) >= 2:
+            self.watch.setdefault(clause[0], []).append(cid)
+            self.watch.setdefault(clause[1], []).append(cid)
+        if not clause or self._value(clause[0]) < 0:
+            self.root_conflict = True
+            return
+        if self._value(clause[0]) == 0 and (len(clause) == 1 or self._value(clause[1]) < 0):
+            mark = len(self.trail)
+            self._assign(clause[0], cid, True)
+            if self._propagate(mark, True):
+                self.root_conflict = True
+
+    def delete(self, lits: list[int]) -> bool:
+        key = tuple(sorted(dict.fromkeys(lits)))
+        ids = self.by_key.get(key)
+        if not ids:
+            return False
+        cid = ids[-1]
+        c = self.clauses[cid]
+        if any(self.reason[abs(v)] == cid and self._value(v) > 0 for v in c):
+            self.ignored_deletions += 1
+            return False
+        ids.pop()
+        self.alive[cid] = False
+        return True
+
+    def refutes(self, assume: list[int]) -> bool:
+        """True when assigning ``assume`` on top of the root and propagating gives a conflict."""
+        if self.root_conflict:
+            return True
+        self._grow(assume)
+        mark = len(self.trail)
+        try:
+            for lit in assume:
+                v = self._value(lit)
+                if v < 0:
+                    return True
+                if v == 0:
+                    self._assign(lit, -1, False)
+            return self._propagate(mark, False)
+        finally:
+            val = self.val
+            for lit in self.trail[mark:]:
+                val[abs(lit)] = 0
+            del self.trail[mark:]
+
+    def _propagate(self, head: int, root: bool) -> bool:
+        val, clauses, alive, watch = self.val, self.clauses, self.alive, self.watch
+        trail = self.trail
+        while head < len(trail):
+            false_lit = -trail[head]
+            head += 1
+            wl = watch.get(false_lit)
+            if not wl:
+                continue
+            keep: list[int] = []
+            conflict = False
+            i = 0
+            n = len(wl)
+            while i < n:
+                cid = wl[i]
+                i += 1
+                if not alive[cid]:
+                    continue  # drop the watch of a deleted clause
+                c = clauses[cid]
+                if c[0] == false_lit:
+                    c[0], c[1] = c[1], c[0]
+                other = c[0]
+                ov = val[abs(other)]
+                if ov != 0 and (ov > 0) == (other > 0):
+                    keep.append(cid)  # satisfied by the other watch
+                    continue
+                moved = False
+                for k in range(2, len(c)):
+                    lk = c[k]
+                    vk = val[abs(lk)]
+                    if vk == 0 or (vk > 0) == (lk > 0):
+                        c[1], c[k] = lk, c[1]
+                        watch.setdefault(lk, []).append(cid)
+                        moved = True
+                        break
+                if moved:
+                    continue
+                keep.append(cid)
+                if ov == 0:
+                    val[abs(other)] = 1 if other > 0 else -1
+                    if root:
+                        self.reason[abs(other)] = cid
+                    trail.append(other)
+                else:
+                    conflict = True
+                    keep.extend(wl[i:])
+                    break
+            watch[false_lit] = keep
+            if conflict:
+                return True
+        return False
+
+
+def check_refutation(
+    clauses: Sequence[Sequence[int]], proof: Iterable[Step], num_vars: int = 0
+) -> RupResult:
+    """Check that ``proof`` (DRUP steps) refutes ``clauses`` by reverse unit propagation.
+
+    >>> cnf = [[1, 2], [-1, 2], [1, -2], [-1, -2]]
+    >>> check_refutation(cnf, ["1 0", "0"]).valid
+    True
+    >>> check_refutation([[1, 2], [-1, 2]], ["0"]).valid
+    False
+    """
+    db = _Db(num_vars)
+    for c in clauses:
+        db.add([int(v) for v in c])
+    checked = 0
+    deletions = 0
+    for k, step in enumerate(proof):
+        try:
+            dele, lits = _parse_step(step)
+        except ValueError as exc:
+            return RupResult(False, checked, deletions, f"step {k}: {exc}")
+        if dele:
+            db.delete(lits)
+            deletions += 1
+            continue
+        if not db.refutes([-v for v in lits]):
+            return RupResult(False, checked, deletions,
+                             f"step {k}: lemma {' '.join(map(str, lits))} 0 is not RUP")
+        checked += 1
+        if not lits:
+            return RupResult(True, checked, deletions)
+        db.add(lits)
+    if db.root_conflict:
+        return RupResult(True, checked, deletions)
+    return RupResult(False, checked, deletions, "the proof never derives the empty clause")
