@@ -1,12 +1,16 @@
 """Pictures of grid instances like the paper's Fig. 4 (matplotlib, SVG or PNG by file suffix).
 
-Static cells are grey, each scenario's obstacle cells are coloured by map (one hue per map,
-hatched differently per scenario) and labelled when the instance names its scenarios; start and
-goal are marked and an optional path is overlaid.
+Static cells are grey, each scenario's obstacle cells are coloured by map (one hue per map, the
+second and later scenarios of a map lighter and hatched) and labelled when the instance names
+its scenarios; a reduced CNF instance (``extra["reduction"]``) gets literal labels (``x1``,
+``¬x1``) and its gadgets named under the strip. Start and goal are marked and an optional path
+is overlaid. A wide grid is cut into column panels stacked top to bottom, so that a long strip
+stays readable.
 """
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Sequence
 from typing import Any
@@ -15,6 +19,49 @@ from muexact.errors import InputError
 from muexact.grid import GridProblem
 
 _HATCHES = ("", "//", "\\\\", "xx", "..", "oo", "--", "||")
+#: Widest figure drawn, in inches; panels and cell size adapt to it.
+_MAX_FIG_W = 15.0
+#: Most panels a wide grid is cut into.
+_MAX_PANELS = 12
+
+
+def auto_panels(width: int, height: int) -> int:
+    """How many column panels to cut a ``width x height`` grid into (1 unless it is very wide).
+
+    >>> auto_panels(35, 3), auto_panels(849, 3)
+    (1, 7)
+    """
+    if width <= 60 or width <= 12 * height:
+        return 1
+    return max(1, min(_MAX_PANELS, math.ceil(math.sqrt(width / (6 * height)))))
+
+
+def _reduction_view(problem: GridProblem) -> tuple[dict[tuple[int, int], str], list[Any]]:
+    """Literal labels and gadgets of a reduced instance (empty for other instances)."""
+    if "reduction" not in problem.extra:
+        return {}, []
+    from reductions.sat_to_grid import reduction_info, scenario_labels
+
+    try:
+        gadgets = list(reduction_info(problem).layout.gadgets)
+    except InputError:
+        return {}, []
+    return scenario_labels(problem), gadgets
+
+
+def _literal(lit: int) -> str:
+    return f"x{lit}" if lit > 0 else f"¬x{-lit}"
+
+
+def _caption(gadget: Any, room_pt: float, font: float) -> str:
+    """A gadget's name under the strip: ``clause c1: x1 ∨ ¬x2`` when it fits, else ``c1``."""
+    if gadget.kind == "variable":
+        short, long = f"x{gadget.index}", f"variable x{gadget.index}"
+    else:
+        short = f"c{gadget.index + 1}"
+        body = " ∨ ".join(_literal(lit) for _, lit in gadget.openings) or "empty"
+        long = f"clause {short}: {body}"
+    return long if len(long) * 0.6 * font <= room_pt else short
 
 
 def render_grid(
@@ -23,11 +70,16 @@ def render_grid(
     path: Sequence[Sequence[int]] | None = None,
     labels: dict[tuple[int, int], str] | None = None,
     title: str | None = None,
+    panels: int | None = None,
 ) -> None:
     """Draw ``problem`` (and ``path``) into ``out`` (``.svg`` or ``.png``).
 
-    ``labels`` maps ``(map, scenario)`` to the text written in that scenario's cells (for
-    example a literal of a reduced formula); by default a scenario's name is used when short.
+    ``labels`` maps ``(map, scenario)`` to the text written in that scenario's cells; by default
+    a reduced instance's literals are used, else a scenario's name when short. ``panels`` cuts
+    the grid into that many column ranges (default: :func:`auto_panels`).
+
+    >>> from muexact.examples import demo_grid, demo_path
+    >>> render_grid(demo_grid(), "/tmp/demo.svg", path=demo_path())  # doctest: +SKIP
     """
     suffix = os.path.splitext(str(out))[1].lower()
     if suffix not in (".svg", ".png"):
@@ -36,62 +88,135 @@ def render_grid(
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
+    from matplotlib.colors import to_rgba
     from matplotlib.patches import Patch, Rectangle
 
     w, h = problem.width, problem.height
-    scale = min(0.45, 14.0 / max(w, 1), 10.0 / max(h, 1))
-    fig, ax = plt.subplots(figsize=(max(4.0, w * scale + 1.5), max(3.0, h * scale + 1.2)))
-    ax.set_xlim(0, w)
-    ax.set_ylim(0, h)
-    ax.set_aspect("equal")
-    small = w * h <= 4000
-    if small:
-        ax.set_xticks(range(w + 1), minor=True)
-        ax.set_yticks(range(h + 1), minor=True)
-        ax.grid(which="minor", color="#dddddd", linewidth=0.5)
-    for x, y in problem.static:
-        ax.add_patch(Rectangle((x, y), 1, 1, facecolor="#9a9a9a", edgecolor="none"))
+    npan = auto_panels(w, h) if panels is None else panels
+    if isinstance(npan, bool) or not isinstance(npan, int) or npan < 1:
+        raise InputError("panels", f"must be a positive integer, got {panels!r}")
+    npan = min(npan, w)
+    span = math.ceil(w / npan)
+    npan = math.ceil(w / span)
+    lit_labels, gadgets = _reduction_view(problem)
+    if labels is None:
+        labels = lit_labels or {
+            (i, j): s.name
+            for i, m in enumerate(problem.maps) for j, s in enumerate(m.scenarios)
+            if s.name and len(s.name) <= 4
+        }
+    cell_in = min(0.5, _MAX_FIG_W / span, 9.0 / max(1, h * npan))
+    cell_pt = cell_in * 72
+    strip_in = h * cell_in + (0.35 if gadgets else 0.15)
+    legend_below = span > 3 * h
+    fig_w = max(4.0, span * cell_in + (0.6 if legend_below else 3.2))
+
+    # the cell colours as one raster (fast for big grids): white free, grey static, map hues
+    img = np.ones((h, w, 4))
+    if problem.static:
+        sx = np.fromiter((c[0] for c in problem.static), dtype=np.int64, count=len(problem.static))
+        sy = np.fromiter((c[1] for c in problem.static), dtype=np.int64, count=len(problem.static))
+        img[sy, sx] = to_rgba("#9a9a9a")
     cmap = plt.get_cmap("tab10" if len(problem.maps) <= 10 else "tab20")
     legend: list[Any] = [Patch(facecolor="#9a9a9a", label="static")]
-    show_labels = labels is not None or small
+    hatched: list[tuple[int, int, str]] = []
+    texts: list[tuple[int, int, str]] = []
     for i, m in enumerate(problem.maps):
-        colour = cmap(i % cmap.N)
+        base = np.array(cmap(i % cmap.N))
         for j, s in enumerate(m.scenarios):
-            hatch = _HATCHES[j % len(_HATCHES)]
-            text = None
-            if labels is not None:
-                text = labels.get((i, j))
-            elif s.name and len(s.name) <= 4:
-                text = s.name
+            shade = base if j == 0 else 0.55 * base + 0.45
+            shade[3] = 1.0
+            text = labels.get((i, j))
             for o in s.obstacles:
                 for x, y in o.cells:
-                    ax.add_patch(Rectangle((x, y), 1, 1, facecolor=colour, alpha=0.55,
-                                           hatch=hatch, edgecolor="black", linewidth=0.3))
-                    if text and show_labels:
-                        ax.text(x + 0.5, y + 0.5, text, ha="center", va="center",
-                                fontsize=max(4.0, min(9.0, 60 * scale)))
-            if len(legend) < 25:
-                name = m.name or f"map {i}"
-                sname = s.name or f"scenario {j}"
-                legend.append(Patch(facecolor=colour, alpha=0.55, hatch=hatch,
-                                    label=f"{name}: {sname} (p={s.p})"))
-    sx, sy = problem.start
-    ax.plot(sx + 0.5, sy + 0.5, marker="^", markersize=10, color="black", linestyle="none",
-            label="start")
-    for gx, gy in problem.goal:
-        ax.plot(gx + 0.5, gy + 0.5, marker="*", markersize=13, color="gold",
-                markeredgecolor="black", linestyle="none")
-    if path:
-        xs = [a[0] + 0.5 for a in path]
-        ys = [a[1] + 0.5 for a in path]
-        ax.plot(xs, ys, color="crimson", linewidth=2, label="path")
-    ax.set_title(title or str(problem.extra.get("name", "muexact grid instance")), fontsize=10)
-    handles, _ = ax.get_legend_handles_labels()
-    ax.legend(handles=legend + handles, loc="upper left", bbox_to_anchor=(1.01, 1.0),
-              fontsize=7, frameon=False)
-    fig.tight_layout()
+                    img[y, x] = shade
+                    if j:
+                        hatched.append((x, y, _HATCHES[j % len(_HATCHES)]))
+                    if text:
+                        texts.append((x, y, text))
+            if len(legend) < 25 and not lit_labels and s.obstacles:
+                legend.append(Patch(facecolor=tuple(shade), hatch=_HATCHES[j % len(_HATCHES)],
+                                    label=f"{m.name or f'map {i}'}: {s.name or f'scenario {j}'} "
+                                          f"(p={s.p})"))
+        if lit_labels and len(legend) < 13:
+            light = 0.55 * base + 0.45
+            for j, s in enumerate(m.scenarios[:2]):
+                face = base if j == 0 else (light[0], light[1], light[2], 1.0)
+                legend.append(Patch(facecolor=tuple(face), hatch=_HATCHES[j],
+                                    label=f"map {i}, scenario {labels.get((i, j), j)} "
+                                          f"(p={s.p})"))
+    if lit_labels and len(problem.maps) > 6:
+        legend.append(Patch(facecolor="white", edgecolor="white",
+                            label=f"... {len(problem.maps)} maps in all"))
+
+    ncol = 4
+    rows = math.ceil((len(legend) + 2 + (1 if path else 0)) / ncol)
+    legend_h = 0.16 * rows + 0.15 if legend_below else 0.0
+    fig_h = max(1.6, npan * strip_in + 0.5 + legend_h)
+    fig, axes = plt.subplots(npan, 1, figsize=(fig_w, fig_h), squeeze=False)
+    fine = cell_pt >= 7
+    font = min(9.0, 0.38 * cell_pt)
+    for k in range(npan):
+        ax = axes[k][0]
+        lo, hi = k * span, min(w, (k + 1) * span)
+        ax.imshow(img, origin="lower", extent=(0, w, 0, h), interpolation="nearest",
+                  aspect="equal")
+        ax.set_xlim(lo, lo + span)
+        ax.set_ylim(0, h)
+        ax.set_yticks([])
+        ax.tick_params(length=0, labelsize=max(4.0, min(8.0, font)))
+        if fine:
+            ax.vlines(range(lo, hi + 1), 0, h, color="#cccccc", linewidth=0.5, zorder=1)
+            ax.hlines(range(h + 1), lo, hi, color="#cccccc", linewidth=0.5, zorder=1)
+            for x, y, hatch in hatched:
+                if lo <= x < hi:
+                    ax.add_patch(Rectangle((x, y), 1, 1, facecolor="none", hatch=hatch,
+                                           edgecolor="#555555", linewidth=0.0))
+        if font >= 3.5:
+            for x, y, text in texts:
+                if lo <= x < hi:
+                    ax.text(x + 0.5, y + 0.5, text, ha="center", va="center", fontsize=font,
+                            zorder=6, bbox={"boxstyle": "round,pad=0.15", "facecolor": "white",
+                                            "alpha": 0.75, "linewidth": 0})
+        ticks = [(g.x0 + g.width / 2, _caption(g, g.width * cell_pt, font)) for g in gadgets
+                 if lo <= g.x0 + g.width / 2 < hi]
+        if gadgets and len(ticks) * 2.5 * font <= (hi - lo) * cell_pt:
+            ax.set_xticks([t for t, _ in ticks], [s for _, s in ticks])
+            for g in gadgets:
+                if lo < g.x0 < hi:
+                    ax.axvline(g.x0, color="#777777", linewidth=0.6, linestyle=":")
+        else:
+            ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True, nbins=10))
+        for side in ("top", "right", "bottom", "left"):
+            ax.spines[side].set_linewidth(0.6)
+        mark = max(4.0, min(11.0, 0.7 * cell_pt))
+        sx0, sy0 = problem.start
+        ax.plot(sx0 + 0.5, sy0 + 0.5, marker="^", markersize=mark, color="black",
+                linestyle="none", label="start" if k == 0 else None, zorder=5)
+        gx = [g[0] + 0.5 for g in problem.goal]
+        gy = [g[1] + 0.5 for g in problem.goal]
+        ax.plot(gx, gy, marker="*", markersize=mark * 1.3, color="gold", markeredgecolor="black",
+                linestyle="none", label="goal" if k == 0 else None, zorder=5)
+        if path:
+            xs = [a[0] + 0.5 for a in path]
+            ys = [a[1] + 0.5 for a in path]
+            ax.plot(xs, ys, color="crimson", linewidth=max(0.8, min(2.2, 0.18 * cell_pt)),
+                    label="path" if k == 0 else None, zorder=4, solid_joinstyle="round")
+    axes[0][0].set_title(title or str(problem.extra.get("name", "muexact grid instance")),
+                         fontsize=10)
+    handles, _ = axes[0][0].get_legend_handles_labels()
+    if legend_below:
+        fig.legend(handles=legend + handles, loc="lower center", ncol=ncol, fontsize=7,
+                   frameon=False)
+        fig.tight_layout(rect=(0, min(0.6, legend_h / fig_h), 1, 1))
+    else:
+        axes[0][0].legend(handles=legend + handles, loc="upper left",
+                          bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+        fig.tight_layout()
     try:
-        fig.savefig(out, dpi=120)
+        fig.savefig(out, dpi=150 if suffix == ".png" else 100, bbox_inches="tight",
+                    pad_inches=0.08)
     except OSError as exc:
         raise InputError(str(out), exc.strerror or str(exc)) from None
     finally:
