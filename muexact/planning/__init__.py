@@ -1,0 +1,52 @@
+"""Continuous-space planning under mixed uncertainty: scenes, geometry, primitives, world pool.
+
+Module map (each imports numpy/shapely/numba only when it is itself imported):
+
+- ``scene``: the frozen :class:`Scene` (region, footprint, kinematics, start, goal box, maps).
+- ``sceneio``: the ``muexact-scene/1`` format and the paper's four problems by name.
+- ``geometry``: convex separating-axis tests (numba) for footprints against obstacles.
+- ``primitives``: differential-drive (unicycle) motion primitives in closed form.
+- ``worlds``: :class:`WorldPool`, pre-drawn world samples and the planners' collision hot path.
+- ``certify``: the certified collision probability of a path.
+- ``plot_scene``: matplotlib pictures of a scene, its obstacle samples and a path.
+- ``planner_api``: :func:`plan` (planners, checker; another module).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+#: public name -> "module:attribute", imported on first use
+_EXPORTS: dict[str, str] = {
+    "Scene": "muexact.planning.scene:Scene",
+    "load_scene": "muexact.planning.sceneio:load_scene",
+    "parse_scene": "muexact.planning.sceneio:parse_scene",
+    "scene_to_json": "muexact.planning.sceneio:scene_to_json",
+    "builtin_scene": "muexact.planning.sceneio:builtin_scene",
+    "BUILTIN": "muexact.planning.sceneio:BUILTIN",
+    "apply_primitives": "muexact.planning.primitives:apply_primitives",
+    "swept_poses": "muexact.planning.primitives:swept_poses",
+    "footprint_in_region": "muexact.planning.geometry:footprint_in_region",
+    "WorldPool": "muexact.planning.worlds:WorldPool",
+    "certify_path": "muexact.planning.certify:certify_path",
+    "CertifiedPCollision": "muexact.planning.certify:CertifiedPCollision",
+    "plot_scene": "muexact.planning.plot_scene:plot_scene",
+    "plan": "muexact.planning.planner_api:plan",
+}
+
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    target = _EXPORTS.get(name)
+    if target is None:
+        raise AttributeError(f"module 'muexact.planning' has no attribute {name!r}")
+    modname, attr = target.split(":")
+    value = getattr(importlib.import_module(modname), attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

@@ -1,0 +1,196 @@
+"""The certified collision probability of a path (Eqs. (1)-(2) with per-obstacle bounds).
+
+Interface (stable)::
+
+    certify_path(scene, poses (n, 3), mode="swept" | "endpoints", confidence=0.99, rng=None,
+                 mc_samples=10000, samples=SAMPLES, resolution=SWEPT_RESOLUTION)
+        -> CertifiedPCollision(estimate, lower, upper, confidence, mc, mode, ...)
+
+Method. For every uncertain obstacle ``k`` (of scenario ``j`` of map ``i``) its hit
+probability ``p^k_ij`` (the footprint along the path touches the obstacle at its Gaussian pose)
+is estimated from ``samples`` poses drawn for that obstacle alone: ``h`` hits give the estimate
+``h / N`` and an exact
+Clopper-Pearson interval at level ``1 - (1 - confidence) / K`` (Bonferroni over the ``K`` random
+obstacles), so all ``K`` intervals hold together with probability at least ``confidence``. Eqs.
+(1)-(2) are monotone in each ``p^k_ij`` (and use each once), so evaluating them on the intervals
+(exactly, in rationals, rounded outwards) gives ``[lower, upper]`` holding at ``confidence``.
+An obstacle with a zero covariance is placed once and counts exactly (0 or 1). Beside it, ``mc``
+is the paper's plain Monte Carlo estimate: the fraction of ``mc_samples`` fresh worlds hit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from muexact.errors import InputError, ParameterError
+from muexact.interval import Interval
+from muexact.planning.primitives import SWEPT_RESOLUTION, arc_between
+from muexact.planning.scene import Scene
+from muexact.planning.worlds import (
+    PreparedObstacle,
+    WorldPool,
+    as_generator,
+    merge_pieces,
+    pieces_of_samples,
+)
+from muexact.probability import collision_probability
+
+#: Default number of pose samples per obstacle for the interval.
+SAMPLES = 20000
+
+MODES = ("swept", "endpoints")
+
+
+@dataclass(frozen=True)
+class CertifiedPCollision:
+    """A path's collision probability: point estimate, ``[lower, upper]`` at ``confidence``, MC.
+
+    ``estimate`` is Eqs. (1)-(2) on the per-obstacle frequencies; ``mc`` the fraction of
+    ``mc_samples`` fresh worlds in which the path collides; ``checked_poses`` how many poses
+    were tested (all given poses in ``endpoints`` mode, the sweep in ``swept`` mode).
+    """
+
+    estimate: float
+    lower: float
+    upper: float
+    confidence: float
+    mc: float
+    mode: str
+    samples: int
+    mc_samples: int
+    random_obstacles: int
+    checked_poses: int
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON object (the ``p_coll`` field of ``muexact plan --json``)."""
+        return {"estimate": self.estimate, "lower": self.lower, "upper": self.upper,
+                "confidence": self.confidence, "mc": self.mc, "mode": self.mode,
+                "samples": self.samples, "mc_samples": self.mc_samples,
+                "random_obstacles": self.random_obstacles,
+                "checked_poses": self.checked_poses}
+
+
+def checked_poses(scene: Scene, poses: Any, mode: str = "swept",
+                  resolution: float = SWEPT_RESOLUTION) -> np.ndarray:
+    """The poses a mode checks along a path: the given ones, or also the sweep between them.
+
+    >>> from muexact.planning.sceneio import builtin_scene
+    >>> from muexact.planning.primitives import apply_primitives
+    >>> s = builtin_scene("BL"); p0 = np.array(s.start)
+    >>> checked_poses(s, [p0, apply_primitives(p0, s)[0]], "swept").shape
+    (11, 3)
+    """
+    if mode not in MODES:
+        raise ParameterError("mode", f"mode must be one of {', '.join(MODES)}, got {mode!r}")
+    p = np.asarray(poses, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 3 or len(p) == 0:
+        raise InputError("poses", "expected a non-empty list of [x, y, theta] poses")
+    if not np.all(np.isfinite(p)):
+        k = int(np.flatnonzero(~np.all(np.isfinite(p), axis=1))[0])
+        raise InputError(f"poses/{k}", "pose has a NaN or infinite number")
+    if mode == "endpoints" or len(p) == 1:
+        return np.ascontiguousarray(p)
+    parts = [p[:1]]
+    for k in range(1, len(p)):
+        try:
+            parts.append(arc_between(p[k - 1], p[k], scene, resolution))
+        except InputError as exc:
+            raise InputError(f"poses/{k}", exc.problem) from None
+    return np.ascontiguousarray(np.concatenate(parts))
+
+
+def clopper_pearson(hits: int, n: int, alpha: float) -> tuple[float, float]:
+    """Two-sided exact binomial interval for ``hits`` out of ``n`` at level ``1 - alpha``.
+
+    >>> lo, hi = clopper_pearson(0, 100, 0.05); lo, round(hi, 4)
+    (0.0, 0.0362)
+    """
+    from scipy.stats import beta
+
+    lo = 0.0 if hits == 0 else float(beta.ppf(alpha / 2, hits, n - hits + 1))
+    hi = 1.0 if hits == n else float(beta.ppf(1 - alpha / 2, hits + 1, n - hits))
+    return lo, hi
+
+
+def obstacle_hits(scene: Scene, poses: np.ndarray, ob: PreparedObstacle, n: int,
+                  rng: np.random.Generator) -> int:
+    """How many of ``n`` sampled poses of one obstacle the footprint at ``poses`` touches."""
+    from muexact.planning.geometry import Footprint, _collide_kernel
+
+    fp = Footprint(scene.footprint)
+    samples = ob.sample(n, rng)
+    parts = [pieces_of_samples(ob, samples, np.arange(n))]
+    ps, _ = merge_pieces(parts, n)
+    res = _collide_kernel(poses, np.arange(n, dtype=np.int64), fp.verts, fp.nv, fp.centroid,
+                          ps.start, ps.verts, ps.nv, ps.aabb)
+    return int(res.sum())
+
+
+def _down(x: Fraction) -> float:
+    f = float(x)
+    return max(0.0, math.nextafter(f, -math.inf)) if Fraction(f) > x else f
+
+
+def _up(x: Fraction) -> float:
+    f = float(x)
+    return min(1.0, math.nextafter(f, math.inf)) if Fraction(f) < x else f
+
+
+def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: float = 0.99,
+                 rng: Any = None, mc_samples: int = 10000, samples: int = SAMPLES,
+                 resolution: float = SWEPT_RESOLUTION) -> CertifiedPCollision:
+    """Certified collision probability of the path through ``poses`` (see the module docstring).
+
+    >>> from muexact.planning.sceneio import builtin_scene
+    >>> s = builtin_scene("BL")
+    >>> r = certify_path(s, [s.start], mode="endpoints", rng=0)
+    >>> (r.lower, r.mc, r.lower <= r.estimate <= r.upper)
+    (0.0, 0.0, True)
+    """
+    if isinstance(confidence, bool) or not isinstance(confidence, (int, float)) \
+            or not 0 < confidence < 1:
+        raise ParameterError("confidence", f"must be strictly between 0 and 1, got {confidence!r}")
+    for name, v in (("samples", samples), ("mc_samples", mc_samples)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise ParameterError(name, f"must be a positive integer, got {v!r}")
+    pts = checked_poses(scene, poses, mode, resolution)
+    gen = as_generator(rng)
+    g_obst, g_mc = gen.spawn(2)
+    prepared = [(i, j, k, PreparedObstacle.of(o)) for i, j, k, o in scene.obstacles()]
+    n_random = sum(1 for *_, ob in prepared if ob.random)
+    alpha = (1 - confidence) / max(1, n_random)
+    point: dict[tuple[int, int, int], Fraction] = {}
+    bounds: dict[tuple[int, int, int], Interval] = {}
+    for i, j, k, ob in prepared:
+        if ob.random:
+            h = obstacle_hits(scene, pts, ob, int(samples), g_obst)
+            lo, hi = clopper_pearson(h, int(samples), alpha)
+            point[(i, j, k)] = Fraction(h, int(samples))
+            bounds[(i, j, k)] = Interval(Fraction(lo), Fraction(hi))
+        else:
+            h = obstacle_hits(scene, pts, ob, 1, g_obst)
+            point[(i, j, k)] = Fraction(h)
+            bounds[(i, j, k)] = Interval(Fraction(h), Fraction(h))
+    est_terms = []
+    int_terms = []
+    for i, m in enumerate(scene.maps):
+        est_terms.append([(s.p, [point[(i, j, k)] for k in range(len(s.obstacles))])
+                          for j, s in enumerate(m.scenarios)])
+        int_terms.append([(s.p, [bounds[(i, j, k)] for k in range(len(s.obstacles))])
+                          for j, s in enumerate(m.scenarios)])
+    estimate = collision_probability(est_terms, Fraction(1))
+    interval = collision_probability(int_terms, Interval(Fraction(1), Fraction(1)))
+    if not isinstance(interval, Interval):  # no maps at all
+        interval = Interval(Fraction(interval), Fraction(interval))
+    mc_pool = WorldPool(scene, int(mc_samples), g_mc)
+    mc = float(np.count_nonzero(mc_pool.collides_all(pts))) / int(mc_samples)
+    return CertifiedPCollision(
+        estimate=float(estimate), lower=_down(Fraction(interval.lower)),
+        upper=_up(Fraction(interval.upper)), confidence=float(confidence), mc=mc, mode=mode,
+        samples=int(samples), mc_samples=int(mc_samples), random_obstacles=n_random,
+        checked_poses=len(pts))
