@@ -10,16 +10,40 @@ from muexact.sequential.config import (
     sprt_config,
     ztest_config,
 )
+from muexact.sequential.designed import (
+    DesignConfig,
+    DesignedTest,
+    design,
+    design_config,
+    most_powerful_fixed,
+    table_from_boundaries,
+)
 from muexact.sequential.oc import (
     OperatingCharacteristic,
     oc_curve,
     operating_characteristic,
     p_safe,
 )
+from muexact.sequential.sampling import BatchSampler, Bernoulli, batch_model
+from muexact.sequential.sprt import SPRTResult, sprt
 from muexact.sequential.table import DecisionTable, decision_table
+from muexact.sequential.ztest import ZTestResult, ztest
 
 __all__ = [
+    "BatchSampler",
+    "Bernoulli",
     "DecisionTable",
+    "DesignConfig",
+    "DesignedTest",
+    "SPRTResult",
+    "ZTestResult",
+    "batch_model",
+    "design",
+    "design_config",
+    "most_powerful_fixed",
+    "sprt",
+    "table_from_boundaries",
+    "ztest",
     "OperatingCharacteristic",
     "PaperSettings",
     "SPRTConfig",
