@@ -1,0 +1,127 @@
+"""``muexact oc``: the exact operating characteristic of a sequential test at one true ``p``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+HELP = "exact OC of the SPRT, the z-test or the designed test: P(safe), expected samples"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--test", choices=("sprt", "ztest", "designed"), default="sprt",
+                   help="which test (default: sprt, Algorithm 1)")
+    p.add_argument("--p-max", required=True, help="the chance constraint, e.g. 0.1 or 1/10")
+    p.add_argument("--true-p", required=True,
+                   help="the true collision probability; read exactly (\"11/100\", \"0.09\")")
+    p.add_argument("--half-width", help="indifference half-width d (default: the paper's)")
+    p.add_argument("--alpha", help="type-I error rate (default 0.05)")
+    p.add_argument("--beta", help="type-II error rate of the SPRT (default 0.2)")
+    p.add_argument("--max-samples", type=int, help="N_max (default 300 or 250)")
+    p.add_argument("--step", type=int, help="samples between checks (default 10)")
+    p.add_argument("--first-step", type=int,
+                   help="samples before the first check (SPRT, designed)")
+    p.add_argument("--initial-samples", type=int, help="size of the z-test's first batch")
+    p.add_argument("--conservative", choices=("I", "II"),
+                   help="SPRT: undecided -> unsafe (I, default) or safe (II)")
+    p.add_argument("--region", choices=("around", "below"),
+                   help="designed: indifference region around p_max or just below it")
+    p.add_argument("--power-fraction",
+                   help="designed: required share of the fixed-sample power ceiling (0.9)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+_OPTIONS = {
+    "sprt": ("half_width", "alpha", "beta", "max_samples", "step", "first_step", "conservative"),
+    "ztest": ("alpha", "max_samples", "step", "initial_samples", "half_width", "beta"),
+    "designed": ("half_width", "alpha", "max_samples", "step", "first_step", "region",
+                 "power_fraction"),
+}
+
+
+def _options(args: argparse.Namespace) -> dict[str, Any]:
+    from muexact.errors import ParameterError
+
+    given = {k: getattr(args, k) for k in
+             ("half_width", "alpha", "beta", "max_samples", "step", "first_step",
+              "initial_samples", "conservative", "region", "power_fraction")
+             if getattr(args, k) is not None}
+    allowed = _OPTIONS[args.test]
+    for key in given:
+        if key not in allowed:
+            flag = "--" + key.replace("_", "-")
+            raise ParameterError(flag, f"is not an option of the {args.test} test")
+    return given
+
+
+def run(args: argparse.Namespace) -> int:
+    from muexact import jsonio
+    from muexact.sequential.config import as_fraction
+    from muexact.sequential.oc import operating_characteristic
+    from muexact.sequential.table import decision_table
+
+    options = _options(args)
+    true_p = as_fraction(args.true_p, "--true-p")
+    extra: dict[str, Any] = {}
+    if args.test == "designed":
+        from muexact.sequential.designed import design
+
+        designed = design(args.p_max, **options)
+        table = designed.table
+        extra["design"] = {
+            "type_one_at_p0": designed.type_one,
+            "power_at_p1": designed.power,
+            "power_ceiling": designed.ceiling.power,
+            "accept": list(designed.accept),
+            "reject": list(designed.reject),
+            "method": designed.method,
+        }
+    else:
+        table = decision_table(args.test, args.p_max, **options)
+    oc = operating_characteristic(table, true_p)
+    cfg = table.config
+    settings: dict[str, Any] = {"p_max": cfg.p_max, "alpha": cfg.alpha,
+                                "max_samples": cfg.max_samples, "step": cfg.step}
+    if hasattr(cfg, "p0"):
+        settings.update(p0=cfg.p0, p1=cfg.p1)
+    for key in ("beta", "half_width", "first_step", "initial_samples", "conservative", "region"):
+        if hasattr(cfg, key):
+            settings[key] = getattr(cfg, key)
+    result = {
+        "test": args.test,
+        "true_p": true_p,
+        "p_safe": float(oc.p_safe),
+        "p_safe_exact": oc.p_safe,
+        "p_unsafe": float(oc.p_unsafe),
+        "expected_samples": float(oc.expected_samples),
+        "expected_samples_exact": oc.expected_samples,
+        "settings": settings,
+        "checkpoints": list(table.checkpoints),
+        "stopping": [
+            {"samples": c, "probability": float(s)}
+            for c, s in zip(table.checkpoints, oc.stop_probability, strict=True) if s
+        ],
+        **extra,
+    }
+    if args.json:
+        sys.stdout.write(jsonio.dumps_pretty(result))
+        return 0
+    out = sys.stdout
+    out.write(f"test {args.test}, p_max = {cfg.p_max}, true p = {true_p}\n")
+    if hasattr(cfg, "p0"):
+        out.write(f"  p0 = {cfg.p0}, p1 = {cfg.p1}, alpha = {cfg.alpha}, N_max = "
+                  f"{cfg.max_samples}, step = {cfg.step}, check points {table.checkpoints[0]}"
+                  f"..{table.checkpoints[-1]}\n")
+    else:
+        out.write(f"  alpha = {cfg.alpha}, z = {cfg.z}, N_max = {cfg.max_samples}, step = "
+                  f"{cfg.step}, first batch {cfg.initial_samples}\n")
+    out.write(f"P(safe)          = {float(oc.p_safe):.12g}\n")
+    out.write(f"E[samples]       = {float(oc.expected_samples):.10g}\n")
+    mode = max(zip(oc.stop_probability, table.checkpoints, strict=True))
+    out.write(f"most likely stop = {mode[1]} samples (probability {float(mode[0]):.4g})\n")
+    if "design" in extra:
+        d = extra["design"]
+        out.write(f"designed: type-I at p0 = {float(d['type_one_at_p0']):.6g}, power at p1 = "
+                  f"{float(d['power_at_p1']):.6g} (ceiling {float(d['power_ceiling']):.6g})\n")
+    return 0
