@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from muexact.errors import ParameterError
 from muexact.planning.scene import Scene
 
 #: Width (m) of the band around touching where the kernel and shapely may disagree.
@@ -379,7 +380,7 @@ def collide_worlds(footprint: Footprint, poses: np.ndarray, pieces: PieceSet,
                           pieces.start, pieces.verts, pieces.nv, pieces.aabb)
     if w.size and res.min() < 0:
         bad = int(w[np.argmin(res)])
-        raise IndexError(f"world index {bad} out of range 0..{pieces.worlds - 1}")
+        raise ParameterError("worlds", f"world index {bad} out of range 0..{pieces.worlds - 1}")
     return res.view(np.bool_)
 
 

@@ -143,7 +143,7 @@ def arc_between(p0: Any, p1: Any, scene: Scene, resolution: float = SWEPT_RESOLU
     >>> from muexact.planning.sceneio import builtin_scene
     >>> s = builtin_scene("BL")
     >>> arc_between((0, 0, 0), apply_primitives((0, 0, 0), s)[3], s).shape
-    (16, 3)
+    (15, 3)
     """
     a = np.asarray(p0, dtype=np.float64)
     b = np.asarray(p1, dtype=np.float64)

@@ -181,7 +181,7 @@ class WorldPool:
                               ps.aabb)
         if res.size and res.min() < 0:
             bad = int(w[np.argmin(res)])
-            raise IndexError(f"world index {bad} out of range 0..{self.size - 1}")
+            raise ParameterError("worlds", f"world index {bad} out of range 0..{self.size - 1}")
         return res.view(np.bool_)
 
     def collides_all(self, poses: np.ndarray) -> np.ndarray:

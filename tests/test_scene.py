@@ -1,0 +1,160 @@
+"""Scenes and the muexact-scene/1 format: the paper's problems, round trips, bad input."""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import pytest
+
+from muexact.errors import FormatError, InputError
+from muexact.planning.scene import Scene, placed_polygon
+from muexact.planning.sceneio import (
+    BUILTIN,
+    builtin_scene,
+    dump_scene,
+    load_scene,
+    parse_scene,
+    scene_to_json,
+)
+from muexact.schemas import load_schema
+
+SHARED = Path("/work/shared/scenarios/paper_scenarios.json")
+
+
+def doc(**changes: Any) -> dict[str, Any]:
+    d = copy.deepcopy(scene_to_json(builtin_scene("MG-HU")))
+    d.update(changes)
+    return d
+
+
+@pytest.mark.parametrize("name", BUILTIN)
+def test_builtins_round_trip_and_match_the_schema(name: str, tmp_path: Path) -> None:
+    scene = builtin_scene(name)
+    d = scene_to_json(scene)
+    jsonschema.validate(d, load_schema("muexact-scene-1"))
+    assert parse_scene(d) == scene
+    path = tmp_path / "s.json"
+    dump_scene(scene, path)
+    assert load_scene(path) == scene
+    assert load_scene(name.lower()) is scene
+
+
+def test_shipped_copy_matches_the_shared_settings() -> None:
+    if not SHARED.exists():  # CI without /work/shared: the copy is all there is
+        assert builtin_scene("BL").maps
+        return
+    shipped = Path(__file__).parents[1] / "muexact/planning/data/paper_scenarios.json"
+    assert json.loads(shipped.read_text()) == json.loads(SHARED.read_text())
+
+
+def test_paper_conventions() -> None:
+    mghu = builtin_scene("MG-HU")
+    assert mghu.footprint_centroid == pytest.approx((0.314, 0.15))
+    first = mghu.maps[0].scenarios[0].obstacles[0]
+    assert placed_polygon(first.polygon, first.mean).bounds == pytest.approx((7, 2, 10, 5))
+    assert [s.p for s in mghu.maps[1].scenarios] == [Fraction(3, 10), Fraction(7, 10)]
+    assert mghu.goal_box == ((8.0, 9.0), (8.0, 9.0))
+    bl = builtin_scene("BL")
+    assert bl.maps[0].scenarios[0].p == Fraction(3, 20)
+    assert bl.maps[0].scenarios[1].obstacles[0].cov[0][0] == 0.25
+    assert bl.in_goal(4.5, 8.0) and not bl.in_goal(5.5, 8.5)
+    assert len(bl.angular_speeds) == 9 and bl.step_cost == 0.48
+    assert builtin_scene("BL", "0.25").p_max == Fraction(1, 4)
+
+
+def test_angular_speeds_in_degrees_or_radians() -> None:
+    d = doc()
+    d["robot"] = dict(d["robot"])
+    del d["robot"]["angular_speeds"]
+    d["robot"]["angular_speeds_deg"] = [0, 90]
+    assert parse_scene(d).angular_speeds == (0.0, math.pi / 2)
+    d["robot"]["angular_speeds"] = [0.0]
+    with pytest.raises(InputError, match="/robot/angular_speeds"):
+        parse_scene(d)
+
+
+def _bad(d: dict[str, Any], where: str) -> None:
+    with pytest.raises(InputError) as exc:
+        parse_scene(d)
+    assert exc.value.where == where, str(exc.value)
+
+
+def _obstacle(d: dict[str, Any]) -> dict[str, Any]:
+    return d["maps"][0]["scenarios"][0]["obstacles"][0]
+
+
+def test_bad_input_names_the_field() -> None:
+    _bad(doc(format="muexact-grid/1"), "/format")
+    _bad(doc(start=[5.0, 5.0]), "/start")
+    _bad(doc(start=[-1.0, 5.0, 0.0]), "/start")  # leaves the region
+    _bad(doc(start=[5.0, "x", 0.0]), "/start/1")
+    _bad(doc(goal_box={"x": [9, 8], "y": [8, 9]}), "/goal_box/x")
+    _bad(doc(goal_box={"x": [8, 9], "y": [3, 3]}), "/goal_box/y")
+    _bad(doc(goal_box={"x": [11, 12], "y": [8, 9]}), "/goal_box")
+    _bad(doc(p_max="3/2"), "/p_max")
+    _bad(doc(p_max=-0.1), "/p_max")
+    _bad(doc(static=[[[7.5, 0], [9, 0], [9, 1], [7.5, 1]]]), "/start")  # start hits it
+    _bad(doc(static=[[[1, 1], [2, 2], [1, 2], [2, 1]]]), "/static/0")  # self-intersecting
+    _bad(doc(region={"x_min": 0, "y_min": 0, "x_max": 0, "y_max": 10}), "/region")
+    d = doc()
+    d["robot"]["footprint"] = [[0, 0], [1, 1], [2, 2]]
+    _bad(d, "/robot/footprint")
+    d = doc()
+    d["robot"]["forward_speed"] = 0
+    _bad(d, "/robot/forward_speed")
+    d = doc()
+    _obstacle(d)["polygon"] = [[0, 0], [1, 1], [1, 0], [0, 1]]
+    _bad(d, "/maps/0/scenarios/0/obstacles/0/polygon")
+    d = doc()
+    _obstacle(d)["cov_diag"] = [0.1, -0.1, 0.0]
+    _bad(d, "/maps/0/scenarios/0/obstacles/0/cov_diag/1")
+    d = doc()
+    del _obstacle(d)["cov_diag"]
+    _obstacle(d)["cov"] = [[1, 0.5, 0], [0, 1, 0], [0, 0, 1]]
+    _bad(d, "/maps/0/scenarios/0/obstacles/0/cov")
+    _obstacle(d)["cov"] = [[1, 2, 0], [2, 1, 0], [0, 0, 1]]  # symmetric, not PSD
+    _bad(d, "/maps/0/scenarios/0/obstacles/0/cov")
+    d = doc()
+    _obstacle(d)["mean"] = [1e999, 0, 0]  # reads as infinity
+    _bad(d, "/maps/0/scenarios/0/obstacles/0/mean/0")
+    d = doc()
+    d["maps"][1]["scenarios"][0]["p"] = "2/10"
+    _bad(d, "/maps/1/scenarios")
+    d = doc()
+    del d["robot"]
+    _bad(d, "/robot")
+
+
+def test_non_finite_numbers_in_text_and_in_python() -> None:
+    text = json.dumps(doc()).replace('"start": [8', '"start": [NaN')
+    with pytest.raises(FormatError):
+        from muexact.planning.sceneio import loads_scene
+
+        loads_scene(text)
+    base = builtin_scene("BL")
+    with pytest.raises(InputError) as exc:
+        Scene(region=base.region, footprint=base.footprint, forward_speed=0.8,
+              angular_speeds=(0.0, math.nan), duration=0.6, step_cost=0.48, start=base.start,
+              goal_box=base.goal_box)
+    assert exc.value.where == "angular_speeds/1"
+    with pytest.raises(InputError, match="p_max"):
+        Scene(region=base.region, footprint=base.footprint, forward_speed=0.8,
+              angular_speeds=(0.0,), duration=0.6, step_cost=0.48, start=base.start,
+              goal_box=base.goal_box, p_max=0.1)  # type: ignore[arg-type]  # a float
+
+
+def test_file_errors_name_the_file(tmp_path: Path) -> None:
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(doc(p_max="2")))
+    with pytest.raises(InputError, match=r"bad\.json: /p_max"):
+        load_scene(path)
+    with pytest.raises(InputError, match="no such file"):
+        load_scene(tmp_path / "missing.json")
+    with pytest.raises(InputError, match="unknown built-in"):
+        builtin_scene("XX")
