@@ -215,8 +215,10 @@ def render_grid(
                           bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
         fig.tight_layout()
     try:
-        fig.savefig(out, dpi=150 if suffix == ".png" else 100, bbox_inches="tight",
-                    pad_inches=0.08)
+        # SVG keeps text as text (searchable, smaller files); PNG at a print-friendly resolution
+        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "muexact"}):
+            fig.savefig(out, dpi=150 if suffix == ".png" else 100, bbox_inches="tight",
+                        pad_inches=0.08, metadata={"Date": None} if suffix == ".svg" else None)
     except OSError as exc:
         raise InputError(str(out), exc.strerror or str(exc)) from None
     finally:

@@ -1,0 +1,113 @@
+"""Pictures: literal labels and gadget captions on reduced instances, panels, path overlay, CLI."""
+
+from __future__ import annotations
+
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from muexact import jsonio
+from muexact.errors import InputError
+from muexact.examples import demo_grid, demo_path
+from muexact.gridio import dump_grid
+from muexact.render import auto_panels, render_grid
+from muexact.solution import Solution
+from reductions import CNF, assignment_to_path, load_dimacs, reduce_cnf, witness_solution
+
+PAPER = CNF(3, ((1, -2, -3), (-1, -2, 3)))
+CRIMSON = "#dc143c"  # the path colour
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    w, h = struct.unpack(">II", data[16:24])
+    return w, h
+
+
+def test_reduced_instance_has_literal_labels_and_captions(tmp_path: Path) -> None:
+    problem = reduce_cnf(PAPER)
+    out = tmp_path / "ex.svg"
+    render_grid(problem, out, path=assignment_to_path(problem, [True, False, True]))
+    svg = out.read_text()
+    # every opening cell carries its literal (plus one legend entry per scenario)
+    for lit, cells in (("x1", 2), ("¬x1", 2), ("x2", 1), ("¬x2", 3), ("x3", 2), ("¬x3", 2)):
+        assert svg.count(f">{lit}<") + svg.count(f"> {lit}<") >= cells, lit
+    for caption in ("variable x1", "variable x3", "clause c1: x1 ∨ ¬x2 ∨ ¬x3",
+                    "clause c2: ¬x1 ∨ ¬x2 ∨ x3"):
+        assert caption in svg
+    assert CRIMSON in svg
+
+
+def test_no_path_no_overlay_and_plain_instances(tmp_path: Path) -> None:
+    problem = reduce_cnf(PAPER)
+    render_grid(problem, tmp_path / "bare.svg")
+    assert CRIMSON not in (tmp_path / "bare.svg").read_text()
+    render_grid(demo_grid(), tmp_path / "demo.svg", path=demo_path(), title="two doors")
+    svg = (tmp_path / "demo.svg").read_text()
+    assert "upper door blocked (p=1/10)" in svg and "two doors" in svg and CRIMSON in svg
+    assert "nothing injected" not in svg  # a scenario without obstacles draws nothing
+
+
+def test_auto_panels() -> None:
+    assert auto_panels(35, 3) == 1
+    assert auto_panels(7, 5) == 1
+    assert auto_panels(849, 3) == 7
+    assert auto_panels(10021, 3) == 12
+    assert auto_panels(100, 100) == 1
+
+
+def test_wide_instance_is_cut_into_panels(tmp_path: Path) -> None:
+    cnf = load_dimacs("/work/shared/benchmarks/satlib/uf20-91/uf20-01.cnf")
+    problem = reduce_cnf(cnf)
+    out, one = tmp_path / "uf20.png", tmp_path / "uf20-one.png"
+    render_grid(problem, out)
+    render_grid(problem, one, panels=1)
+    w, h = png_size(out)
+    w1, h1 = png_size(one)
+    assert w / h < 4 < w1 / h1  # seven stacked panels instead of one 849 x 3 sliver
+
+
+def test_bad_arguments(tmp_path: Path) -> None:
+    problem = reduce_cnf(PAPER)
+    with pytest.raises(InputError, match=r"\.svg or \.png"):
+        render_grid(problem, tmp_path / "x.jpg")
+    with pytest.raises(InputError, match="positive integer"):
+        render_grid(problem, tmp_path / "x.svg", panels=0)
+    with pytest.raises(InputError, match="does not exist|No such file"):
+        render_grid(problem, tmp_path / "no" / "x.png")
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "muexact", *args], capture_output=True,
+                          text=True, timeout=120)
+
+
+def test_cli_render(tmp_path: Path) -> None:
+    problem = reduce_cnf(PAPER)
+    inst, sol = tmp_path / "ex.json", tmp_path / "sol.json"
+    dump_grid(problem, inst)
+    jsonio.write_text(sol, jsonio.dumps(witness_solution(problem, [1, -2, 3]).to_json()))
+    r = run_cli("render", str(inst), "--solution", str(sol), "-o", str(tmp_path / "ex.png"))
+    assert r.returncode == 0, r.stderr
+    assert png_size(tmp_path / "ex.png")[0] > 500
+    r = run_cli("render", str(inst), "-o", str(tmp_path / "ex.svg"), "--title", "Fig. 4")
+    assert r.returncode == 0 and "Fig. 4" in (tmp_path / "ex.svg").read_text()
+    before = inst.read_text()
+    for args, msg in (
+        ((str(inst), "-o", str(inst)), "overwrite"),
+        ((str(inst), "--solution", str(sol), "-o", str(sol)), "overwrite"),
+        ((str(inst), "-o", str(tmp_path / "ex.gif")), ".svg or .png"),
+        ((str(tmp_path / "none.json"), "-o", str(tmp_path / "n.svg")), "no such file"),
+        ((str(inst), "-o", str(tmp_path / "p.svg"), "--panels", "0"), "at least 1"),
+    ):
+        r = run_cli("render", *args)
+        assert r.returncode == 2 and msg in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert inst.read_text() == before
+    off = tmp_path / "off.json"
+    jsonio.write_text(off, jsonio.dumps(Solution("feasible", path=((0, 1), (-1, 1))).to_json()))
+    r = run_cli("render", str(inst), "--solution", str(off), "-o", str(tmp_path / "o.svg"))
+    assert r.returncode == 2 and "leaves the grid" in r.stderr
