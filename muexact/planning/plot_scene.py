@@ -41,8 +41,8 @@ def plot_scene(scene: Scene, pool: WorldPool | None = None, poses: Any = None, a
 
     >>> from muexact.planning.sceneio import builtin_scene
     >>> ax = plot_scene(builtin_scene("BL"), samples=5)
-    >>> ax.get_xlim()
-    (-0.2, 10.2)
+    >>> [float(v) for v in ax.get_xlim()]
+    [-0.2, 10.2]
     """
     from matplotlib.figure import Figure
     from matplotlib.patches import Rectangle
