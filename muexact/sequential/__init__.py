@@ -24,7 +24,13 @@ from muexact.sequential.oc import (
     operating_characteristic,
     p_safe,
 )
-from muexact.sequential.sampling import BatchSampler, Bernoulli, batch_model
+from muexact.sequential.sampling import (
+    BatchSampler,
+    Bernoulli,
+    TableResult,
+    batch_model,
+    run_table,
+)
 from muexact.sequential.sprt import SPRTResult, sprt
 from muexact.sequential.table import DecisionTable, decision_table
 from muexact.sequential.ztest import ZTestResult, ztest
@@ -36,11 +42,13 @@ __all__ = [
     "DesignConfig",
     "DesignedTest",
     "SPRTResult",
+    "TableResult",
     "ZTestResult",
     "batch_model",
     "design",
     "design_config",
     "most_powerful_fixed",
+    "run_table",
     "sprt",
     "table_from_boundaries",
     "ztest",

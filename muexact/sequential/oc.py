@@ -86,7 +86,8 @@ def _binom_pmf(m: int, p: float) -> np.ndarray:
         return (j == m).astype(float)
     logc = np.array([math.lgamma(m + 1) - math.lgamma(i + 1) - math.lgamma(m - i + 1)
                      for i in range(m + 1)])
-    return np.exp(logc + j * math.log(p) + (m - j) * math.log1p(-p))
+    pmf = np.exp(logc + j * math.log(p) + (m - j) * math.log1p(-p))
+    return pmf / pmf.sum()  # removes the lgamma rounding (relative 1e-14)
 
 
 def _oc_float(table: DecisionTable, p: float) -> OperatingCharacteristic:

@@ -63,13 +63,56 @@ class batch_model:  # noqa: N801 - used as a decorator
         return self.fn(k, rng)
 
 
-def count_collisions(model: Model, k: int, rng: np.random.Generator) -> int:
-    """Draw ``k`` samples from ``model`` and return how many collide."""
-    if isinstance(model, BatchSampler):
-        out = np.asarray(model.draw(k, rng))
-        if out.shape != (k,):
-            raise ParameterError("model", f"a batch of {k} samples has shape {out.shape}")
-        return int(np.count_nonzero(out))
+def collision_counter(model: Model) -> Callable[[int, np.random.Generator], int]:
+    """A function ``(k, rng) -> collisions among k new samples`` for ``model`` (checked once)."""
+    draw = getattr(model, "draw", None)
+    if callable(draw):
+        def batch(k: int, rng: np.random.Generator) -> int:
+            out = np.asarray(draw(k, rng))
+            if out.shape != (k,):
+                raise ParameterError("model", f"a batch of {k} samples has shape {out.shape}")
+            return int(np.count_nonzero(out))
+        return batch
     if not callable(model):
         raise ParameterError("model", "must be a callable f(rng) or have draw(k, rng)")
-    return sum(1 for _ in range(k) if model(rng))
+
+    def single(k: int, rng: np.random.Generator) -> int:
+        return sum(1 for _ in range(k) if model(rng))
+    return single
+
+
+def count_collisions(model: Model, k: int, rng: np.random.Generator) -> int:
+    """Draw ``k`` samples from ``model`` and return how many collide."""
+    return collision_counter(model)(k, rng)
+
+
+@dataclass(frozen=True)
+class TableResult:
+    """Outcome of running a decision table: ``reason`` is ``decided`` or ``budget`` (N_max)."""
+
+    safe: bool
+    samples: int
+    collisions: int
+    reason: str
+
+
+def run_table(table: Any, model: Model, rng: np.random.Generator) -> TableResult:
+    """Run any ``DecisionTable`` (e.g. the designed test) on ``model``, check point by check point.
+
+    >>> from muexact.sequential import decision_table
+    >>> r = run_table(decision_table("sprt", "0.1"), Bernoulli(1.0), np.random.default_rng(0))
+    >>> r.safe, r.samples
+    (False, 8)
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise ParameterError("rng", "must be a numpy.random.Generator")
+    count = collision_counter(model)
+    n = k = 0
+    last = len(table.checkpoints) - 1
+    for i, c in enumerate(table.checkpoints):
+        k += count(c - n, rng)
+        n = c
+        v = int(table.verdict[i][k])
+        if v:
+            return TableResult(v > 0, n, k, "budget" if i == last else "decided")
+    raise AssertionError("the last row of a decision table decides every count")  # pragma: no cover

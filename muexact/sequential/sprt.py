@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
 from muexact.errors import ParameterError
 from muexact.sequential.config import SPRTConfig, sprt_config
-from muexact.sequential.sampling import Model, count_collisions
+from muexact.sequential.sampling import Model, collision_counter
 
 
 @dataclass(frozen=True)
@@ -51,7 +52,7 @@ def sprt(
     if config is None:
         if p_max is None:
             raise ParameterError("p_max", "give p_max or a config")
-        config = sprt_config(p_max, **options)
+        config = _config(p_max, options)
     elif p_max is not None or options:
         raise ParameterError("config", "give either a config or p_max with options, not both")
     p0, p1 = float(config.p0), float(config.p1)
@@ -60,11 +61,12 @@ def sprt(
     lo = math.log(float(config.beta) / (1.0 - float(config.alpha)))
     hi = math.log((1.0 - float(config.beta)) / float(config.alpha))
     n_max = config.max_samples
+    count = collision_counter(model)
     llr, n, k = 0.0, 0, 0
     batch = config.first_step
     while True:
         m = min(batch, n_max - n)
-        c = count_collisions(model, m, rng)
+        c = count(m, rng)
         n += m
         k += c
         llr += c * hit + (m - c) * clean
@@ -84,3 +86,16 @@ def sprt(
             worst = k + n_max - n
             if worst * hit + (n_max - worst) * clean > lo:
                 return SPRTResult(True, n, k, llr, "unreachable")
+
+
+@lru_cache(maxsize=256)
+def _cached(p_max: Any, options: tuple[tuple[str, Any], ...]) -> SPRTConfig:
+    return sprt_config(p_max, **dict(options))
+
+
+def _config(p_max: Any, options: dict[str, Any]) -> SPRTConfig:
+    """The validated settings, memoised for hashable arguments (runs repeat them)."""
+    try:
+        return _cached(p_max, tuple(sorted(options.items())))
+    except TypeError:  # unhashable argument
+        return sprt_config(p_max, **options)

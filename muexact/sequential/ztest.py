@@ -7,13 +7,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
 from muexact.errors import ParameterError
 from muexact.sequential.config import ZTestConfig, ztest_config
-from muexact.sequential.sampling import Model, count_collisions
+from muexact.sequential.sampling import Model, collision_counter
 
 
 @dataclass(frozen=True)
@@ -46,17 +47,18 @@ def ztest(
     if config is None:
         if p_max is None:
             raise ParameterError("p_max", "give p_max or a config")
-        config = ztest_config(p_max, **options)
+        config = _config(p_max, options)
     elif p_max is not None or options:
         raise ParameterError("config", "give either a config or p_max with options, not both")
     q = 1.0 - float(config.p_max)
     n_max = config.max_samples
+    count = collision_counter(model)
     log_inv = math.log(1.0 / float(config.alpha))
     n = k = 0
     batch = config.initial_samples
     while True:
         m = min(batch, n_max - n)
-        k += count_collisions(model, m, rng)
+        k += count(m, rng)
         n += m
         batch = config.step
         clean = n - k
@@ -70,3 +72,16 @@ def ztest(
             return ZTestResult(False, n, k, slack, "budget")
         if q > (n_max - n + clean) / n_max - slack:
             return ZTestResult(False, n, k, slack, "unreachable")
+
+
+@lru_cache(maxsize=256)
+def _cached(p_max: Any, options: tuple[tuple[str, Any], ...]) -> ZTestConfig:
+    return ztest_config(p_max, **dict(options))
+
+
+def _config(p_max: Any, options: dict[str, Any]) -> ZTestConfig:
+    """The validated settings, memoised for hashable arguments (runs repeat them)."""
+    try:
+        return _cached(p_max, tuple(sorted(options.items())))
+    except TypeError:  # unhashable argument
+        return ztest_config(p_max, **options)
