@@ -64,6 +64,22 @@ def _caption(gadget: Any, room_pt: float, font: float) -> str:
     return long if len(long) * 0.6 * font <= room_pt else short
 
 
+def _panel_bounds(width: int, panels: int, cuts: Sequence[int]) -> list[int]:
+    """Column bounds of ``panels`` panels; each inner bound snaps to the nearest preferred cut
+    (a gadget's first column) so that no gadget is split between panels."""
+    bounds = [0]
+    for k in range(1, panels):
+        target = round(k * width / panels)
+        best = min((c for c in cuts if c > bounds[-1]), key=lambda c: abs(c - target),
+                   default=target)
+        if abs(best - target) > width / (2 * panels):
+            best = target
+        if bounds[-1] < best < width:
+            bounds.append(best)
+    bounds.append(width)
+    return bounds
+
+
 def render_grid(
     problem: GridProblem,
     out: str | os.PathLike[str],
@@ -96,10 +112,10 @@ def render_grid(
     npan = auto_panels(w, h) if panels is None else panels
     if isinstance(npan, bool) or not isinstance(npan, int) or npan < 1:
         raise InputError("panels", f"must be a positive integer, got {panels!r}")
-    npan = min(npan, w)
-    span = math.ceil(w / npan)
-    npan = math.ceil(w / span)
     lit_labels, gadgets = _reduction_view(problem)
+    bounds = _panel_bounds(w, min(npan, w), [g.x0 for g in gadgets])
+    npan = len(bounds) - 1
+    span = max(bounds[k + 1] - bounds[k] for k in range(npan))
     if labels is None:
         labels = lit_labels or {
             (i, j): s.name
@@ -157,15 +173,16 @@ def render_grid(
     fig, axes = plt.subplots(npan, 1, figsize=(fig_w, fig_h), squeeze=False)
     fine = cell_pt >= 7
     font = min(9.0, 0.38 * cell_pt)
+    tick_font = max(4.0, min(8.0, font))
     for k in range(npan):
         ax = axes[k][0]
-        lo, hi = k * span, min(w, (k + 1) * span)
+        lo, hi = bounds[k], bounds[k + 1]
         ax.imshow(img, origin="lower", extent=(0, w, 0, h), interpolation="nearest",
                   aspect="equal")
         ax.set_xlim(lo, lo + span)
         ax.set_ylim(0, h)
         ax.set_yticks([])
-        ax.tick_params(length=0, labelsize=max(4.0, min(8.0, font)))
+        ax.tick_params(length=0, labelsize=tick_font)
         if fine:
             ax.vlines(range(lo, hi + 1), 0, h, color="#cccccc", linewidth=0.5, zorder=1)
             ax.hlines(range(h + 1), lo, hi, color="#cccccc", linewidth=0.5, zorder=1)
@@ -179,9 +196,12 @@ def render_grid(
                     ax.text(x + 0.5, y + 0.5, text, ha="center", va="center", fontsize=font,
                             zorder=6, bbox={"boxstyle": "round,pad=0.15", "facecolor": "white",
                                             "alpha": 0.75, "linewidth": 0})
-        ticks = [(g.x0 + g.width / 2, _caption(g, g.width * cell_pt, font)) for g in gadgets
-                 if lo <= g.x0 + g.width / 2 < hi]
-        if gadgets and len(ticks) * 2.5 * font <= (hi - lo) * cell_pt:
+        ticks = [(g.x0 + g.width / 2, _caption(g, g.width * cell_pt, tick_font))
+                 for g in gadgets if lo <= g.x0 + g.width / 2 < hi]
+        # gadget captions only when every one fits under its gadget
+        fits = all(len(_caption(g, g.width * cell_pt, tick_font)) * 0.6 * tick_font
+                   <= g.width * cell_pt for g in gadgets)
+        if ticks and fits:
             ax.set_xticks([t for t, _ in ticks], [s for _, s in ticks])
             for g in gadgets:
                 if lo < g.x0 < hi:
@@ -190,6 +210,13 @@ def render_grid(
             ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True, nbins=10))
         for side in ("top", "right", "bottom", "left"):
             ax.spines[side].set_linewidth(0.6)
+        if hi < lo + span:  # a shorter last panel: blank out what lies beyond its columns
+            ax.add_patch(Rectangle((hi, -0.05 * h), lo + span - hi + 1, 1.1 * h,
+                                   facecolor="white", edgecolor="none", zorder=10,
+                                   clip_on=False))
+            ax.spines["top"].set_bounds(lo, hi)
+            ax.spines["bottom"].set_bounds(lo, hi)
+            ax.spines["right"].set_position(("data", hi))
         mark = max(4.0, min(11.0, 0.7 * cell_pt))
         sx0, sy0 = problem.start
         ax.plot(sx0 + 0.5, sy0 + 0.5, marker="^", markersize=mark, color="black",
