@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -321,6 +322,10 @@ class _Designer:
         return p_safe, e_n
 
 
+#: the keyword options of ``design_config``
+DESIGN_OPTIONS = ("half_width", "alpha", "max_samples", "step", "first_step", "region",
+                  "power_fraction")
+
 #: the search's fixed budgets (deterministic: no time-based cut-offs)
 LAMBDA1_GRID = tuple(np.round(np.arange(-1.5, 2.51, 0.2), 10))  # log10(lambda1 / N_max)
 BISECTION_STEPS = 10
@@ -359,6 +364,26 @@ def _canonical(accept: tuple[int, ...]) -> tuple[int, ...]:
 
 
 def design(p_max: Any, **options: Any) -> DesignedTest:
+    """Design boundaries for ``p_max`` (memoised for hashable arguments; see ``_design``).
+
+    >>> design("0.1").table.test
+    'designed'
+    """
+    for key in options:
+        if key not in DESIGN_OPTIONS:
+            raise ParameterError(key, "is not an option of the designed test")
+    try:
+        return _design_cached(p_max, tuple(sorted(options.items())))
+    except TypeError:  # an unhashable argument
+        return _design(p_max, **options)
+
+
+@lru_cache(maxsize=64)
+def _design_cached(p_max: Any, options: tuple[tuple[str, Any], ...]) -> DesignedTest:
+    return _design(p_max, **dict(options))
+
+
+def _design(p_max: Any, **options: Any) -> DesignedTest:
     """Design boundaries for ``p_max`` (options as ``design_config``) and certify them exactly.
 
     Search: for each ``lambda1`` of a fixed grid, bisect ``lambda0`` to the smallest value whose
@@ -366,7 +391,7 @@ def design(p_max: Any, **options: Any) -> DesignedTest:
     by single-boundary moves; certify the result with the exact DP (falling back to the next
     candidate, and finally to the curtailed fixed-sample test, which is always feasible).
 
-    >>> t = design("0.1")
+    >>> t = _design("0.1")
     >>> t.type_one <= t.config.alpha, t.power >= t.config.power_fraction * t.ceiling.power
     (True, True)
     """
