@@ -226,6 +226,9 @@ class _Designer:
         for p in pts:
             w[self.ps.index(p)] += 1.0 / len(pts)
         self.w = w
+        if self.ps[0] != 0.0:
+            raise AssertionError("p = 0 is an objective point")  # pragma: no cover
+        self.positive = list(range(1, len(self.ps)))
         self.post: list[np.ndarray] = []  # posterior weights, shape (P, n+1) per check point
         self.log_z: list[np.ndarray] = []
         for n in self.cps:
@@ -296,8 +299,13 @@ class _Designer:
     def evaluate(
         self, accept: tuple[int, ...], reject: tuple[int, ...]
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Float ``P_p(safe)`` and ``E_p[N]`` at every p of ``self.ps`` (one vectorised DP)."""
-        npts = len(self.ps)
+        """Float ``P_p(safe)`` and ``E_p[N]`` at every p of ``self.ps`` (one vectorised DP).
+
+        ``p = 0`` (always among the points) is done in closed form: no collision ever occurs,
+        so the test stops at the first check point with ``s_i >= 0`` (or ``u_i = 0``).
+        """
+        rows = self.positive
+        npts = len(rows)
         live = np.ones((npts, 1))
         prev = 0
         p_safe = np.zeros(npts)
@@ -305,7 +313,7 @@ class _Designer:
         lo = 0  # live[:, t] is the mass on lo + t collisions
         for n, s, u in zip(self.cps, accept, reject, strict=True):
             pmf = self.pmf[n - prev]
-            new = np.array([np.convolve(live[r], pmf[r]) for r in range(npts)])
+            new = np.array([np.convolve(live[r], pmf[q]) for r, q in enumerate(rows)])
             a = min(max(s + 1 - lo, 0), new.shape[1])  # new[:, :a] is safe
             b = min(max(u - lo, a), new.shape[1])  # new[:, b:] is unsafe
             safe = new[:, :a].sum(axis=1)
@@ -319,7 +327,15 @@ class _Designer:
                 live = new[:, a:b]
                 lo += a
             prev = n
-        return p_safe, e_n
+        out_safe = np.zeros(len(self.ps))
+        out_n = np.zeros(len(self.ps))
+        out_safe[rows] = p_safe
+        out_n[rows] = e_n
+        for n, s, u in zip(self.cps, accept, reject, strict=True):
+            if s >= 0 or u <= 0:
+                out_safe[0], out_n[0] = float(s >= 0), float(n)
+                break
+        return out_safe, out_n
 
 
 #: the keyword options of ``design_config``
@@ -403,8 +419,9 @@ def _design(p_max: Any, **options: Any) -> DesignedTest:
     target_f = float(target) * (1 + 1e-9)
     found: dict[Bounds, tuple[float, tuple[float, float] | None]] = {}
 
-    def score(bnd: Bounds, lams: tuple[float, float] | None) -> tuple[bool, float]:
-        ps, en = dz.evaluate(*bnd)
+    def score(bnd: Bounds, lams: tuple[float, float] | None,
+              evaluated: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[bool, float]:
+        ps, en = dz.evaluate(*bnd) if evaluated is None else evaluated
         obj = float(dz.w @ en)
         ok = bool(ps[dz.i0] <= alpha_f and ps[dz.i1] >= target_f)
         if ok and bnd not in found:
@@ -418,10 +435,10 @@ def _design(p_max: Any, **options: Any) -> DesignedTest:
         for _ in range(BISECTION_STEPS):
             mid = (lo + hi) / 2
             bnd = dz.solve(scale * 10.0**mid, lam1)
-            ps, _ = dz.evaluate(*bnd)
+            ps, en = dz.evaluate(*bnd)
             if ps[dz.i0] <= alpha_f:
                 hi = mid
-                score(bnd, (scale * 10.0**mid, lam1))
+                score(bnd, (scale * 10.0**mid, lam1), (ps, en))
             else:
                 lo = mid
     # the curtailed most powerful fixed-sample test: same OC as the fixed test, always feasible

@@ -1,0 +1,80 @@
+"""Benchmark: exact OC of one configuration at one p, and the designed boundaries, N_max = 300.
+
+Run: ``/work/venv/bin/python benchmarks/bench_oc.py [--repeats R]``. Prints medians (ms) as a
+Markdown table; targets: OC at one float p < 10 ms, designed boundaries < 1 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+from fractions import Fraction
+
+from tqdm import tqdm
+
+from muexact.sequential import decision_table, operating_characteristic
+from muexact.sequential.designed import _design
+
+
+def _median_ms(fn: Callable[[], object], repeats: int, bar: tqdm) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append((time.perf_counter() - t0) * 1e3)
+        bar.update(1)
+    return statistics.median(times)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--repeats", type=int, default=200, help="repeats of each OC timing")
+    ap.add_argument("--design-repeats", type=int, default=7, help="repeats of each design")
+    args = ap.parse_args()
+    tables = {
+        "sprt p_max=0.01 (paper, N=300)": decision_table("sprt", "0.01"),
+        "ztest p_max=0.01 (paper, N=300)": decision_table("ztest", "0.01"),
+        "designed p_max=0.01 (N=300)": decision_table("designed", "0.01"),
+        "sprt p_max=0.1, N=300": decision_table("sprt", "0.1", max_samples=300),
+        "ztest p_max=0.25, N=300": decision_table("ztest", "0.25", max_samples=300),
+        "sprt p_max=0.25, d=0.002, N=300 (wide band)": decision_table(
+            "sprt", "0.25", half_width="0.002", max_samples=300, first_step=10),
+        "designed p_max=0.1, N=300": decision_table("designed", "0.1", max_samples=300),
+    }
+    designs = {
+        "designed p_max=0.01 (N=300)": dict(p_max="0.01"),
+        "designed p_max=0.1, N=300": dict(p_max="0.1", max_samples=300),
+        "designed p_max=0.25, N=300": dict(p_max="0.25", max_samples=300),
+    }
+    total = len(tables) * (2 * args.repeats + 5) + len(designs) * args.design_repeats
+    rows = []
+    with tqdm(total=total, desc="bench_oc") as bar:
+        for name, t in tables.items():
+            p = float(t.config.p_max) * 0.9
+            fl = _median_ms(lambda t=t, p=p: operating_characteristic(t, p), args.repeats, bar)
+            q = Fraction(t.config.p_max) * Fraction(9, 10)
+            ex = _median_ms(lambda t=t, q=q: operating_characteristic(t, q), 5, bar)
+            bar.update(args.repeats - 5)
+            rows.append((name, fl, ex))
+        drows = []
+        for name, kw in designs.items():
+            kw = dict(kw)
+            p_max = kw.pop("p_max")
+            ms = _median_ms(lambda p_max=p_max, kw=kw: _design(p_max, **kw),
+                            args.design_repeats, bar)
+            drows.append((name, ms))
+    print("| configuration | OC at one float p (ms) | exact Fraction p (ms) | exact / float |")
+    print("| --- | ---: | ---: | ---: |")
+    for name, fl, ex in rows:
+        print(f"| {name} | {fl:.3f} | {ex:.1f} | {ex / fl:.0f}x |")
+    print()
+    print("| design | boundaries, exact certification included (ms) |")
+    print("| --- | ---: |")
+    for name, ms in drows:
+        print(f"| {name} | {ms:.0f} |")
+
+
+if __name__ == "__main__":
+    main()
