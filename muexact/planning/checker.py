@@ -34,8 +34,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from muexact.errors import ParameterError
+from muexact.planning.geometry import _convex_hit, _place_kernel
 
 #: the two collision-checking modes: end poses of the primitives only (as the paper), or swept
 MODES = ("swept", "endpoints")
@@ -111,7 +113,7 @@ class ChanceConstraintChecker:
         self._rng = rng
         self._size = int(pool.size)
         cps = [int(c) for c in table.checkpoints]
-        if not cps or any(b <= a for a, b in zip(cps, cps[1:])) or cps[0] < 1:
+        if not cps or any(b <= a for a, b in zip(cps, cps[1:], strict=False)) or cps[0] < 1:
             raise ParameterError("table", "checkpoints must be strictly increasing and positive")
         self._checkpoints = cps
         self._verdicts = [np.asarray(v, dtype=np.int8) for v in table.verdict]
@@ -232,6 +234,23 @@ class ChanceConstraintChecker:
         """The counters so far."""
         return CheckerStats(self.checks, self.tests, self.samples, len(self.nodes) - 1,
                             self.refused_static, self.refused_test, self.repeats)
+
+    def warm_up(self) -> None:
+        """Load (or compile) the compiled test now, on copies, leaving the checker unchanged.
+
+        Called by :func:`muexact.planning.plan` during set-up, so the search time excludes it.
+        """
+        if self.engine != "compiled":
+            return
+        self._reserve()
+        fp, ps = self.pool.footprint, self.pool.pieces
+        _test_kernel(
+            0, self._known.copy(), self._res.copy(), self._parent_arr.copy(), self._seg_off,
+            self._seg_len, self._segs.copy(), fp.verts, fp.centroid, self._pfw.copy(),
+            self._pbox.copy(), self._ubox.copy(), self._draws, self._dpos, self._cp_arr,
+            self._verdict_arr, fp.nv, ps.start, ps.verts, ps.nv, ps.aabb, self._scratch_lv,
+            self._scratch_nodes, self._scratch_mark.copy(), self._scratch_uniq,
+            self._scratch_need)
 
     # ------------------------------------------------------------------ the memo
     def _grow(self) -> None:
@@ -398,125 +417,113 @@ class ChanceConstraintChecker:
 
 
 # ---------------------------------------------------------------------- the compiled test
-def _compile() -> Any:
-    from numba import njit
-
-    from muexact.planning.geometry import _convex_hit, _place_kernel
-
-    @njit(cache=True, inline="always")
-    def seg_hit(node, w, seg_off, seg_len, pfw, pbox, ubox, fpn, start, verts,  # noqa: ANN001
-                nv, aabb):
-        """Does node's segment (footprint placed at each of its poses) hit a piece of world w?"""
-        ux0 = ubox[node, 0]
-        uy0 = ubox[node, 1]
-        ux1 = ubox[node, 2]
-        uy1 = ubox[node, 3]
-        o = seg_off[node]
-        m = seg_len[node]
-        nf = pfw.shape[1]
-        for p in range(start[w], start[w + 1]):
-            bx0 = aabb[p, 0]
-            by0 = aabb[p, 1]
-            bx1 = aabb[p, 2]
-            by1 = aabb[p, 3]
-            if bx0 > ux1 or bx1 < ux0 or by0 > uy1 or by1 < uy0:
-                continue
-            for i in range(o, o + m):
-                for f in range(nf):
-                    if (bx0 > pbox[i, f, 2] or bx1 < pbox[i, f, 0]
-                            or by0 > pbox[i, f, 3] or by1 < pbox[i, f, 1]):
-                        continue
-                    if _convex_hit(pfw[i, f], fpn[f], verts[p], nv[p]):
-                        return True
-        return False
-
-    @njit(cache=True)
-    def test_kernel(idx, known, res, parent, seg_off, seg_len, segs, fpv, fpc, pfw,  # noqa: ANN001
-                    pbox, ubox, draws, dpos, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes,
-                    mark, uniq, need):
-        """One sequential test of the path ending at row ``idx``: (outcome, drawn, checks).
-
-        Mirrors ``ChanceConstraintChecker._test_python``: for the new draws of each check point,
-        the worlds the candidate does not know are walked up the tree to the first node that
-        knows them, then down, evaluating a segment only where its prefix is still free.
-        """
-        o = seg_off[idx]
-        m = seg_len[idx]
-        _place_kernel(segs[o:o + m], fpv, fpn, fpc, pfw[o:o + m], pbox[o:o + m])
-        ubox[idx, 0] = np.inf
-        ubox[idx, 1] = np.inf
-        ubox[idx, 2] = -np.inf
-        ubox[idx, 3] = -np.inf
+@njit(cache=True, inline="always")
+def seg_hit(node, w, seg_off, seg_len, pfw, pbox, ubox, fpn, start, verts,  # noqa: ANN001
+            nv, aabb):
+    """Does node's segment (footprint placed at each of its poses) hit a piece of world w?"""
+    ux0 = ubox[node, 0]
+    uy0 = ubox[node, 1]
+    ux1 = ubox[node, 2]
+    uy1 = ubox[node, 3]
+    o = seg_off[node]
+    m = seg_len[node]
+    nf = pfw.shape[1]
+    for p in range(start[w], start[w + 1]):
+        bx0 = aabb[p, 0]
+        by0 = aabb[p, 1]
+        bx1 = aabb[p, 2]
+        by1 = aabb[p, 3]
+        if bx0 > ux1 or bx1 < ux0 or by0 > uy1 or by1 < uy0:
+            continue
         for i in range(o, o + m):
-            for f in range(pbox.shape[1]):
-                ubox[idx, 0] = min(ubox[idx, 0], pbox[i, f, 0])
-                ubox[idx, 1] = min(ubox[idx, 1], pbox[i, f, 1])
-                ubox[idx, 2] = max(ubox[idx, 2], pbox[i, f, 2])
-                ubox[idx, 3] = max(ubox[idx, 3], pbox[i, f, 3])
-        checks = 0
-        drawn = 0
-        hits = 0
-        for c in range(cps.shape[0]):
-            cp = cps[c]
-            nu = 0
-            for j in range(drawn, cp):
-                w = draws[dpos + j]
-                if not known[idx, w] and not mark[w]:
-                    mark[w] = True
-                    uniq[nu] = w
-                    nu += 1
-            for i in range(nu):
-                mark[uniq[i]] = False
-            # walk up: level l holds the worlds still unknown at the l-th node of the chain
-            levels = 0
-            cur = idx
-            nsrc = nu
-            while cur >= 0 and nsrc > 0:
-                k = 0
-                for i in range(nsrc):
-                    w = uniq[i] if levels == 0 else lv[levels - 1, i]
-                    if not known[cur, w]:
-                        lv[levels, k] = w
-                        k += 1
-                if k == 0:
-                    break
-                nodes[levels, 0] = cur
-                nodes[levels, 1] = k
-                nsrc = k
-                levels += 1
-                cur = parent[cur]
-            # walk down: evaluate each segment only in the worlds where the prefix is free
-            for lvl in range(levels - 1, -1, -1):
-                node = nodes[lvl, 0]
-                k = nodes[lvl, 1]
-                par = parent[node]
-                for i in range(k):
-                    w = lv[lvl, i]
-                    if par >= 0 and res[par, w]:
-                        res[node, w] = True
-                    else:
-                        res[node, w] = seg_hit(node, w, seg_off, seg_len, pfw, pbox, ubox, fpn,
-                                               start, verts, nv, aabb)
-                        checks += 1
-                    known[node, w] = True
-            for j in range(drawn, cp):
-                if res[idx, draws[dpos + j]]:
-                    hits += 1
-            drawn = cp
-            v = verdict[c, hits]
-            if v != 0:
-                return v, drawn, checks
-        return -1, drawn, checks
+            for f in range(nf):
+                if (bx0 > pbox[i, f, 2] or bx1 < pbox[i, f, 0]
+                        or by0 > pbox[i, f, 3] or by1 < pbox[i, f, 1]):
+                    continue
+                if _convex_hit(pfw[i, f], fpn[f], verts[p], nv[p]):
+                    return True
+    return False
 
-    return test_kernel
+@njit(cache=True)
+def _compiled_test(idx, known, res, parent, seg_off, seg_len, segs, fpv, fpc, pfw,  # noqa: ANN001
+                pbox, ubox, draws, dpos, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes,
+                mark, uniq, need):
+    """One sequential test of the path ending at row ``idx``: (outcome, drawn, checks).
 
+    Mirrors ``ChanceConstraintChecker._test_python``: for the new draws of each check point,
+    the worlds the candidate does not know are walked up the tree to the first node that
+    knows them, then down, evaluating a segment only where its prefix is still free.
+    """
+    o = seg_off[idx]
+    m = seg_len[idx]
+    _place_kernel(segs[o:o + m], fpv, fpn, fpc, pfw[o:o + m], pbox[o:o + m])
+    ubox[idx, 0] = np.inf
+    ubox[idx, 1] = np.inf
+    ubox[idx, 2] = -np.inf
+    ubox[idx, 3] = -np.inf
+    for i in range(o, o + m):
+        for f in range(pbox.shape[1]):
+            ubox[idx, 0] = min(ubox[idx, 0], pbox[i, f, 0])
+            ubox[idx, 1] = min(ubox[idx, 1], pbox[i, f, 1])
+            ubox[idx, 2] = max(ubox[idx, 2], pbox[i, f, 2])
+            ubox[idx, 3] = max(ubox[idx, 3], pbox[i, f, 3])
+    checks = 0
+    drawn = 0
+    hits = 0
+    for c in range(cps.shape[0]):
+        cp = cps[c]
+        nu = 0
+        for j in range(drawn, cp):
+            w = draws[dpos + j]
+            if not known[idx, w] and not mark[w]:
+                mark[w] = True
+                uniq[nu] = w
+                nu += 1
+        for i in range(nu):
+            mark[uniq[i]] = False
+        # walk up: level l holds the worlds still unknown at the l-th node of the chain
+        levels = 0
+        cur = idx
+        nsrc = nu
+        while cur >= 0 and nsrc > 0:
+            k = 0
+            for i in range(nsrc):
+                w = uniq[i] if levels == 0 else lv[levels - 1, i]
+                if not known[cur, w]:
+                    lv[levels, k] = w
+                    k += 1
+            if k == 0:
+                break
+            nodes[levels, 0] = cur
+            nodes[levels, 1] = k
+            nsrc = k
+            levels += 1
+            cur = parent[cur]
+        # walk down: evaluate each segment only in the worlds where the prefix is free
+        for lvl in range(levels - 1, -1, -1):
+            node = nodes[lvl, 0]
+            k = nodes[lvl, 1]
+            par = parent[node]
+            for i in range(k):
+                w = lv[lvl, i]
+                if par >= 0 and res[par, w]:
+                    res[node, w] = True
+                else:
+                    res[node, w] = seg_hit(node, w, seg_off, seg_len, pfw, pbox, ubox, fpn,
+                                           start, verts, nv, aabb)
+                    checks += 1
+                known[node, w] = True
+        for j in range(drawn, cp):
+            if res[idx, draws[dpos + j]]:
+                hits += 1
+        drawn = cp
+        v = verdict[c, hits]
+        if v != 0:
+            return v, drawn, checks
+    return -1, drawn, checks
 
-_KERNEL: Any = None
 
 
 def _test_kernel(*args: Any) -> tuple[int, int, int]:
-    """The compiled test (compiled on first use, cached on disk by numba)."""
-    global _KERNEL
-    if _KERNEL is None:
-        _KERNEL = _compile()
-    return _KERNEL(*args)  # type: ignore[no-any-return]
+    """The compiled test (compiled on first use, then cached on disk by numba)."""
+    return _compiled_test(*args)  # type: ignore[no-any-return]

@@ -6,8 +6,8 @@ travelled length (``checker.step_cost`` per primitive) and ``h`` the Euclidean d
 to the goal box centre. A child is sent to the checker only if its cell is still open and its ``g``
 beats the best known for that cell, so no test is spent on a child the search would throw away. An
 iteration is one expansion; the search stops when an expanded node lies in the goal box, when the
-queue is empty, or after ``max_iterations`` expansions. Ties break on ``h``, then on insertion order,
-so a run is a deterministic function of the checker's answers.
+queue is empty, or after ``max_iterations`` expansions. Ties break on ``h``, then on insertion
+order, so a run is a deterministic function of the checker's answers.
 
 Example::
 

@@ -1,0 +1,194 @@
+"""``plan()``: one planning run end to end (scene, pool, test, checker, planner, certified p_coll).
+
+The seed fixes everything: it is split (``numpy.random.SeedSequence.spawn``) into independent
+streams for the world pool, the checker's world draws, the planner's own sampling and the
+certification, so the same call gives the same path, counts and ``p_coll``.
+
+Timing follows the paper: ``time_s`` is the search alone (the planner's loop with every test it
+asks for); ``setup_s`` is building the decision table and the pool and loading the compiled
+kernels; certification is timed apart in ``certify_s``.
+
+Example::
+
+    from muexact.planning import plan
+    r = plan("MG-SU", planner="hybrid-astar", p_max=0.1, seed=1, mode="endpoints")
+    r.solved, r.cost, r.p_coll.upper
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from muexact.errors import ParameterError
+
+PLANNERS = ("rrt", "hybrid-astar")
+TESTS = ("sprt", "ztest", "designed", "all-real", "most-likely")
+
+
+@dataclass(frozen=True)
+class Tree:
+    """The accepted search nodes, for pictures: poses (n, 3), parent ids, primitive ids."""
+
+    poses: np.ndarray
+    parents: np.ndarray
+    primitives: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.parents)
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """What one planning run returns (``to_json`` is the ``muexact plan --json`` document).
+
+    ``checks`` counts footprint-segment-against-world evaluations (memo misses), ``tests`` the
+    sequential tests run and ``samples`` the world draws they made; ``p_coll`` is the certified
+    collision probability of the returned path on the original scene (``None`` if not solved or
+    not asked for). ``tree``, ``scene`` and ``world_pool`` (the pool planned against; ``None``
+    for a baseline, whose pool belongs to the collapsed scene) are kept for pictures.
+    """
+
+    problem: str
+    planner: str
+    test: str
+    p_max: Fraction
+    seed: int
+    mode: str
+    pool: int
+    max_iterations: int
+    solved: bool
+    poses: tuple[tuple[float, float, float], ...]
+    cost: float | None
+    iterations: int
+    checks: int
+    tests: int
+    samples: int
+    nodes: int
+    time_s: float
+    setup_s: float
+    certify_s: float
+    p_coll: Any = None
+    tree: Tree | None = field(default=None, repr=False, compare=False)
+    scene: Any = field(default=None, repr=False, compare=False)
+    world_pool: Any = field(default=None, repr=False, compare=False)
+
+    def to_json(self) -> dict[str, Any]:
+        """A JSON-ready dict (the tree left out)."""
+        return {
+            "problem": self.problem, "planner": self.planner, "test": self.test,
+            "p_max": str(self.p_max), "seed": self.seed, "mode": self.mode, "pool": self.pool,
+            "max_iterations": self.max_iterations, "solved": self.solved,
+            "poses": [list(p) for p in self.poses], "cost": self.cost,
+            "iterations": self.iterations, "checks": self.checks, "tests": self.tests,
+            "samples": self.samples, "nodes": self.nodes, "time_s": self.time_s,
+            "setup_s": self.setup_s, "certify_s": self.certify_s,
+            "p_coll": None if self.p_coll is None else self.p_coll.to_json(),
+        }
+
+
+def _positive_int(value: Any, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ParameterError(name, f"must be a positive integer, got {value!r}")
+    return int(value)
+
+
+def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = None,
+         seed: int = 0, pool: int = 1000, max_iterations: int = 5000, mode: str = "swept",
+         *, certify: bool = True, confidence: float = 0.99, mc_samples: int = 10000,
+         engine: str = "compiled", **test_options: Any) -> PlanResult:
+    """Plan on ``problem`` (a Scene, a built-in name or a scene file) and certify the path.
+
+    ``test`` is ``sprt``, ``ztest``, ``designed`` or a baseline (``all-real``, ``most-likely``,
+    which run the SPRT on a collapsed scene, see ``muexact.planning.baselines``);
+    ``test_options`` (``alpha``, ``beta``, ``half_width``, ``max_samples``, ...) default to the
+    paper's settings for ``p_max`` (default: the scene's own ``p_max``).
+
+    Example::
+
+        r = plan("BL", planner="rrt", test="sprt", p_max="0.25", seed=3, mode="endpoints")
+        print(r.solved, r.iterations, r.checks, r.time_s)
+    """
+    from muexact.planning import checker as checker_mod
+    from muexact.planning import rrt as rrt_mod
+    from muexact.planning.baselines import BASELINES, baseline_scene
+    from muexact.planning.hybrid_astar import hybrid_astar
+    from muexact.planning.scene import Scene
+    from muexact.planning.sceneio import load_scene
+    from muexact.planning.worlds import WorldPool
+    from muexact.sequential import decision_table
+    from muexact.sequential.config import as_fraction
+
+    t0 = time.perf_counter()
+    if planner not in PLANNERS:
+        raise ParameterError("planner", f"unknown planner {planner!r}; choose one of "
+                                        f"{', '.join(PLANNERS)}")
+    if test not in TESTS:
+        raise ParameterError("test", f"unknown test {test!r}; choose one of {', '.join(TESTS)}")
+    if mode not in checker_mod.MODES:
+        raise ParameterError("mode", f"expected one of {', '.join(checker_mod.MODES)}, "
+                                     f"got {mode!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ParameterError("seed", f"must be a non-negative integer, got {seed!r}")
+    pool_size = _positive_int(pool, "pool")
+    if isinstance(max_iterations, bool) or not isinstance(max_iterations, (int, np.integer)) \
+            or max_iterations < 0:
+        raise ParameterError("max_iterations", f"must be a non-negative integer, got "
+                                               f"{max_iterations!r}")
+    scene = problem if isinstance(problem, Scene) else load_scene(problem)
+    if p_max is None:
+        if scene.p_max is None:
+            raise ParameterError("p_max", "the scene has no p_max; give one")
+        p_max = scene.p_max
+    pm = as_fraction(p_max, "p_max")
+    if not 0 <= pm <= 1:
+        raise ParameterError("p_max", f"must lie in [0, 1], got {pm}")
+    kind = "sprt" if test in BASELINES else test
+    table = decision_table(kind, pm, **test_options)
+    plan_scene = baseline_scene(scene, test) if test in BASELINES else scene
+    s_pool, s_check, s_plan, s_cert = np.random.SeedSequence(int(seed)).spawn(4)
+    worlds = WorldPool(plan_scene, pool_size, np.random.default_rng(s_pool))
+    checker = checker_mod.ChanceConstraintChecker(plan_scene, worlds, table,
+                                                  rng=np.random.default_rng(s_check), mode=mode,
+                                                  engine=engine)
+    checker.warm_up()
+    if planner == "rrt":
+        rrt_mod.nearest_node(np.zeros(1), np.zeros(1), np.zeros(1), 0.0, 0.0, 0.0)
+    setup_s = time.perf_counter() - t0
+
+    t1 = time.perf_counter()
+    if planner == "rrt":
+        found = rrt_mod.rrt(checker, np.random.default_rng(s_plan), int(max_iterations))
+    else:
+        found = hybrid_astar(checker, int(max_iterations))
+    time_s = time.perf_counter() - t1
+
+    poses: tuple[tuple[float, float, float], ...] = ()
+    cost = None
+    p_coll = None
+    t2 = time.perf_counter()
+    if found.solved and found.goal is not None:
+        poses = tuple(checker.path(found.goal))
+        cost = float(found.goal.cost)
+        if certify:
+            from muexact.planning.certify import certify_path
+
+            p_coll = certify_path(scene, np.asarray(poses), mode=mode, confidence=confidence,
+                                  rng=np.random.default_rng(s_cert), mc_samples=mc_samples)
+    certify_s = time.perf_counter() - t2
+    nodes = checker.nodes
+    tree = Tree(np.asarray([n.pose for n in nodes], dtype=float).reshape(-1, 3),
+                np.asarray([n.parent for n in nodes], dtype=np.int64),
+                np.asarray([n.primitive for n in nodes], dtype=np.int64))
+    return PlanResult(
+        problem=scene.name or (problem if isinstance(problem, str) else "scene"),
+        planner=planner, test=test, p_max=pm, seed=int(seed), mode=mode, pool=pool_size,
+        max_iterations=int(max_iterations), solved=bool(found.solved), poses=poses, cost=cost,
+        iterations=int(found.iterations), checks=int(checker.checks), tests=int(checker.tests),
+        samples=int(checker.samples), nodes=len(nodes), time_s=time_s, setup_s=setup_s,
+        certify_s=certify_s, p_coll=p_coll, tree=tree, scene=scene,
+        world_pool=None if test in BASELINES else worlds)
