@@ -31,13 +31,7 @@ from muexact.errors import InputError, ParameterError
 from muexact.interval import Interval
 from muexact.planning.primitives import SWEPT_RESOLUTION, arc_between
 from muexact.planning.scene import Scene
-from muexact.planning.worlds import (
-    PreparedObstacle,
-    WorldPool,
-    as_generator,
-    merge_pieces,
-    pieces_of_samples,
-)
+from muexact.planning.worlds import PreparedObstacle, WorldPool, as_generator
 from muexact.probability import collision_probability
 
 #: Default number of pose samples per obstacle for the interval.
@@ -119,16 +113,20 @@ def clopper_pearson(hits: int, n: int, alpha: float) -> tuple[float, float]:
 
 def obstacle_hits(scene: Scene, poses: np.ndarray, ob: PreparedObstacle, n: int,
                   rng: np.random.Generator) -> int:
-    """How many of ``n`` sampled poses of one obstacle the footprint at ``poses`` touches."""
-    from muexact.planning.geometry import Footprint, _collide_kernel
+    """How many of ``n`` sampled poses of one obstacle the footprint at ``poses`` touches.
+
+    >>> from muexact.planning.sceneio import builtin_scene
+    >>> s = builtin_scene("BL"); wall = PreparedObstacle.of(s.maps[0].scenarios[0].obstacles[0])
+    >>> obstacle_hits(s, np.array([[5.0, 2.0, 0.0]]), wall, 100, np.random.default_rng(0))
+    100
+    """
+    from muexact.planning.geometry import Footprint, _sample_hits_kernel
 
     fp = Footprint(scene.footprint)
-    samples = ob.sample(n, rng)
-    parts = [pieces_of_samples(ob, samples, np.arange(n))]
-    ps, _ = merge_pieces(parts, n)
-    res = _collide_kernel(poses, np.arange(n, dtype=np.int64), fp.verts, fp.nv, fp.centroid,
-                          ps.start, ps.verts, ps.nv, ps.aabb)
-    return int(res.sum())
+    samples = np.ascontiguousarray(ob.sample(n, rng))
+    p = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3)
+    return int(_sample_hits_kernel(p, fp.verts, fp.nv, fp.centroid, samples, ob.verts, ob.nv,
+                                   ob.centroid))
 
 
 def _down(x: Fraction) -> float:

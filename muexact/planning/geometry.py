@@ -254,19 +254,137 @@ def _place_kernel(poses: np.ndarray, fp: np.ndarray, fpnv: np.ndarray, fpc: np.n
             fbox[i, f, 3] = y1
 
 
+#: Above this many placed footprint pieces, a query goes through a uniform grid over them.
+GRID_MIN = 12
+
+
+@njit(cache=True)
+def _union_box(fbox: np.ndarray) -> np.ndarray:
+    """The bounding box of all placed footprint pieces."""
+    u = np.array([np.inf, np.inf, -np.inf, -np.inf])
+    for i in range(fbox.shape[0]):
+        for f in range(fbox.shape[1]):
+            u[0] = min(u[0], fbox[i, f, 0])
+            u[1] = min(u[1], fbox[i, f, 1])
+            u[2] = max(u[2], fbox[i, f, 2])
+            u[3] = max(u[3], fbox[i, f, 3])
+    return u
+
+
+@njit(cache=True)
+def _pose_grid(fbox: np.ndarray, u: np.ndarray) -> tuple[float, int, int, np.ndarray, np.ndarray]:
+    """Bucket the placed pieces (items ``i * nf + f``) into a uniform grid over box ``u``.
+
+    The cell side is the pieces' mean box side (so an item spans a few cells) but at most 128
+    cells a side. Returns ``(cell, nx, ny, start, items)``, items of cell ``c`` being
+    ``items[start[c]:start[c + 1]]``.
+    """
+    m, nf = fbox.shape[0], fbox.shape[1]
+    size = 0.0
+    for i in range(m):
+        for f in range(nf):
+            size += max(fbox[i, f, 2] - fbox[i, f, 0], fbox[i, f, 3] - fbox[i, f, 1])
+    size /= m * nf
+    cell = max(size, (u[2] - u[0]) / 128, (u[3] - u[1]) / 128, 1e-9)
+    nx = int((u[2] - u[0]) / cell) + 1
+    ny = int((u[3] - u[1]) / cell) + 1
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    for i in range(m):
+        for f in range(nf):
+            cx0 = min(nx - 1, int((fbox[i, f, 0] - u[0]) / cell))
+            cx1 = min(nx - 1, int((fbox[i, f, 2] - u[0]) / cell))
+            cy0 = min(ny - 1, int((fbox[i, f, 1] - u[1]) / cell))
+            cy1 = min(ny - 1, int((fbox[i, f, 3] - u[1]) / cell))
+            for cy in range(cy0, cy1 + 1):
+                for cx in range(cx0, cx1 + 1):
+                    start[cy * nx + cx + 1] += 1
+    for c in range(nx * ny):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    items = np.empty(start[-1], dtype=np.int64)
+    for i in range(m):
+        for f in range(nf):
+            cx0 = min(nx - 1, int((fbox[i, f, 0] - u[0]) / cell))
+            cx1 = min(nx - 1, int((fbox[i, f, 2] - u[0]) / cell))
+            cy0 = min(ny - 1, int((fbox[i, f, 1] - u[1]) / cell))
+            cy1 = min(ny - 1, int((fbox[i, f, 3] - u[1]) / cell))
+            for cy in range(cy0, cy1 + 1):
+                for cx in range(cx0, cx1 + 1):
+                    c = cy * nx + cx
+                    items[fill[c]] = i * nf + f
+                    fill[c] += 1
+    return cell, nx, ny, start, items
+
+
+@njit(cache=True, inline="always")
+def _piece_hits(verts: np.ndarray, nv: np.ndarray, aabb: np.ndarray, p: int, fw: np.ndarray,
+                fbox: np.ndarray, fpnv: np.ndarray, u: np.ndarray, grid: bool, cell: float,
+                nx: int, ny: int, gstart: np.ndarray, gitems: np.ndarray) -> bool:
+    """Does convex piece ``p`` (box ``aabb[p]``) touch the footprint at any placed pose?"""
+    bx0 = aabb[p, 0]
+    by0 = aabb[p, 1]
+    bx1 = aabb[p, 2]
+    by1 = aabb[p, 3]
+    if bx0 > u[2] or bx1 < u[0] or by0 > u[3] or by1 < u[1]:
+        return False
+    nf = fw.shape[1]
+    if not grid:
+        for i in range(fw.shape[0]):
+            for f in range(nf):
+                if (bx0 > fbox[i, f, 2] or bx1 < fbox[i, f, 0]
+                        or by0 > fbox[i, f, 3] or by1 < fbox[i, f, 1]):
+                    continue
+                if _convex_hit(fw[i, f], fpnv[f], verts[p], nv[p]):
+                    return True
+        return False
+    cx0 = max(0, int((bx0 - u[0]) / cell))
+    cx1 = min(nx - 1, int((bx1 - u[0]) / cell))
+    cy0 = max(0, int((by0 - u[1]) / cell))
+    cy1 = min(ny - 1, int((by1 - u[1]) / cell))
+    for cy in range(cy0, cy1 + 1):
+        for cx in range(cx0, cx1 + 1):
+            c = cy * nx + cx
+            for q in range(gstart[c], gstart[c + 1]):
+                it = gitems[q]
+                i = it // nf
+                f = it - i * nf
+                if (bx0 > fbox[i, f, 2] or bx1 < fbox[i, f, 0]
+                        or by0 > fbox[i, f, 3] or by1 < fbox[i, f, 1]):
+                    continue
+                if _convex_hit(fw[i, f], fpnv[f], verts[p], nv[p]):
+                    return True
+    return False
+
+
 @njit(cache=True)
 def _collide_kernel(poses: np.ndarray, worlds: np.ndarray, fp: np.ndarray, fpnv: np.ndarray,
                     fpc: np.ndarray, start: np.ndarray, verts: np.ndarray, nv: np.ndarray,
                     aabb: np.ndarray) -> np.ndarray:
     """For each requested world: does the footprint at any pose hit any of the world's pieces?
 
-    Returns an int8 array (1 hit, 0 free); a world index out of range gives -1.
+    Returns an int8 array (1 hit, 0 free); a world index out of range raises IndexError. Many poses
+    (swept paths, certification) go through a uniform grid over the placed footprints.
     """
     m = poses.shape[0]
     nf = fp.shape[0]
     fw = np.empty((m, nf, fp.shape[1], 2))
     fbox = np.empty((m, nf, 4))
     _place_kernel(poses, fp, fpnv, fpc, fw, fbox)
+    nw = start.shape[0] - 1
+    out = np.zeros(worlds.shape[0], dtype=np.int8)
+    if m * nf >= GRID_MIN:
+        u = _union_box(fbox)
+        cell, nx, ny, gstart, gitems = _pose_grid(fbox, u)
+        for wi in range(worlds.shape[0]):
+            w = worlds[wi]
+            if w < 0 or w >= nw:
+                raise IndexError("world index out of range")
+            for p in range(start[w], start[w + 1]):
+                if _piece_hits(verts, nv, aabb, p, fw, fbox, fpnv, u, True, cell, nx, ny,
+                               gstart, gitems):
+                    out[wi] = 1
+                    break
+        return out
     ux0 = np.inf
     uy0 = np.inf
     ux1 = -np.inf
@@ -277,13 +395,10 @@ def _collide_kernel(poses: np.ndarray, worlds: np.ndarray, fp: np.ndarray, fpnv:
             uy0 = min(uy0, fbox[i, f, 1])
             ux1 = max(ux1, fbox[i, f, 2])
             uy1 = max(uy1, fbox[i, f, 3])
-    nw = start.shape[0] - 1
-    out = np.zeros(worlds.shape[0], dtype=np.int8)
     for wi in range(worlds.shape[0]):
         w = worlds[wi]
         if w < 0 or w >= nw:
-            out[wi] = -1
-            continue
+            raise IndexError("world index out of range")
         hit = False
         for p in range(start[w], start[w + 1]):
             bx0 = aabb[p, 0]
@@ -306,6 +421,59 @@ def _collide_kernel(poses: np.ndarray, worlds: np.ndarray, fp: np.ndarray, fpnv:
                 break
         out[wi] = 1 if hit else 0
     return out
+
+
+@njit(cache=True)
+def _sample_hits_kernel(poses: np.ndarray, fp: np.ndarray, fpnv: np.ndarray, fpc: np.ndarray,
+                        samples: np.ndarray, ov: np.ndarray, onv: np.ndarray,
+                        oc: np.ndarray) -> int:
+    """How many obstacle poses ``samples`` (n, 3) make the obstacle touch the placed footprint.
+
+    ``ov`` (P, V, 2) are the obstacle's convex pieces relative to its centroid ``oc``; each
+    sample is placed on the fly (no world arrays are built).
+    """
+    m = poses.shape[0]
+    nf = fp.shape[0]
+    fw = np.empty((m, nf, fp.shape[1], 2))
+    fbox = np.empty((m, nf, 4))
+    _place_kernel(poses, fp, fpnv, fpc, fw, fbox)
+    u = _union_box(fbox)
+    grid = m * nf >= GRID_MIN
+    if grid:
+        cell, nx, ny, gstart, gitems = _pose_grid(fbox, u)
+    else:
+        cell, nx, ny = 1.0, 1, 1
+        gstart = np.zeros(2, dtype=np.int64)
+        gitems = np.zeros(0, dtype=np.int64)
+    pv = np.empty((1, ov.shape[1], 2))
+    b = np.empty((1, 4))
+    pn = np.empty(1, dtype=np.int64)
+    hits = 0
+    for k in range(samples.shape[0]):
+        c = np.cos(samples[k, 2])
+        s = np.sin(samples[k, 2])
+        tx = samples[k, 0] + oc[0]
+        ty = samples[k, 1] + oc[1]
+        for p in range(ov.shape[0]):
+            b[0, 0] = np.inf
+            b[0, 1] = np.inf
+            b[0, 2] = -np.inf
+            b[0, 3] = -np.inf
+            pn[0] = onv[p]
+            for v in range(onv[p]):
+                x = c * ov[p, v, 0] - s * ov[p, v, 1] + tx
+                y = s * ov[p, v, 0] + c * ov[p, v, 1] + ty
+                pv[0, v, 0] = x
+                pv[0, v, 1] = y
+                b[0, 0] = min(b[0, 0], x)
+                b[0, 1] = min(b[0, 1], y)
+                b[0, 2] = max(b[0, 2], x)
+                b[0, 3] = max(b[0, 3], y)
+            if _piece_hits(pv, pn, b, 0, fw, fbox, fpnv, u, grid, cell, nx, ny, gstart,
+                           gitems):
+                hits += 1
+                break
+    return hits
 
 
 @njit(cache=True)
@@ -376,11 +544,12 @@ def collide_worlds(footprint: Footprint, poses: np.ndarray, pieces: PieceSet,
     """
     p = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3)
     w = np.ascontiguousarray(worlds, dtype=np.int64)
-    res = _collide_kernel(p, w, footprint.verts, footprint.nv, footprint.centroid,
-                          pieces.start, pieces.verts, pieces.nv, pieces.aabb)
-    if w.size and res.min() < 0:
-        bad = int(w[np.argmin(res)])
-        raise ParameterError("worlds", f"world index {bad} out of range 0..{pieces.worlds - 1}")
+    try:
+        res = _collide_kernel(p, w, footprint.verts, footprint.nv, footprint.centroid,
+                              pieces.start, pieces.verts, pieces.nv, pieces.aabb)
+    except IndexError:
+        raise ParameterError("worlds", f"a world index is outside 0..{pieces.worlds - 1}") \
+            from None
     return res.view(np.bool_)
 
 

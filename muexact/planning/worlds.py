@@ -177,11 +177,12 @@ class WorldPool:
         w = worlds if (isinstance(worlds, np.ndarray) and worlds.dtype == np.int64) \
             else np.ascontiguousarray(worlds, dtype=np.int64)
         fp, ps = self.footprint, self.pieces
-        res = _collide_kernel(p, w, fp.verts, fp.nv, fp.centroid, ps.start, ps.verts, ps.nv,
-                              ps.aabb)
-        if res.size and res.min() < 0:
-            bad = int(w[np.argmin(res)])
-            raise ParameterError("worlds", f"world index {bad} out of range 0..{self.size - 1}")
+        try:
+            res = _collide_kernel(p, w, fp.verts, fp.nv, fp.centroid, ps.start, ps.verts,
+                                  ps.nv, ps.aabb)
+        except IndexError:
+            raise ParameterError("worlds", f"a world index is outside 0..{self.size - 1}") \
+                from None
         return res.view(np.bool_)
 
     def collides_all(self, poses: np.ndarray) -> np.ndarray:
