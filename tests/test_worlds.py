@@ -106,5 +106,5 @@ def test_bad_parameters() -> None:
     with pytest.raises(ParameterError):
         WorldPool(scene, 0)
     pool = WorldPool(scene, 10, 1)
-    with pytest.raises(ParameterError, match="out of range"):
+    with pytest.raises(ParameterError, match="outside"):
         pool.collides(np.array([[5.0, 5.0, 0.0]]), np.array([10]))

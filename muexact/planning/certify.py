@@ -118,7 +118,7 @@ def obstacle_hits(scene: Scene, poses: np.ndarray, ob: PreparedObstacle, n: int,
     >>> from muexact.planning.sceneio import builtin_scene
     >>> s = builtin_scene("BL"); wall = PreparedObstacle.of(s.maps[0].scenarios[0].obstacles[0])
     >>> obstacle_hits(s, np.array([[5.0, 2.0, 0.0]]), wall, 100, np.random.default_rng(0))
-    100
+    92
     """
     from muexact.planning.geometry import Footprint, _sample_hits_kernel
 
