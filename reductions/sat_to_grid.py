@@ -319,7 +319,7 @@ def as_assignment(value: Assignment | Sequence[bool] | Iterable[int], num_vars: 
     else:
         items = list(value)
         if items and all(isinstance(b, bool) for b in items):
-            a = Assignment(tuple(items))
+            a = Assignment(tuple(bool(b) for b in items))
         else:
             a = Assignment.from_model(items, num_vars)
     if a.num_vars != num_vars:
