@@ -135,3 +135,22 @@ def test_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["certify", "MG-HU", str(f)]) == 2
     assert "poses.json: /poses/1" in capsys.readouterr().err
     assert main(["certify", "NOPE", str(f)]) == 2
+
+
+def test_fused_sample_kernel_matches_shapely() -> None:
+    from muexact.planning.certify import obstacle_hits
+    from muexact.planning.scene import placed_polygon
+    from muexact.planning.worlds import PreparedObstacle
+
+    scene = builtin_scene("HG-HU")
+    poses = checked_poses(scene, chain(scene, (1.0, 4.3, 0.0), [0] * 6 + [1, 0, 5]), "swept")
+    ob = PreparedObstacle.of(scene.maps[0].scenarios[1].obstacles[0])
+    n = 400
+    hits = obstacle_hits(scene, poses, ob, n, np.random.default_rng(8))
+    samples = ob.sample(n, np.random.default_rng(8))
+    feet = [placed_polygon(scene.footprint, p) for p in poses]
+    want = 0
+    for s in samples:
+        o = placed_polygon(ob.obstacle.polygon, s)
+        want += any(f.intersects(o) for f in feet)
+    assert hits == want and 0 < hits < n

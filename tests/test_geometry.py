@@ -158,3 +158,30 @@ def test_footprint_in_region_matches_shapely() -> None:
         assert g == want
         checked += 1
     assert checked > 2900 and got.any() and not got.all()
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10**6), m=st.integers(12, 60))
+def test_grid_path_for_many_poses_agrees_with_single_pose_calls(seed: int, m: int) -> None:
+    rng = np.random.default_rng(seed)
+    worlds = 40
+    centres = rng.uniform(0, 6, size=(worlds * 2, 2))
+    sizes = rng.uniform(0.05, 1.5, size=(worlds * 2, 2))
+    zero = np.zeros(len(sizes))
+    verts = np.stack([centres, centres + np.column_stack([sizes[:, 0], zero]),
+                      centres + sizes, centres + np.column_stack([zero, sizes[:, 1]])], axis=1)
+    ps = PieceSet.build(verts, np.full(len(verts), 4), np.repeat(np.arange(worlds), 2), worlds)
+    fp = Footprint([(0, 0), (0.628, 0), (0.628, 0.3), (0, 0.3)])
+    # a wandering path, like a swept plan: small steps, so the grid has real work to do
+    steps = rng.normal(0, 0.15, size=(m, 3))
+    poses = np.cumsum(steps, axis=0) + [3.0, 3.0, 0.0]
+    got = collide_worlds(fp, poses, ps, np.arange(worlds))
+    single = np.logical_or.reduce([collide_worlds(fp, p[None], ps, np.arange(worlds))
+                                   for p in poses])
+    assert np.array_equal(got, single)
+    feet = [placed_polygon(fp.polygon, p) for p in poses]
+    for w in range(worlds):
+        obs = [Polygon(verts[k]) for k in (2 * w, 2 * w + 1)]
+        if any(near_touching(f, o) for f in feet for o in obs):
+            continue
+        assert got[w] == any(f.intersects(o) for f in feet for o in obs)
