@@ -446,3 +446,16 @@ def test_cli_reduce_render_and_protection(tmp_path: Path) -> None:
     assert r.returncode == 2 and "overwrite" in r.stderr and cnf.read_text() == before
     r = run_cli("reduce", str(cnf), "-o", str(inst), "--render", str(tmp_path / "x.jpg"))
     assert r.returncode == 2 and ".svg or .png" in r.stderr
+
+
+def test_demo_section(tmp_path: Path) -> None:
+    from reductions.demo import section
+
+    lines: list[str] = []
+    assert section(tmp_path, lines.append) == 0
+    text = "".join(lines)
+    assert "35 x 3 grid" in text and "p_coll = 7/8: valid" in text and "v 1 -2 3 0" in text
+    problem = load_grid(tmp_path / "reduction-example.json")
+    assert path_to_assignment(problem, assignment_to_path(problem, [1, -2, 3])).dimacs() == \
+        "v 1 -2 3 0"
+    assert (tmp_path / "reduction-example.png").read_bytes()[:4] == b"\x89PNG"
