@@ -1,0 +1,290 @@
+"""Verify a solver's certificate without trusting the solver (``muexact check`` calls this).
+
+A certificate (format ``muexact-certificate/1``, fields in ``docs/solvers.md``) lists clauses over
+"the path hits scenario (i, j)" variables and a DRUP refutation of them. Each clause is checked
+against the problem on its own: a ``reach`` clause by a flood fill from the start that avoids the
+named scenarios and must not reach a goal; a ``risk`` clause by exact arithmetic (hitting all the
+named scenarios is too risky); a ``cost`` clause by a breadth-first search that avoids the named
+scenarios and must find no path cheaper than the answer. The refutation is then checked by
+``muexact.rup``. Valid clauses plus a valid refutation mean no path can satisfy them all: no
+feasible path (claim ``infeasible``), none less risky (``min-risk``) or none cheaper (``min-cost``).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable
+from fractions import Fraction
+from typing import Any
+
+from muexact.check import Claim
+from muexact.grid import Cell, GridProblem, evaluate_path
+from muexact.rup import check_refutation
+from muexact.solution import Solution
+
+FORMAT = "muexact-certificate/1"
+CLAIMS = ("infeasible", "min-risk", "min-cost")
+_SIGN = {"reach": 1, "cost": 1, "risk": -1}
+
+
+class _Bad(Exception):
+    """A malformed certificate (the message says where)."""
+
+
+class _Placements:
+    """The problem's legal placements, their hit sets, and components of equal hit sets."""
+
+    def __init__(self, problem: GridProblem) -> None:
+        self.problem = problem
+        index: dict[Cell, int] = {}
+        anchors: list[Cell] = []
+        for y in range(problem.height):
+            for x in range(problem.width):
+                if problem.is_legal((x, y)):
+                    index[(x, y)] = len(anchors)
+                    anchors.append((x, y))
+        self.anchors = anchors
+        self.hits = [problem.placement_hits(a) for a in anchors]
+        self.adj: list[list[int]] = []
+        for x, y in anchors:
+            nb = [index[c] for c in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)) if c in index]
+            self.adj.append(nb)
+        self.start = index[problem.start]
+        self.goals = {index[g] for g in problem.goal}
+        # Components of adjacent placements with the same hit set pass or block together.
+        comp = [-1] * len(anchors)
+        self.comp_hits: list[frozenset[tuple[int, int]]] = []
+        for s in range(len(anchors)):
+            if comp[s] >= 0:
+                continue
+            c = len(self.comp_hits)
+            self.comp_hits.append(self.hits[s])
+            comp[s] = c
+            stack = [s]
+            while stack:
+                v = stack.pop()
+                for u in self.adj[v]:
+                    if comp[u] < 0 and self.hits[u] == self.hits[s]:
+                        comp[u] = c
+                        stack.append(u)
+        cadj: list[set[int]] = [set() for _ in self.comp_hits]
+        for v, nb in enumerate(self.adj):
+            for u in nb:
+                if comp[u] != comp[v]:
+                    cadj[comp[v]].add(comp[u])
+        self.comp_adj = [list(a) for a in cadj]
+        self.comp_start = comp[self.start]
+        self.comp_goals = {comp[g] for g in self.goals}
+
+    def reaches_goal_avoiding(self, avoid: frozenset[tuple[int, int]]) -> bool:
+        """Whether some start-goal path touches no scenario of ``avoid``."""
+        hits = self.comp_hits
+        if hits[self.comp_start] & avoid:
+            return False
+        seen = {self.comp_start}
+        stack = [self.comp_start]
+        while stack:
+            v = stack.pop()
+            if v in self.comp_goals:
+                return True
+            for u in self.comp_adj[v]:
+                if u not in seen and not (hits[u] & avoid):
+                    seen.add(u)
+                    stack.append(u)
+        return False
+
+    def shortest_avoiding(self, avoid: frozenset[tuple[int, int]]) -> int | None:
+        """Fewest moves of a start-goal path touching no scenario of ``avoid`` (None: no path)."""
+        hits = self.hits
+        if hits[self.start] & avoid:
+            return None
+        dist = {self.start: 0}
+        q = deque([self.start])
+        while q:
+            v = q.popleft()
+            if v in self.goals:
+                return dist[v]
+            for u in self.adj[v]:
+                if u not in dist and not (hits[u] & avoid):
+                    dist[u] = dist[v] + 1
+                    q.append(u)
+        return None
+
+
+_Parsed = tuple[str, list[tuple[int, int]], list[dict[str, Any]], list[Any]]
+
+
+def _parse(problem: GridProblem, cert: Any) -> _Parsed:
+    if not isinstance(cert, dict):
+        raise _Bad("the certificate is not a JSON object")
+    if cert.get("format") != FORMAT:
+        raise _Bad(f"/certificate/format: expected {FORMAT!r}, got {cert.get('format')!r}")
+    claim = cert.get("claim")
+    if claim not in CLAIMS:
+        raise _Bad(f"/certificate/claim: expected one of {', '.join(CLAIMS)}, got {claim!r}")
+    raw_vars = cert.get("variables")
+    if not isinstance(raw_vars, list):
+        raise _Bad("/certificate/variables: expected an array of [map, scenario] pairs")
+    variables: list[tuple[int, int]] = []
+    for k, v in enumerate(raw_vars):
+        ok = (isinstance(v, list) and len(v) == 2
+              and all(isinstance(t, int) and not isinstance(t, bool) for t in v))
+        if ok:
+            i, j = v
+            ok = 0 <= i < len(problem.maps) and 0 <= j < len(problem.maps[i].scenarios)
+        if not ok:
+            raise _Bad(f"/certificate/variables/{k}: {v!r} is not a scenario of the problem")
+        variables.append((v[0], v[1]))
+    if len(set(variables)) != len(variables):
+        raise _Bad("/certificate/variables: a scenario is listed twice")
+    raw_clauses = cert.get("clauses")
+    if not isinstance(raw_clauses, list):
+        raise _Bad("/certificate/clauses: expected an array")
+    clauses: list[dict[str, Any]] = []
+    nv = len(variables)
+    for k, c in enumerate(raw_clauses):
+        where = f"/certificate/clauses/{k}"
+        if not isinstance(c, dict) or c.get("kind") not in _SIGN:
+            raise _Bad(f"{where}: expected {{\"kind\": reach|risk|cost, \"lits\": [...]}}")
+        lits = c.get("lits")
+        if not isinstance(lits, list) or not all(
+            isinstance(v, int) and not isinstance(v, bool) and 0 < abs(v) <= nv for v in lits
+        ):
+            raise _Bad(f"{where}/lits: expected literals between -{nv} and {nv}, not 0")
+        sign = _SIGN[c["kind"]]
+        if any((v > 0) != (sign > 0) for v in lits):
+            raise _Bad(f"{where}/lits: a {c['kind']} clause has only "
+                       f"{'positive' if sign > 0 else 'negative'} literals")
+        clauses.append(c)
+    proof = cert.get("proof")
+    if not isinstance(proof, dict) or proof.get("format") != "drup" or not isinstance(
+        proof.get("steps"), list
+    ):
+        raise _Bad("/certificate/proof: expected {\"format\": \"drup\", \"steps\": [...]}")
+    return claim, variables, clauses, proof["steps"]
+
+
+def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[str]]:
+    """Check ``solution.certificate`` against ``problem``; the claims made and notes.
+
+    >>> from muexact.examples import demo_grid
+    >>> from muexact.solvers import solve
+    >>> prob = demo_grid()
+    >>> sol = solve(prob, objective="min-risk", method="sat")
+    >>> claims, notes = verify(prob, sol)
+    >>> [c.claim for c in claims][-1], all(c.holds for c in claims)
+    ('optimality (min-risk) is certified', True)
+    """
+    claims: list[Claim] = []
+    notes: list[str] = []
+    try:
+        claim, variables, clauses, steps = _parse(problem, solution.certificate)
+    except _Bad as exc:
+        return [Claim("certificate is well-formed", False, str(exc))], notes
+    claims.append(Claim("certificate is well-formed", True))
+    final = ("infeasibility is certified" if claim == "infeasible"
+             else f"optimality ({claim}) is certified")
+
+    expected = None
+    if solution.status == "infeasible":
+        expected = "infeasible"
+    elif solution.status == "feasible" and solution.optimal and solution.objective != "feasible":
+        expected = solution.objective
+    match = expected == claim
+    claims.append(Claim(
+        "certificate claim matches the answer", match,
+        "" if match else f"the certificate proves {claim!r}, the answer needs {expected!r}",
+    ))
+    if not match:
+        claims.append(Claim(final, False, "the certificate is for another claim"))
+        return claims, notes
+
+    bound_p: Fraction | None = None
+    bound_cost: int | None = None
+    if claim != "infeasible":
+        ev = evaluate_path(problem, solution.path or [])
+        if not ev.legal or ev.p_coll is None or ev.cost is None:
+            claims.append(Claim(final, False, "an optimality certificate needs a legal path"))
+            return claims, notes
+        bound_p, bound_cost = ev.p_coll, ev.cost
+
+    # what a risk clause must exceed: p_max (strictly), or the answer's p_coll (min-risk)
+    if claim == "min-risk":
+        assert bound_p is not None
+        limit = bound_p
+
+        def too_risky(p: Fraction) -> bool:
+            return p >= limit
+        risk_rule = f"p_coll >= {limit} (the answer's)"
+    else:
+        def too_risky(p: Fraction) -> bool:
+            return p > problem.p_max
+        risk_rule = f"p_coll > p_max = {problem.p_max}"
+    allowed_risk = not (claim == "infeasible" and solution.objective == "min-risk")
+
+    graph = _Placements(problem)
+    failures: dict[str, str] = {}
+    counts = {"reach": 0, "risk": 0, "cost": 0}
+
+    def fail(kind: str, k: int, why: str) -> None:
+        failures.setdefault(kind, f"clause {k}: {why}")
+
+    checks: dict[str, Callable[[int, frozenset[tuple[int, int]], dict[str, Any]], None]] = {}
+
+    def check_reach(k: int, scen: frozenset[tuple[int, int]], c: dict[str, Any]) -> None:
+        if graph.reaches_goal_avoiding(scen):
+            fail("reach", k, f"a path avoids all of {sorted(scen)}")
+
+    def check_risk(k: int, scen: frozenset[tuple[int, int]], c: dict[str, Any]) -> None:
+        if not allowed_risk:
+            fail("risk", k, "a claim of no legal path at all cannot rest on risk")
+            return
+        p = problem.p_coll_of_hits(scen)
+        stated = c.get("p_coll")
+        if stated is not None and (not isinstance(stated, str) or _frac(stated) != p):
+            fail("risk", k, f"stated p_coll {stated!r}, recomputed {p}")
+        elif not too_risky(p):
+            fail("risk", k, f"hitting {sorted(scen)} has p_coll {p}, which is not {risk_rule}")
+
+    def check_cost(k: int, scen: frozenset[tuple[int, int]], c: dict[str, Any]) -> None:
+        if claim != "min-cost" or bound_cost is None:
+            fail("cost", k, "cost clauses belong to min-cost certificates only")
+            return
+        d = graph.shortest_avoiding(scen)
+        if d is not None and d < bound_cost:
+            fail("cost", k, f"a path of {d} < {bound_cost} moves avoids all of {sorted(scen)}")
+
+    checks = {"reach": check_reach, "risk": check_risk, "cost": check_cost}
+    cnf: list[list[int]] = []
+    for k, c in enumerate(clauses):
+        lits = c["lits"]
+        scen = frozenset(variables[abs(v) - 1] for v in lits)
+        counts[c["kind"]] += 1
+        checks[c["kind"]](k, scen, c)
+        cnf.append(lits)
+    for kind, name in (("reach", "reachability clauses hold (flood fills)"),
+                       ("risk", f"risk clauses hold ({risk_rule}, exact)"),
+                       ("cost", "cost clauses hold (breadth-first searches)")):
+        if counts[kind] or kind in failures:
+            claims.append(Claim(f"{counts[kind]} {name}", kind not in failures,
+                                failures.get(kind, "")))
+    try:
+        rup = check_refutation(cnf, steps, len(variables))
+        detail = rup.reason
+    except (TypeError, ValueError) as exc:
+        rup = None
+        detail = f"unreadable proof: {exc}"
+    ok_rup = rup is not None and rup.valid
+    claims.append(Claim("the DRUP proof refutes the clauses (RUP check)", ok_rup, detail))
+    if rup is not None:
+        notes.append(f"certificate: {counts['reach']} reach, {counts['risk']} risk, "
+                     f"{counts['cost']} cost clauses; {rup.lemmas_checked} lemmas checked")
+    claims.append(Claim(final, all(c.holds for c in claims)))
+    return claims, notes
+
+
+def _frac(text: str) -> Fraction | None:
+    try:
+        return Fraction(text.strip())
+    except (ValueError, ZeroDivisionError):
+        return None
