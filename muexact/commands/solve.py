@@ -1,0 +1,60 @@
+"""``muexact solve INSTANCE``: an exact answer with a checkable certificate (docs/solvers.md)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+HELP = ("solve a grid instance exactly (exit 0 feasible/infeasible, 1 unknown, 2 bad input, "
+        "130 interrupted)")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("instance", help="a muexact-grid/1 file")
+    p.add_argument("--objective", default="feasible", choices=("feasible", "min-cost", "min-risk"),
+                   help="feasible (MUFPP-S), min-cost (MUMCPP-S) or min-risk (default: feasible)")
+    p.add_argument("--method", default="auto", choices=("auto", "sat", "bnb", "brute"),
+                   help="solver (default: auto)")
+    p.add_argument("--time-limit", type=float, default=None, metavar="S",
+                   help="stop after S seconds with status unknown and the best path so far")
+    p.add_argument("--json", action="store_true", help="print the solution document as JSON")
+    p.add_argument("-o", "--output", metavar="SOLUTION.json",
+                   help="write the solution document (certificate included) to this file")
+
+
+def run(args: argparse.Namespace) -> int:
+    from muexact import jsonio
+    from muexact.errors import ParameterError
+    from muexact.gridio import load_grid
+    from muexact.solvers import solve
+
+    if args.time_limit is not None and not args.time_limit > 0:
+        raise ParameterError("--time-limit", f"must be positive seconds, got {args.time_limit}")
+    problem = load_grid(args.instance)
+    sol = solve(problem, objective=args.objective, method=args.method, time_limit=args.time_limit)
+    doc = sol.to_json()
+    if args.output:
+        jsonio.write_text(args.output, jsonio.dumps(doc), protect=[args.instance])
+    if args.json:
+        sys.stdout.write(jsonio.dumps(doc))
+    else:
+        sys.stdout.write(f"status: {sol.status} ({sol.objective}, method {sol.method})\n")
+        if sol.path is not None:
+            sys.stdout.write(f"path: {sol.cost} moves, p_coll = {sol.p_coll}"
+                             f"{' (optimal)' if sol.optimal else ''}\n")
+        if sol.certificate is not None:
+            cert = sol.certificate
+            sys.stdout.write(f"certificate: {cert['claim']}, {len(cert['clauses'])} clauses, "
+                             f"{len(cert['proof']['steps'])} proof steps "
+                             f"(verify with muexact check)\n")
+        elif sol.optimal or sol.status == "infeasible":
+            sys.stdout.write("certificate: none (this answer is not certified)\n")
+        if sol.status == "unknown":
+            sys.stdout.write(f"stopped: {sol.stats.get('stopped')}; bounds "
+                             f"{sol.stats.get('bounds')}\n")
+        if args.output:
+            sys.stdout.write(f"wrote {args.output}\n")
+    if sol.stats.get("stopped") == "interrupted":
+        sys.stderr.write("muexact solve: interrupted; best answer so far reported\n")
+        return 130
+    return 0 if sol.status in ("feasible", "infeasible") else 1
