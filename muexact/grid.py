@@ -9,6 +9,7 @@ is Eqs. (1)-(2) with every ``p^k`` in {0, 1}, computed in exact ``Fraction`` ari
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -85,7 +86,8 @@ class GridProblem:
         object.__setattr__(self, "goal", tuple(self.goal))
         object.__setattr__(self, "maps", tuple(self.maps))
         object.__setattr__(self, "p_max", check_probability(self.p_max, "/p_max"))
-        object.__setattr__(self, "extra", MappingProxyType(dict(self.extra)))
+        # a deep copy: nested metadata must not change under the problem when a caller edits it
+        object.__setattr__(self, "extra", MappingProxyType(copy.deepcopy(dict(self.extra))))
         for c in self.static:
             self._inside(c, "/static")
         if not self.footprint:

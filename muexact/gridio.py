@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import os
 from collections.abc import Mapping
 from typing import Any
@@ -160,7 +161,7 @@ def grid_to_json(problem: GridProblem) -> dict[str, Any]:
         "p_max": str(problem.p_max),
     }
     for k, v in problem.extra.items():
-        doc.setdefault(k, v)
+        doc.setdefault(k, copy.deepcopy(v))
     return doc
 
 

@@ -240,3 +240,13 @@ def test_obstacles_on_static_and_shared_cells() -> None:
     ev = evaluate_path(prob, [[0, 0], [1, 0], [2, 0], [2, 1], [3, 1], [4, 1], [5, 1], [6, 1],
                               [6, 2], [6, 3], [6, 4]])
     assert ev.p_coll == 1
+
+
+def test_problem_does_not_share_nested_metadata() -> None:
+    meta = {"k": [1, 2]}
+    prob = parse_grid(doc(metadata=meta))
+    meta["k"].append(3)
+    out = grid_to_json(prob)
+    assert prob.extra["metadata"] == {"k": [1, 2]}
+    out["metadata"]["k"].append(4)
+    assert grid_to_json(prob)["metadata"] == {"k": [1, 2]}

@@ -12,6 +12,7 @@ HELP = "run the built-in examples: exact risk, checked paths, pictures written t
 #: Further demo sections, "module:function"; each takes (out_dir: Path, write) and returns 0 or 1.
 SECTIONS = (
     "muexact.commands.demo:grid_section",
+    "reductions.demo:section",
     "muexact.solvers.demo:section",
     "muexact.planning.demo:section",
 )
