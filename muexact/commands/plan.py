@@ -51,6 +51,8 @@ def run(args: argparse.Namespace) -> int:
     for target in (args.output, args.plot):
         if target is not None and Path(target).is_dir():
             raise InputError(target, "is a directory, not a file")
+    if args.plot is not None and Path(args.plot).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise InputError(args.plot, "the picture's name must end in .png, .svg or .pdf")
     result = plan(args.problem, planner=args.planner, test=args.test, p_max=args.p_max,
                   seed=args.seed, pool=args.pool, max_iterations=args.max_iterations,
                   mode=args.mode, **options)

@@ -1,0 +1,54 @@
+"""A new planner written against the checker: greedy best-first search (the docs' example).
+
+The planner never sees a probability: it asks ``checker.extend(node, k)`` and gets a child or
+``None``. Everything about worlds, tests and memo stays inside the checker.
+
+Example::
+
+    from muexact.planning import plan  # for the set-up; or build a checker yourself
+    result = greedy_best_first(checker, max_iterations=2000)
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+from muexact.planning.rrt import SearchResult
+
+
+def greedy_best_first(checker, max_iterations: int = 5000,  # type: ignore[no-untyped-def]
+                      cell: float = 0.25) -> SearchResult:
+    """Always expand the open node nearest to the goal centre; one visit per (x, y) cell.
+
+    >>> import numpy as np
+    >>> from muexact.planning.checker import ChanceConstraintChecker
+    >>> from muexact.planning.sceneio import builtin_scene
+    >>> from muexact.planning.worlds import WorldPool
+    >>> from muexact.sequential import decision_table
+    >>> s = builtin_scene("MG-SU"); rng = np.random.default_rng(0)
+    >>> c = ChanceConstraintChecker(s, WorldPool(s, 1000, rng), decision_table("sprt", 0.1),
+    ...                             rng=rng, mode="endpoints")
+    >>> greedy_best_first(c).solved
+    True
+    """
+    gx, gy, _ = checker.goal_centre
+    heap = [(0.0, 0, checker.root)]
+    seen = set()
+    count = 0
+    for it in range(1, max_iterations + 1):
+        if not heap:
+            return SearchResult(False, None, it - 1)
+        _, _, node = heapq.heappop(heap)
+        if checker.in_goal(node.pose):
+            return SearchResult(True, node, it)
+        for k, (x, y, _t) in enumerate(checker.successors(node).tolist()):
+            key = (math.floor(x / cell), math.floor(y / cell))
+            if key in seen:
+                continue
+            child = checker.extend(node, k)  # the chance constraint is the checker's business
+            if child is not None:
+                seen.add(key)
+                count += 1
+                heapq.heappush(heap, (math.hypot(x - gx, y - gy), count, child))
+    return SearchResult(False, None, max_iterations)

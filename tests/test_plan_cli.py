@@ -1,0 +1,98 @@
+"""``muexact plan``: exit codes, the JSON document, -o for muexact certify, --plot, bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from muexact.cli import main
+from muexact.planning.sceneio import builtin_scene, dump_scene
+
+FAST = ["--mode", "endpoints", "--planner", "hybrid-astar"]
+
+
+def test_solved_json_and_poses_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "poses.json"
+    pic = tmp_path / "plan.png"
+    rc = main(["plan", "MG-SU", "--p-max", "0.1", *FAST, "--seed", "2", "--json", "-o", str(out),
+               "--plot", str(pic)])
+    assert rc == 0
+    doc = json.loads(capsys.readouterr().out)
+    for key in ("solved", "poses", "cost", "iterations", "checks", "time_s", "setup_s"):
+        assert key in doc
+    assert doc["solved"] is True and len(doc["poses"]) >= 17
+    assert set(doc["p_coll"]) >= {"estimate", "lower", "upper", "confidence", "mc"}
+    saved = json.loads(out.read_text())
+    assert saved["format"] == "muexact-poses/1" and saved["scene"] == "MG-SU"
+    assert saved["poses"] == doc["poses"]
+    assert pic.stat().st_size > 10000
+    # muexact certify reads the file
+    assert main(["certify", "MG-SU", str(out), "--mode", "endpoints", "--json",
+                 "--mc-samples", "2000"]) == 0
+    cert = json.loads(capsys.readouterr().out)
+    assert cert["lower"] <= cert["upper"] and cert["checked_poses"] == len(doc["poses"])
+
+
+def test_not_solved_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
+    rc = main(["plan", "BL", "--p-max", "0.1", "--max-iterations", "200", *FAST])
+    assert rc == 1
+    assert "NOT solved" in capsys.readouterr().out
+
+
+def test_options_reach_the_test(capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["plan", "HG-HU", "--p-max", "0.25", *FAST, "--json", "--seed", "1"]
+    assert main(args) == 0
+    a = json.loads(capsys.readouterr().out)
+    assert main([*args, "--max-samples", "120", "--alpha", "0.1"]) in (0, 1)
+    b = json.loads(capsys.readouterr().out)
+    assert (a["samples"], a["checks"]) != (b["samples"], b["checks"])
+
+
+def test_scene_file_and_baseline(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    scene = tmp_path / "bl.json"
+    dump_scene(builtin_scene("BL"), scene)
+    assert main(["plan", str(scene), "--p-max", "0.25", *FAST, "--test", "all-real",
+                 "--max-iterations", "300"]) == 1
+    capsys.readouterr()
+    # never overwrite the input
+    before = scene.read_text()
+    assert main(["plan", str(scene), "--p-max", "0.25", *FAST, "--test", "most-likely",
+                 "-o", str(scene)]) == 2
+    assert scene.read_text() == before
+    assert "input" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args", [
+    ["NO-SUCH-PROBLEM", "--p-max", "0.1"],
+    ["BL", "--p-max", "1.5"],
+    ["BL", "--p-max", "abc"],
+    ["BL"],
+    ["BL", "--p-max", "0.25", "--pool", "0"],
+    ["BL", "--p-max", "0.25", "--max-iterations", "-3"],
+    ["BL", "--p-max", "0.25", "--alpha", "0.9"],
+    ["BL", "--p-max", "0.25", "--planner", "prm"],
+    ["BL", "--p-max", "0.25", "--test", "bayes"],
+    ["BL", "--p-max", "0.25", "--mode", "sideways"],
+    ["BL", "--p-max", "0.25", "--plot", "out.gif"],
+])
+def test_bad_input_exits_2(args: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exc:  # argparse errors exit 2 by SystemExit
+        raise SystemExit(main(["plan", *args, "--max-iterations", "50"]
+                              if "--max-iterations" not in args else ["plan", *args]))
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_bad_scene_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    assert main(["plan", str(bad), "--p-max", "0.1"]) == 2
+    doc = json.loads(json.dumps({"format": "muexact-scene/1"}))
+    bad.write_text(json.dumps(doc))
+    assert main(["plan", str(bad), "--p-max", "0.1"]) == 2
+    assert main(["plan", "BL", "--p-max", "0.25", "-o", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 3
