@@ -453,17 +453,23 @@ def _design(p_max: Any, **options: Any) -> DesignedTest:
     # local search from the best float-feasible test
     best = min(found, key=lambda b: found[b][0])
     best_obj, best_lams = found[best]
-    evals, improved = 0, True
-    while improved and evals < LOCAL_SEARCH_EVALS:
-        improved = False
-        for cand in _local_moves(cfg.checkpoints, best):
-            if evals >= LOCAL_SEARCH_EVALS:
-                break
-            evals += 1
-            ok, obj = score(cand, None)
-            if ok and obj < best_obj - 1e-9:
-                best, best_obj, improved = cand, obj, True
-                break
+    # first improvement, resuming the cyclic scan of moves where the last improvement was made;
+    # stops after a full cycle without improvement or when the evaluation budget is spent
+    evals, start, tried = 0, 0, set()
+    moves = _local_moves(cfg.checkpoints, best)
+    since = 0
+    while evals < LOCAL_SEARCH_EVALS and since < len(moves):
+        j = start % len(moves)
+        start, since = j + 1, since + 1
+        cand = moves[j]
+        if cand in tried:
+            continue
+        tried.add(cand)
+        evals += 1
+        ok, obj = score(cand, None)
+        if ok and obj < best_obj - 1e-9:
+            best, best_obj = cand, obj
+            moves, start, since = _local_moves(cfg.checkpoints, best), j, 0
     if best_lams is not None and best not in [b for b in found if found[b][1] is not None]:
         best_lams = None
     order = sorted(found, key=lambda b: found[b][0])
