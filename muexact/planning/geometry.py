@@ -163,8 +163,13 @@ class PieceSet:
     def build(verts: np.ndarray, nv: np.ndarray, world: np.ndarray, worlds: int) -> PieceSet:
         """Group pieces ``verts`` (P, V, 2) with owners ``world`` (P,) into ``worlds`` groups."""
         order = np.argsort(world, kind="stable")
-        verts = np.ascontiguousarray(verts[order], dtype=np.float64)
+        verts = np.array(verts[order], dtype=np.float64)
         nv = np.ascontiguousarray(nv[order], dtype=np.int64)
+        if len(nv):  # the kernels need counter-clockwise pieces (padding adds no area)
+            x, y = verts[:, :, 0], verts[:, :, 1]
+            twice_area = (x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y).sum(axis=1)
+            for p in np.flatnonzero(twice_area < 0):
+                verts[p, : nv[p]] = verts[p, : nv[p]][::-1].copy()
         counts = np.bincount(world, minlength=worlds) if len(world) else np.zeros(worlds, int)
         start = np.zeros(worlds + 1, dtype=np.int64)
         np.cumsum(counts, out=start[1:])
@@ -189,24 +194,25 @@ class PieceSet:
 
 @njit(cache=True, inline="always")
 def _separates(av: np.ndarray, na: int, bv: np.ndarray, nb: int) -> bool:
-    """Whether an edge normal of convex ``a`` separates ``a`` from ``b`` with a positive gap."""
+    """Whether the line through an edge of convex ``a`` has all of ``b`` strictly outside.
+
+    ``a`` is counter-clockwise, so ``(ey, -ex)`` is an edge's outward normal and ``a`` lies on
+    the inner side of every edge line; by the separating-axis theorem two convex polygons are
+    disjoint exactly when such an edge exists on one of them. A zero-length (padding) edge
+    never separates.
+    """
     for i in range(na):
         j = i + 1 if i + 1 < na else 0
-        nx = av[j, 1] - av[i, 1]
-        ny = av[i, 0] - av[j, 0]
-        amin = np.inf
-        amax = -np.inf
-        for k in range(na):
-            d = nx * av[k, 0] + ny * av[k, 1]
-            amin = min(amin, d)
-            amax = max(amax, d)
-        bmin = np.inf
-        bmax = -np.inf
+        ax = av[i, 0]
+        ay = av[i, 1]
+        nx = av[j, 1] - ay
+        ny = ax - av[j, 0]
+        outside = True
         for k in range(nb):
-            d = nx * bv[k, 0] + ny * bv[k, 1]
-            bmin = min(bmin, d)
-            bmax = max(bmax, d)
-        if amax < bmin or bmax < amin:
+            if nx * (bv[k, 0] - ax) + ny * (bv[k, 1] - ay) <= 0.0:
+                outside = False
+                break
+        if outside and (nx != 0.0 or ny != 0.0):
             return True
     return False
 
@@ -515,11 +521,12 @@ def _in_region_kernel(poses: np.ndarray, fp: np.ndarray, fpnv: np.ndarray, fpc: 
 def convex_intersect(a: Any, b: Any) -> bool:
     """Separating-axis test of two convex polygons given by their vertices (either orientation).
 
+    The kernels need counter-clockwise vertices; this wrapper orients (and cleans) them first.
+
     >>> convex_intersect([(0, 0), (1, 0), (1, 1), (0, 1)], [(1, 1), (2, 1), (2, 2)])
     True
     """
-    return bool(_convex_hit_py(np.ascontiguousarray(a, dtype=np.float64),
-                               np.ascontiguousarray(b, dtype=np.float64)))
+    return bool(_convex_hit_py(np.ascontiguousarray(_clean(a)), np.ascontiguousarray(_clean(b))))
 
 
 def polygons_intersect(a: Any, b: Any) -> bool:
