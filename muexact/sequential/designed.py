@@ -417,20 +417,21 @@ def _design(p_max: Any, **options: Any) -> DesignedTest:
     dz = _Designer(cfg)
     alpha_f = float(cfg.alpha) * (1 - 1e-9)
     target_f = float(target) * (1 + 1e-9)
-    found: dict[Bounds, tuple[float, tuple[float, float] | None]] = {}
+    # bounds -> (objective, multipliers of the Lagrangian solution it comes from, origin)
+    found: dict[Bounds, tuple[float, tuple[float, float] | None, str]] = {}
 
-    def score(bnd: Bounds, lams: tuple[float, float] | None,
+    def score(bnd: Bounds, lams: tuple[float, float] | None, origin: str,
               evaluated: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[bool, float]:
         ps, en = dz.evaluate(*bnd) if evaluated is None else evaluated
         obj = float(dz.w @ en)
         ok = bool(ps[dz.i0] <= alpha_f and ps[dz.i1] >= target_f)
         if ok and bnd not in found:
-            found[bnd] = (obj, lams)
+            found[bnd] = (obj, lams, origin)
         return ok, obj
 
     scale = float(cfg.max_samples)
     for g1 in LAMBDA1_GRID:
-        lam1 = scale * 10.0**g1
+        lam1 = scale * 10.0 ** float(g1)
         lo, hi = g1 - 1.0, g1 + 3.0
         for _ in range(BISECTION_STEPS):
             mid = (lo + hi) / 2
@@ -438,7 +439,7 @@ def _design(p_max: Any, **options: Any) -> DesignedTest:
             ps, en = dz.evaluate(*bnd)
             if ps[dz.i0] <= alpha_f:
                 hi = mid
-                score(bnd, (scale * 10.0**mid, lam1), (ps, en))
+                score(bnd, (scale * 10.0**mid, float(lam1)), "lagrangian", (ps, en))
             else:
                 lo = mid
     # the curtailed most powerful fixed-sample test: same OC as the fixed test, always feasible
@@ -447,12 +448,13 @@ def _design(p_max: Any, **options: Any) -> DesignedTest:
         tuple(max(-1, c - (n_max - n)) if n < n_max else c for n in cfg.checkpoints),
         tuple(min(n + 1, c + 1) for n in cfg.checkpoints),
     )
-    ok_fixed, obj_fixed = score(fixed, None)
+    ok_fixed, obj_fixed = score(fixed, None, "curtailed fixed-sample")
     if not ok_fixed:  # only float rounding could do this; keep it as the last resort
-        found[fixed] = (obj_fixed, None)
+        found[fixed] = (obj_fixed, None, "curtailed fixed-sample")
     # local search from the best float-feasible test
     best = min(found, key=lambda b: found[b][0])
-    best_obj, best_lams = found[best]
+    best_obj, best_lams, origin = found[best]
+    local = f"{origin} + local search"
     # first improvement, resuming the cyclic scan of moves where the last improvement was made;
     # stops after a full cycle without improvement or when the evaluation budget is spent
     evals, start, tried = 0, 0, set()
@@ -466,12 +468,10 @@ def _design(p_max: Any, **options: Any) -> DesignedTest:
             continue
         tried.add(cand)
         evals += 1
-        ok, obj = score(cand, None)
+        ok, obj = score(cand, best_lams, local)
         if ok and obj < best_obj - 1e-9:
             best, best_obj = cand, obj
             moves, start, since = _local_moves(cfg.checkpoints, best), j, 0
-    if best_lams is not None and best not in [b for b in found if found[b][1] is not None]:
-        best_lams = None
     order = sorted(found, key=lambda b: found[b][0])
     order.remove(fixed)
     order.append(fixed)
@@ -481,9 +481,7 @@ def _design(p_max: Any, **options: Any) -> DesignedTest:
         t1 = operating_characteristic(table, cfg.p0).p_safe
         pw = operating_characteristic(table, cfg.p1).p_safe
         if t1 <= cfg.alpha and pw >= target:
-            obj, lams = found[(acc_raw, rej)]
-            method = "curtailed fixed-sample" if (acc_raw, rej) == fixed else (
-                "lagrangian" if lams is not None else "lagrangian + local search")
+            obj, lams, method = found[(acc_raw, rej)]
             return DesignedTest(
                 cfg, table, cfg.checkpoints, acc, rej, t1, pw, ceiling, obj, lams, method
             )
