@@ -343,7 +343,8 @@ DESIGN_OPTIONS = ("half_width", "alpha", "max_samples", "step", "first_step", "r
                   "power_fraction")
 
 #: the search's fixed budgets (deterministic: no time-based cut-offs)
-LAMBDA1_GRID = tuple(np.round(np.arange(-1.5, 2.51, 0.2), 10))  # log10(lambda1 / N_max)
+#: log10(lambda1 / N_max) of the grid
+LAMBDA1_GRID = tuple(float(x) for x in np.round(np.arange(-1.5, 2.51, 0.2), 10))
 BISECTION_STEPS = 10
 LOCAL_SEARCH_EVALS = 240
 
