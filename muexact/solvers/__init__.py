@@ -122,7 +122,17 @@ def _dispatch(problem: GridProblem, objective: str, method: str, budget: Budget,
         if shape == "labels" or objective == "min-cost":
             from muexact.solvers.labels import solve_labels
 
-            return solve_labels(problem, objective, budget, inc, cells=cg), "bnb/labels"
+            first = solve_labels(problem, objective, budget, inc, cells=cg)
+            if first.status == "infeasible" and certify:
+                # labels cannot certify "no path": the depth-first shape proves it (DRUP)
+                from muexact.solvers.bnb import solve_bnb
+
+                goal = "min-risk" if objective == "min-risk" else "feasible"
+                ans = solve_bnb(problem, goal, budget, inc, cells=cg)
+                if ans.status != "infeasible":
+                    raise AssertionError("labels found no path, the depth-first search did")
+                return ans, "bnb/labels+dfs"
+            return first, "bnb/labels"
         from muexact.solvers.bnb import solve_bnb
 
         return solve_bnb(problem, objective, budget, inc, cells=cg), "bnb/dfs"

@@ -1,0 +1,167 @@
+"""Exact solvers: sat, bnb (both shapes) and brute agree on random small grids; answers check."""
+
+from __future__ import annotations
+
+import dataclasses
+import glob
+from fractions import Fraction as F
+
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from muexact import check_solution
+from muexact.errors import ParameterError
+from muexact.grid import GridObstacle, GridProblem
+from muexact.model import Map, Scenario
+from muexact.solvers import solve
+from reductions import CNF, load_dimacs, reduce_cnf
+
+SATLIB = "/work/shared/benchmarks/satlib"
+FOOTPRINTS = (((0, 0),), ((0, 0), (1, 0)), ((0, 0), (0, 1), (1, 1)))
+
+
+@st.composite
+def grids(draw: st.DrawFn) -> GridProblem:
+    """Small grids: 1-3 maps of 1-3 scenarios, shared obstacle cells, obstacles on static cells,
+    multi-cell footprints, and a p_max that is often exactly some hit set's p_coll."""
+    w = draw(st.integers(3, 6))
+    h = draw(st.integers(2, 5))
+    cells = [(x, y) for x in range(w) for y in range(h)]
+    static = frozenset(draw(st.lists(st.sampled_from(cells), max_size=w * h // 4)))
+    pool = draw(st.lists(st.sampled_from(cells), min_size=1, max_size=6, unique=True))
+    maps = []
+    for _ in range(draw(st.integers(1, 3))):
+        k = draw(st.integers(1, 3))
+        weights = draw(st.lists(st.integers(0, 4), min_size=k, max_size=k))
+        if sum(weights) == 0:
+            weights[0] = 1
+        scen = []
+        for wt in weights:
+            obst = []
+            for _ in range(draw(st.integers(0, 2))):
+                c = draw(st.lists(st.sampled_from(pool + cells), min_size=1, max_size=3))
+                obst.append(GridObstacle(frozenset(c)))
+            scen.append(Scenario(F(wt, sum(weights)), tuple(obst)))
+        maps.append(Map(tuple(scen)))
+    fp = draw(st.sampled_from(FOOTPRINTS))
+    legal = [a for a in cells
+             if all((a[0] + dx, a[1] + dy) in set(cells) - static for dx, dy in fp)]
+    assume(len(legal) >= 2)
+    start = draw(st.sampled_from(legal))
+    goal = tuple(draw(st.lists(st.sampled_from(legal), min_size=1, max_size=2, unique=True)))
+    probe = GridProblem(width=w, height=h, start=start, goal=goal, maps=tuple(maps),
+                        static=static, footprint=fp)
+    keys = [(i, j) for i, m in enumerate(maps) for j in range(len(m.scenarios))]
+    subset = draw(st.lists(st.sampled_from(keys), max_size=3))
+    p_max = draw(st.sampled_from([probe.p_coll_of_hits(subset), F(0), F(1, 3), F(1)]))
+    return dataclasses.replace(probe, p_max=p_max)
+
+
+def _check(problem: GridProblem, sol: object) -> None:
+    report = check_solution(problem, sol)  # type: ignore[arg-type]
+    assert report.valid, [c for c in report.claims if not c.holds]
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(grids(), st.sampled_from(["feasible", "min-cost", "min-risk"]))
+def test_methods_agree_and_check(problem: GridProblem, objective: str) -> None:
+    ref = solve(problem, objective, "brute")
+    _check(problem, ref)
+    runs = [solve(problem, objective, m) for m in ("sat", "bnb", "auto")]
+    runs.append(solve(problem, objective, "bnb", bnb_shape="labels"))
+    if objective != "min-cost":
+        runs.append(solve(problem, objective, "sat", sat_solver="glucose4"))
+    for sol in runs:
+        assert sol.status == ref.status, (sol.method, sol.status, ref.status)
+        _check(problem, sol)
+        if ref.status == "feasible":
+            if objective == "min-cost":
+                assert sol.cost == ref.cost and sol.optimal
+            if objective == "min-risk":
+                assert sol.p_coll == ref.p_coll and sol.optimal
+            if objective == "feasible":
+                assert sol.p_coll is not None and sol.p_coll <= problem.p_max
+        if sol.status == "infeasible":
+            assert sol.certificate is not None and sol.certificate["claim"] == "infeasible"
+        if sol.optimal and sol.method in ("sat", "bnb/dfs", "bnb/labels+sat"):
+            assert sol.certificate is not None and sol.certificate["claim"] == objective
+
+
+def test_labels_infeasible_uncertified_unless_certified_by_dfs() -> None:
+    m = Map((Scenario(F(1), (GridObstacle({(1, 0)}),)),))
+    prob = GridProblem(width=3, height=1, start=(0, 0), goal=((2, 0),), maps=(m,), p_max=F(1, 2))
+    sol = solve(prob, "feasible", "bnb", bnb_shape="labels", certify=False)
+    assert sol.status == "infeasible" and sol.certificate is None
+    assert sol.stats["certified"] is False
+    assert not check_solution(prob, sol).valid  # an infeasible claim without a certificate
+    sol = solve(prob, "feasible", "bnb", bnb_shape="labels")
+    assert sol.method == "bnb/labels+dfs" and check_solution(prob, sol).valid
+
+
+def _instances(folder: str, count: int) -> list[str]:
+    return sorted(glob.glob(f"{SATLIB}/{folder}/*.cnf"))[:count]
+
+
+@pytest.mark.parametrize("path", _instances("uf20-91", 4))
+@pytest.mark.parametrize("method", ["sat", "bnb"])
+def test_reduced_satisfiable(path: str, method: str) -> None:
+    prob = reduce_cnf(load_dimacs(path))
+    sol = solve(prob, "feasible", method)
+    assert sol.status == "feasible"
+    _check(prob, sol)
+
+
+@pytest.mark.parametrize("path", _instances("uuf50-218", 2))
+def test_reduced_unsatisfiable_certified(path: str) -> None:
+    prob = reduce_cnf(load_dimacs(path))
+    sol = solve(prob, "feasible", "sat")
+    assert sol.status == "infeasible"
+    _check(prob, sol)
+
+
+def test_minimal_unsat_formula_bnb_certificate() -> None:
+    prob = reduce_cnf(CNF(2, ((1, 2), (1, -2), (-1, 2), (-1, -2))))
+    sol = solve(prob, "feasible", "bnb")
+    assert sol.status == "infeasible" and sol.method == "bnb/dfs"
+    _check(prob, sol)
+    # min-risk: a legal path always exists here; the least risky one hits one literal per variable
+    # and both literals of one variable at least once (every clause is a barrier)
+    risk = solve(prob, "min-risk", "sat")
+    assert risk.status == "feasible" and risk.optimal
+    assert risk.p_coll == solve(prob, "min-risk", "bnb").p_coll
+    _check(prob, risk)
+
+
+def test_time_limit_gives_unknown_with_best_so_far() -> None:
+    prob = reduce_cnf(load_dimacs(_instances("uf50-218", 1)[0]))
+    sol = solve(prob, "min-risk", "sat", time_limit=1e-9)
+    assert sol.status == "unknown" and sol.stats["stopped"] == "time-limit"
+    sol = solve(prob, "feasible", "bnb", node_limit=1)
+    assert sol.status == "unknown" and sol.stats["stopped"] == "node-limit"
+
+
+def test_interrupt_keeps_the_best_path(monkeypatch: pytest.MonkeyPatch) -> None:
+    from muexact.examples import demo_grid
+    from muexact.solvers import sat
+
+    def interrupt(*args: object) -> int:
+        raise KeyboardInterrupt  # as if Ctrl-C came right after the first path was found
+
+    monkeypatch.setattr(sat, "cost_cut", interrupt)
+    prob = dataclasses.replace(demo_grid(), p_max=F(1, 2))
+    sol = solve(prob, "min-cost", "sat")
+    assert sol.status == "unknown" and sol.stats["stopped"] == "interrupted"
+    assert sol.path is not None and sol.cost is not None
+    assert check_solution(prob, sol).valid
+
+
+def test_bad_parameters() -> None:
+    from muexact.examples import demo_grid
+
+    with pytest.raises(ParameterError):
+        solve(demo_grid(), "fastest")
+    with pytest.raises(ParameterError):
+        solve(demo_grid(), method="magic")
+    with pytest.raises(ParameterError):
+        solve(demo_grid(), time_limit=0)
