@@ -1,0 +1,94 @@
+"""The forward RUP checker: solver proofs of known-UNSAT formulas pass, wrong proofs fail."""
+
+from __future__ import annotations
+
+import glob
+import itertools
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from pysat.examples.genhard import PHP
+from pysat.formula import CNF
+from pysat.solvers import Solver
+
+from muexact.rup import check_refutation
+
+
+def _proof(name: str, clauses: list[list[int]]) -> list[str]:
+    with Solver(name=name, bootstrap_with=clauses, with_proof=True) as s:
+        assert s.solve() is False
+        return list(s.get_proof())
+
+
+def _all_signs(n: int) -> list[list[int]]:
+    return [[v if b else -v for v, b in zip(range(1, n + 1), bs, strict=True)]
+            for bs in itertools.product([True, False], repeat=n)]
+
+
+@pytest.mark.parametrize("holes", [2, 3, 4, 5, 6])
+@pytest.mark.parametrize("solver", ["cadical195", "glucose4"])
+def test_pigeonhole_proofs_check(holes: int, solver: str) -> None:
+    clauses = PHP(holes).clauses
+    res = check_refutation(clauses, _proof(solver, clauses))
+    assert res.valid, res.reason
+    assert res.lemmas_checked >= 1
+
+
+@pytest.mark.parametrize("path", sorted(glob.glob(
+    "/work/shared/benchmarks/satlib/uuf50-218/*.cnf"))[:3])
+def test_uuf50_proofs_check(path: str) -> None:
+    clauses = CNF(from_file=path).clauses
+    assert check_refutation(clauses, _proof("cadical195", clauses)).valid
+
+
+def test_hand_written_proof() -> None:
+    cnf = _all_signs(3)  # every clause over 3 variables: unsatisfiable
+    assert check_refutation(cnf, ["1 2 0", "1 0", "2 0", "0"]).valid
+    assert not check_refutation(cnf, ["1 2 0", "1 0", "0"]).valid  # one step short
+    assert check_refutation(cnf, [[1, 2], [1], [2], []]).valid  # lists work as steps too
+
+
+def test_wrong_proofs_fail() -> None:
+    cnf = PHP(4).clauses
+    proof = _proof("cadical195", cnf)
+    assert not check_refutation(cnf, ["0"]).valid  # the empty clause is not RUP here
+    assert not check_refutation(cnf, []).valid
+    bogus = ["1 0", *proof]  # "pigeon 1 sits in hole 1" is not implied
+    res = check_refutation(cnf, bogus)
+    assert not res.valid and "step 0" in res.reason
+    # dropping a clause the proof needs: PHP minus one clause is satisfiable
+    assert not check_refutation(cnf[1:], proof).valid
+    assert not check_refutation(cnf, ["1 2"]).valid  # no terminating 0: unreadable step
+
+
+def test_deleting_clauses_is_honoured() -> None:
+    cnf = _all_signs(2)
+    assert check_refutation(cnf, ["1 0", "0"]).valid
+    # deleting [1, 2] first leaves {-1 2, 1 -2, -1 -2}: "1" is no longer RUP
+    assert not check_refutation(cnf, ["d 1 2 0", "1 0", "0"]).valid
+
+
+def test_empty_clause_in_formula() -> None:
+    assert check_refutation([[1], []], []).valid
+
+
+def _satisfiable(clauses: list[list[int]]) -> bool:
+    with Solver(name="cadical195", bootstrap_with=clauses) as s:
+        return bool(s.solve())
+
+
+literal = st.integers(1, 5).flatmap(lambda v: st.sampled_from([v, -v]))
+clause = st.lists(literal, min_size=1, max_size=3)
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(clause, min_size=1, max_size=25), st.lists(st.lists(literal, max_size=3),
+                                                            max_size=12))
+def test_soundness_on_random_formulas(clauses: list[list[int]], lemmas: list[list[int]]) -> None:
+    """Whatever the lemmas, a formula that passes is unsatisfiable; UNSAT ones get valid proofs."""
+    steps = [" ".join([*map(str, c), "0"]) for c in lemmas] + ["0"]
+    if check_refutation(clauses, steps).valid:
+        assert not _satisfiable(clauses)
+    if not _satisfiable(clauses):
+        assert check_refutation(clauses, _proof("cadical195", clauses)).valid
