@@ -12,9 +12,15 @@ import time
 from collections.abc import Callable
 from fractions import Fraction
 
+import numpy as np
 from tqdm import tqdm
 
-from muexact.sequential import decision_table, operating_characteristic
+from muexact.sequential import (
+    DecisionTable,
+    decision_table,
+    operating_characteristic,
+    ztest_config,
+)
 from muexact.sequential.designed import _design
 
 
@@ -28,6 +34,14 @@ def _median_ms(fn: Callable[[], object], repeats: int, bar: tqdm) -> float:
     return statistics.median(times)
 
 
+def _widest() -> DecisionTable:
+    """Every count goes on until N_max = 300: the DP carries all 301 counts (its worst case)."""
+    cps = tuple(range(10, 301, 10))
+    rows = [np.zeros(n + 1, dtype=np.int8) for n in cps[:-1]]
+    rows.append(np.where(np.arange(301) <= 30, 1, -1).astype(np.int8))
+    return DecisionTable(cps, tuple(rows), "fixed", ztest_config("0.1", max_samples=300))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeats", type=int, default=200, help="repeats of each OC timing")
@@ -39,8 +53,7 @@ def main() -> None:
         "designed p_max=0.01 (N=300)": decision_table("designed", "0.01"),
         "sprt p_max=0.1, N=300": decision_table("sprt", "0.1", max_samples=300),
         "ztest p_max=0.25, N=300": decision_table("ztest", "0.25", max_samples=300),
-        "sprt p_max=0.25, d=0.002, N=300 (wide band)": decision_table(
-            "sprt", "0.25", half_width="0.002", max_samples=300, first_step=10),
+        "fixed-sample test checked every 10, N=300 (widest live band)": _widest(),
         "designed p_max=0.1, N=300": decision_table("designed", "0.1", max_samples=300),
     }
     designs = {

@@ -129,7 +129,7 @@ def test_table_rows_are_read_only_and_shaped() -> None:
             assert all(row.dtype == np.int8 and row.shape == (c + 1,)
                        for c, row in zip(t.checkpoints, t.verdict, strict=True))
             assert not (t.verdict[-1] == 0).any()
-            assert t.is_threshold_shaped() or test == "ztest"
+            assert t.is_threshold_shaped()  # so P(safe) decreases in p (docs/sprt.md)
             with pytest.raises(ValueError):
                 t.verdict[0][0] = 1
 
