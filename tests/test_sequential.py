@@ -213,13 +213,19 @@ def test_sampler_matches_exact_dp(test: str, p_max: str, options: dict, ps: tupl
         assert all(r.samples in table.checkpoints for r in results)
 
 
-def test_run_table_matches_the_sampler_run_by_run() -> None:
+@pytest.mark.parametrize("test, p_max, options", [
+    ("sprt", "0.01", {}), ("sprt", "0.1", {}), ("sprt", "0.25", {}),
+    ("sprt", "0.1", {"conservative": "II"}),
+    ("sprt", "0.2", {"half_width": "0.05", "step": 3, "max_samples": 60, "conservative": "II"}),
+    ("ztest", "0.01", {}), ("ztest", "0.1", {}), ("ztest", "0.25", {}),
+    ("ztest", "0.1", {"initial_samples": 40, "step": 7, "max_samples": 120}),
+])
+def test_run_table_matches_the_sampler_run_by_run(test: str, p_max: str, options: dict) -> None:
     """Run the compiled table and the sampler on the same seeds: identical verdicts."""
-    for test, run in (("sprt", sprt), ("ztest", ztest)):
-        for p_max in ("0.01", "0.1", "0.25"):
-            table = decision_table(test, p_max)
-            for seed in range(60):
-                p = float(Fraction(p_max)) * (seed % 4) / 2
-                a = run(Bernoulli(p), np.random.default_rng(seed), p_max)
-                b = run_table(table, Bernoulli(p), np.random.default_rng(seed))
-                assert (a.safe, a.samples, a.collisions) == (b.safe, b.samples, b.collisions)
+    run = sprt if test == "sprt" else ztest
+    table = decision_table(test, p_max, **options)
+    for seed in range(80):
+        p = float(Fraction(p_max)) * (seed % 5) / 2
+        a = run(Bernoulli(p), np.random.default_rng(seed), p_max, **options)
+        b = run_table(table, Bernoulli(p), np.random.default_rng(seed))
+        assert (a.safe, a.samples, a.collisions) == (b.safe, b.samples, b.collisions)
