@@ -114,6 +114,15 @@ def test_bad_arguments() -> None:
     with pytest.raises(InputError) as exc:
         certify_path(scene, [scene.start, [6.0, 0.2, 1.5707963267948966]])
     assert exc.value.where == "poses/1"
+    with pytest.raises(InputError, match="a list of"):
+        certify_path(scene, [scene.start, [1.0, 2.0]])
+    leaving = chain(scene, (8.5, 5.0, 0.0), [0, 0, 0])  # drives east out of the region
+    with pytest.raises(InputError, match="leaves the region") as exc:
+        certify_path(scene, leaving, mode="endpoints")
+    assert exc.value.where == "poses/2"
+    with pytest.raises(InputError, match="on the way") as exc:
+        certify_path(scene, leaving)
+    assert exc.value.where == "poses/2"
 
 
 def test_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

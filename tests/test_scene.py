@@ -97,6 +97,9 @@ def test_bad_input_names_the_field() -> None:
     _bad(doc(goal_box={"x": [9, 8], "y": [8, 9]}), "/goal_box/x")
     _bad(doc(goal_box={"x": [8, 9], "y": [3, 3]}), "/goal_box/y")
     _bad(doc(goal_box={"x": [11, 12], "y": [8, 9]}), "/goal_box")
+    # inside the region, but the footprint (centroid offset (0.314, 0.15)) cannot fit there
+    _bad(doc(goal_box={"x": [9.6, 10], "y": [8, 9]}), "/goal_box")
+    assert parse_scene(doc(goal_box={"x": [9.5, 10], "y": [8, 9]})).goal_box[0] == (9.5, 10)
     _bad(doc(p_max="3/2"), "/p_max")
     _bad(doc(p_max=-0.1), "/p_max")
     _bad(doc(static=[[[7.5, 0], [9, 0], [9, 1], [7.5, 1]]]), "/start")  # start hits it
@@ -158,3 +161,17 @@ def test_file_errors_name_the_file(tmp_path: Path) -> None:
         load_scene(tmp_path / "missing.json")
     with pytest.raises(InputError, match="unknown built-in"):
         builtin_scene("XX")
+
+
+def test_the_documented_example_parses() -> None:
+    import re
+
+    from muexact.planning.sceneio import loads_scene
+
+    text = (Path(__file__).parents[1] / "docs/formats.md").read_text()
+    section = text[text.index("## `muexact-scene/1`"):]
+    block = re.search(r"```json\n(.*?)```", section, re.S)
+    assert block is not None
+    jsonschema.validate(json.loads(block.group(1)), load_schema("muexact-scene-1"))
+    scene = loads_scene(block.group(1))
+    assert scene.p_max == Fraction(1, 10) and scene.maps[0].name == "camera"

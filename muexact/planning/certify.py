@@ -70,8 +70,11 @@ class CertifiedPCollision:
 
 
 def checked_poses(scene: Scene, poses: Any, mode: str = "swept",
-                  resolution: float = SWEPT_RESOLUTION) -> np.ndarray:
+                  resolution: float = SWEPT_RESOLUTION, legal: bool = True) -> np.ndarray:
     """The poses a mode checks along a path: the given ones, or also the sweep between them.
+
+    With ``legal`` (default), every checked pose must keep the footprint in the region and off
+    the static polygons (the trusted map), else :class:`InputError` names the path step.
 
     >>> from muexact.planning.sceneio import builtin_scene
     >>> from muexact.planning.primitives import apply_primitives
@@ -79,23 +82,42 @@ def checked_poses(scene: Scene, poses: Any, mode: str = "swept",
     >>> checked_poses(s, [p0, apply_primitives(p0, s)[0]], "swept").shape
     (11, 3)
     """
+    from muexact.planning.geometry import footprint_in_region
+
     if mode not in MODES:
         raise ParameterError("mode", f"mode must be one of {', '.join(MODES)}, got {mode!r}")
-    p = np.asarray(poses, dtype=np.float64)
+    try:
+        p = np.asarray(poses, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError("poses", "expected a list of [x, y, theta] poses") from None
     if p.ndim != 2 or p.shape[1] != 3 or len(p) == 0:
         raise InputError("poses", "expected a non-empty list of [x, y, theta] poses")
     if not np.all(np.isfinite(p)):
         k = int(np.flatnonzero(~np.all(np.isfinite(p), axis=1))[0])
         raise InputError(f"poses/{k}", "pose has a NaN or infinite number")
     if mode == "endpoints" or len(p) == 1:
-        return np.ascontiguousarray(p)
-    parts = [p[:1]]
-    for k in range(1, len(p)):
-        try:
-            parts.append(arc_between(p[k - 1], p[k], scene, resolution))
-        except InputError as exc:
-            raise InputError(f"poses/{k}", exc.problem) from None
-    return np.ascontiguousarray(np.concatenate(parts))
+        out = np.ascontiguousarray(p)
+        step = np.arange(len(p))
+    else:
+        parts = [p[:1]]
+        steps = [np.zeros(1, dtype=np.int64)]
+        for k in range(1, len(p)):
+            try:
+                arc = arc_between(p[k - 1], p[k], scene, resolution)
+            except InputError as exc:
+                raise InputError(f"poses/{k}", exc.problem) from None
+            parts.append(arc)
+            steps.append(np.full(len(arc), k, dtype=np.int64))
+        out = np.ascontiguousarray(np.concatenate(parts))
+        step = np.concatenate(steps)
+    if legal:
+        ok = footprint_in_region(scene, out)
+        if not ok.all():
+            k = int(step[int(np.argmin(ok))])
+            where = "at this pose" if mode == "endpoints" or k == 0 else "on the way to this pose"
+            raise InputError(f"poses/{k}", f"the footprint leaves the region or hits a static "
+                                           f"obstacle {where}")
+    return out
 
 
 def clopper_pearson(hits: int, n: int, alpha: float) -> tuple[float, float]:

@@ -160,6 +160,28 @@ class Scene:
         static = tuple(check_polygon(p, f"static/{k}") for k, p in enumerate(self.static))
         object.__setattr__(self, "static", static)
         self._check_start()
+        self._check_goal()
+
+    def _check_goal(self) -> None:
+        """Refuse a goal box where no configuration, at any heading, keeps the footprint inside."""
+        import numpy as np
+
+        pts = np.asarray(self.footprint, dtype=np.float64)
+        c = np.asarray(self.footprint_centroid)
+        th = np.linspace(0.0, 2 * np.pi, 720, endpoint=False)[:, None]
+        u = pts[None, :, :] - c
+        wx = np.cos(th) * u[:, :, 0] - np.sin(th) * u[:, :, 1] + c[0]
+        wy = np.sin(th) * u[:, :, 0] + np.cos(th) * u[:, :, 1] + c[1]
+        x0, y0, x1, y1 = self.region
+        (gx0, gx1), (gy0, gy1) = self.goal_box
+        lox = np.maximum(x0 - wx.min(axis=1), gx0)
+        hix = np.minimum(x1 - wx.max(axis=1), gx1)
+        loy = np.maximum(y0 - wy.min(axis=1), gy0)
+        hiy = np.minimum(y1 - wy.max(axis=1), gy1)
+        fits = (lox <= hix) & (lox < gx1) & (loy <= hiy) & (loy < gy1)
+        if not fits.any():
+            raise InputError("goal_box", "unreachable: at no configuration in the goal box does "
+                                         "the footprint fit inside the region")
 
     def _check_start(self) -> None:
         from shapely.geometry import Polygon, box
