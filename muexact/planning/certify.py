@@ -162,9 +162,12 @@ def _up(x: Fraction) -> float:
 
 
 def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: float = 0.99,
-                 rng: Any = None, mc_samples: int = 10000, samples: int = SAMPLES,
+                 rng: Any = 0, mc_samples: int = 10000, samples: int = SAMPLES,
                  resolution: float = SWEPT_RESOLUTION) -> CertifiedPCollision:
     """Certified collision probability of the path through ``poses`` (see the module docstring).
+
+    ``rng`` (seed, SeedSequence or Generator; default seed 0) feeds two independent streams,
+    the per-obstacle samples and the Monte Carlo worlds.
 
     >>> from muexact.planning.sceneio import builtin_scene
     >>> s = builtin_scene("BL")

@@ -121,13 +121,15 @@ def merge_pieces(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
 class WorldPool:
     """``size`` pre-drawn worlds of a scene, with their obstacle pieces in world coordinates.
 
+    ``rng`` is a seed, a SeedSequence or a numpy Generator (default seed 0: reproducible).
+
     >>> from muexact.planning.sceneio import builtin_scene
     >>> pool = WorldPool(builtin_scene("BL"), size=100, rng=1)
     >>> pool.collides(np.array([[5.0, 0.2, 1.57]]), np.arange(100)).any()
     np.False_
     """
 
-    def __init__(self, scene: Scene, size: int = 1000, rng: Any = None) -> None:
+    def __init__(self, scene: Scene, size: int = 1000, rng: Any = 0) -> None:
         if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
             raise ParameterError("size", f"the pool needs a positive integer size, got {size!r}")
         gen = as_generator(rng)
@@ -189,8 +191,11 @@ class WorldPool:
         """:meth:`collides` over every world of the pool."""
         return self.collides(poses, self._all)
 
-    def sample_fresh(self, n: int, rng: Any = None) -> WorldPool:
-        """A new pool of ``n`` independent worlds of the same scene (e.g. for Monte Carlo)."""
+    def sample_fresh(self, n: int, rng: Any) -> WorldPool:
+        """A new pool of ``n`` worlds of the same scene, drawn from ``rng`` (e.g. for Monte Carlo).
+
+        ``rng`` is required: a fresh pool must not silently reuse the seed of this one.
+        """
         return WorldPool(self.scene, n, rng)
 
     def present(self, world: int) -> list[tuple[int, np.ndarray]]:
