@@ -37,10 +37,13 @@ import numpy as np
 from numba import njit
 
 from muexact.errors import ParameterError
-from muexact.planning.geometry import _convex_hit, _place_kernel
+from muexact.planning.geometry import _convex_hit, _in_region_kernel, _place_kernel
 
 #: the two collision-checking modes: end poses of the primitives only (as the paper), or swept
 MODES = ("swept", "endpoints")
+
+#: memo states of a (node, world) pair
+UNKNOWN, FREE, HIT = 0, 1, 2
 
 #: how the test runs: one compiled call per test (default), or the numpy reference
 ENGINES = ("compiled", "python")
@@ -127,8 +130,20 @@ class ChanceConstraintChecker:
         for i, v in enumerate(self._verdicts):
             self._verdict_arr[i, :v.size] = v
         self.omegas = tuple(float(w) for w in scene.angular_speeds)
-        d = np.asarray(self._apply(np.zeros(3), scene), dtype=float)
-        self._delta = (d[:, 0].copy(), d[:, 1].copy(), d[:, 2].copy())
+        # the poses each primitive checks, from the origin: its end pose, or its sweep
+        ends0 = np.asarray(self._apply(np.zeros(3), scene), dtype=float)
+        if mode == "endpoints":
+            parts = [ends0[k:k + 1] for k in range(len(ends0))]
+        else:
+            parts = [np.asarray(self._swept(np.zeros(3), w, scene, self._resolution), dtype=float)
+                     for w in self.omegas]
+            for k, part in enumerate(parts):
+                part[-1] = ends0[k]
+        self._local = np.ascontiguousarray(np.concatenate(parts))
+        self._local_off = np.zeros(len(parts) + 1, dtype=np.int64)
+        np.cumsum([len(q) for q in parts], out=self._local_off[1:])
+        self._local_len = [len(q) for q in parts]
+        self._geometry = geometry.scene_geometry(scene)
         self.n_primitives = len(self.omegas)
         self.step_cost = float(scene.step_cost)
         (gx0, gx1), (gy0, gy1) = scene.goal_box
@@ -141,8 +156,8 @@ class ChanceConstraintChecker:
         self._dpos = 0
         # node storage: accepted nodes, plus one row for the candidate under test
         cap = 256
-        self._known = np.zeros((cap, self._size), dtype=bool)
-        self._res = np.zeros((cap, self._size), dtype=bool)
+        #: memo: per node row and world, UNKNOWN, FREE (path misses every obstacle) or HIT
+        self._state = np.zeros((cap, self._size), dtype=np.int8)
         self._parent_arr = np.full(cap, -1, dtype=np.int64)
         self._seg_off = np.zeros(cap, dtype=np.int64)
         self._seg_len = np.zeros(cap, dtype=np.int64)
@@ -152,11 +167,9 @@ class ChanceConstraintChecker:
         self._pfw = np.zeros((cap * 4,) + fp.verts.shape)
         self._pbox = np.zeros((cap * 4, fp.verts.shape[0], 4))
         self._ubox = np.zeros((cap, 4))
-        self._max_seg = 0
         nmax = cps[-1]
         self._scratch_mark = np.zeros(self._size, dtype=bool)
         self._scratch_uniq = np.zeros(nmax, dtype=np.int64)
-        self._scratch_need = np.zeros(nmax, dtype=np.int64)
         self._scratch_lv = np.zeros((64, nmax), dtype=np.int64)
         self._scratch_nodes = np.zeros((64, 2), dtype=np.int64)
         self.nodes: list[Node] = []
@@ -176,26 +189,23 @@ class ChanceConstraintChecker:
                                       "or hits a static obstacle")
         self._store_segment(0, seg)
         self._place_row(0)
-        self._depth_of_candidate = 0
         self.root = Node(0, start, -1, -1, 0, 0.0)  # type: ignore[arg-type]
         self.nodes.append(self.root)
 
     # ------------------------------------------------------------------ geometry helpers
-    def _successors(self, node: Node) -> tuple[np.ndarray, list[bool] | None]:
+    def _successors(self, node: Node) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[bool]]:
+        """(end poses (k, 3), checked poses of all primitives (M, 3), offsets (k + 1), inside)."""
         s = self._succ.get(node.index)
         if s is None:
-            # the unicycle commutes with rigid motions: rotate the primitives' displacements
+            # the unicycle commutes with rigid motions: rotate the primitives' checked poses
             # from the origin by the node's heading and add its position
-            x, y, t = node.pose
-            c, si = math.cos(t), math.sin(t)
-            dx, dy, dt = self._delta
-            ends = np.empty((self.n_primitives, 3))
-            ends[:, 0] = x + c * dx - si * dy
-            ends[:, 1] = y + si * dx + c * dy
-            ends[:, 2] = t + dt
-            ok = ([bool(v) for v in self._in_region(self.scene, ends)]
-                  if self.mode == "endpoints" else None)
-            s = (ends, ok)
+            g = self._geometry
+            fp, st = g.footprint, g.static
+            cat, inside = _successor_kernel(node.pose[0], node.pose[1], node.pose[2],
+                                            self._local, self._local_off, fp.verts, fp.nv,
+                                            fp.centroid, g.region, st.start, st.verts, st.nv,
+                                            st.aabb)
+            s = (cat[self._local_off[1:] - 1], cat, self._local_off, inside.tolist())
             self._succ[node.index] = s
         return s
 
@@ -228,7 +238,8 @@ class ChanceConstraintChecker:
         """Copies of node ``index``'s memo rows ``(known, result)`` over the pool."""
         if not 0 <= index < len(self.nodes):
             raise ParameterError("index", f"no accepted node {index}")
-        return self._known[index].copy(), self._res[index].copy()
+        row = self._state[index]
+        return row != UNKNOWN, row == HIT
 
     def stats(self) -> CheckerStats:
         """The counters so far."""
@@ -242,25 +253,15 @@ class ChanceConstraintChecker:
         """
         if self.engine != "compiled":
             return
-        self._reserve()
-        fp, ps = self.pool.footprint, self.pool.pieces
-        _test_kernel(
-            0, self._known.copy(), self._res.copy(), self._parent_arr.copy(), self._seg_off,
-            self._seg_len, self._segs.copy(), fp.verts, fp.centroid, self._pfw.copy(),
-            self._pbox.copy(), self._ubox.copy(), self._draws, self._dpos, self._cp_arr,
-            self._verdict_arr, fp.nv, ps.start, ps.verts, ps.nv, ps.aabb, self._scratch_lv,
-            self._scratch_nodes, self._scratch_mark.copy(), self._scratch_uniq,
-            self._scratch_need)
+        self._run_batch(0, np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(1, np.int64))
 
     # ------------------------------------------------------------------ the memo
     def _grow(self) -> None:
-        cap = self._known.shape[0] * 2
-        n = self._known.shape[0]
-        for name in ("_known", "_res"):
-            old = getattr(self, name)
-            new = np.zeros((cap, self._size), dtype=bool)
-            new[:n] = old
-            setattr(self, name, new)
+        n = self._state.shape[0]
+        cap = 2 * n
+        new = np.zeros((cap, self._size), dtype=np.int8)
+        new[:n] = self._state
+        self._state = new
         self._parent_arr = np.resize(self._parent_arr, cap)
         self._seg_off = np.resize(self._seg_off, cap)
         self._seg_len = np.resize(self._seg_len, cap)
@@ -280,8 +281,6 @@ class ChanceConstraintChecker:
         self._segs[off:need] = seg
         self._seg_off[idx] = off
         self._seg_len[idx] = len(seg)
-        if len(seg) > self._max_seg:
-            self._max_seg = len(seg)
 
     def _place_row(self, idx: int) -> None:
         """Place the footprint at node row ``idx``'s poses (the compiled test does this itself)."""
@@ -292,26 +291,26 @@ class ChanceConstraintChecker:
         box = self._pbox[off:off + ln].reshape(-1, 4)
         self._ubox[idx] = (box[:, 0].min(), box[:, 1].min(), box[:, 2].max(), box[:, 3].max())
 
-    def _reserve(self) -> None:
-        """Make sure the next test can draw up to ``N_max`` worlds from the current block."""
-        nmax = self._checkpoints[-1]
-        if self._dpos + nmax > self._draws.size:
+    def _reserve(self, tests: int) -> None:
+        """Make sure ``tests`` tests can draw up to ``N_max`` worlds each from the current block."""
+        need = tests * self._checkpoints[-1]
+        if self._dpos + need > self._draws.size:
             rest = self._draws[self._dpos:]
-            fresh = self._rng.integers(0, self._size, size=max(DRAW_BLOCK, nmax))
+            fresh = self._rng.integers(0, self._size, size=max(DRAW_BLOCK, need))
             self._draws = np.concatenate([rest, fresh])
             self._dpos = 0
 
     def _ensure(self, idx: int, worlds: np.ndarray) -> None:
         """Make node ``idx`` know its path result in each of ``worlds`` (unique indices).
 
-        Reference implementation in numpy of what :func:`_test_kernel` does compiled.
+        Reference implementation in numpy of what ``_test_row`` does compiled.
         """
-        known, res, parent = self._known, self._res, self._parent_arr
+        state, parent = self._state, self._parent_arr
         chain = []
         cur = idx
         m = worlds
         while cur >= 0:
-            m = m[~known[cur, m]]
+            m = m[state[cur, m] == UNKNOWN]
             if m.size == 0:
                 break
             chain.append((cur, m))
@@ -319,26 +318,26 @@ class ChanceConstraintChecker:
         for cur, m in reversed(chain):
             par = int(parent[cur])
             if par >= 0:
-                pres = res[par, m]
-                res[cur, m] = pres
+                pres = state[par, m] == HIT
+                state[cur, m[pres]] = HIT
                 need = m[~pres]
             else:
                 need = m
             if need.size:
                 off, ln = self._seg_off[cur], self._seg_len[cur]
-                res[cur, need] = self.pool.collides(self._segs[off:off + ln], need)
+                hit = self.pool.collides(self._segs[off:off + ln], need)
+                state[cur, need] = np.where(hit, HIT, FREE)
                 self.checks += int(need.size)
-            known[cur, m] = True
 
     def _test_python(self, idx: int) -> bool:
         drawn = 0
         hits = 0
-        res = self._res[idx]
+        row = self._state[idx]
         for cp, verdict in zip(self._checkpoints, self._verdicts, strict=True):
             w = self._draws[self._dpos + drawn:self._dpos + cp]
             drawn = cp
             self._ensure(idx, np.unique(w))
-            hits += int(np.count_nonzero(res[w]))
+            hits += int(np.count_nonzero(row[w] == HIT))
             v = verdict[hits]
             if v != 0:
                 self._dpos += drawn
@@ -346,29 +345,55 @@ class ChanceConstraintChecker:
                 return bool(v > 0)
         raise AssertionError("the last verdict row has no 0")  # pragma: no cover
 
-    def _test(self, idx: int) -> bool:
-        """Run the sequential test on the path ending at node row ``idx``."""
-        self.tests += 1
-        self._reserve()
+    def _capacity(self, rows: int, poses: int, depth: int) -> None:
+        while self._state.shape[0] < rows:
+            self._grow()
+        end = int(self._seg_off[len(self.nodes) - 1] + self._seg_len[len(self.nodes) - 1])
+        if end + poses > self._segs.shape[0]:
+            cap = max(end + poses, 2 * self._segs.shape[0])
+            for name in ("_segs", "_pfw", "_pbox"):
+                old = getattr(self, name)
+                new = np.zeros((cap,) + old.shape[1:])
+                new[:end] = old[:end]
+                setattr(self, name, new)
+        if depth + 1 > self._scratch_lv.shape[0]:
+            n = max(depth + 1, 2 * self._scratch_lv.shape[0])
+            self._scratch_lv = np.zeros((n, self._checkpoints[-1]), dtype=np.int64)
+            self._scratch_nodes = np.zeros((n, 2), dtype=np.int64)
+
+    def _run_batch(self, parent: int, cand: np.ndarray, cat: np.ndarray,
+                   off: np.ndarray) -> np.ndarray:
+        """Test candidates (children of ``parent`` by primitives ``cand``) one after another.
+
+        Returns each candidate's new row, or -1 if refused; accepted rows are consecutive from
+        ``len(self.nodes)``.
+        """
+        first = len(self.nodes)
+        self._reserve(len(cand))
         if self.engine == "python":
-            self._place_row(idx)
-            return self._test_python(idx)
-        depth = self._depth_of_candidate + 1
-        if depth > self._scratch_lv.shape[0]:
-            rows = max(depth, 2 * self._scratch_lv.shape[0])
-            self._scratch_lv = np.zeros((rows, self._checkpoints[-1]), dtype=np.int64)
-            self._scratch_nodes = np.zeros((rows, 2), dtype=np.int64)
+            rows = np.full(len(cand), -1, dtype=np.int64)
+            row = first
+            for j, k in enumerate(cand):
+                self._parent_arr[row] = parent
+                self._store_segment(row, cat[off[k]:off[k + 1]])
+                self._place_row(row)
+                if self._test_python(row):
+                    rows[j] = row
+                    row += 1
+                else:
+                    self._state[row] = UNKNOWN
+            return rows
         fp, ps = self.pool.footprint, self.pool.pieces
-        outcome, drawn, checks = _test_kernel(
-            idx, self._known, self._res, self._parent_arr, self._seg_off, self._seg_len,
-            self._segs, fp.verts, fp.centroid, self._pfw, self._pbox, self._ubox, self._draws,
-            self._dpos, self._cp_arr, self._verdict_arr, fp.nv, ps.start, ps.verts, ps.nv,
-            ps.aabb, self._scratch_lv,
-            self._scratch_nodes, self._scratch_mark, self._scratch_uniq, self._scratch_need)
+        rows, drawn, checks = _batch_kernel(
+            first, parent, cand, cat, off, self._state, self._parent_arr,
+            self._seg_off, self._seg_len, self._segs, fp.verts, fp.centroid, self._pfw,
+            self._pbox, self._ubox, self._draws, self._dpos, self._cp_arr, self._verdict_arr,
+            fp.nv, ps.start, ps.verts, ps.nv, ps.aabb, self._scratch_lv, self._scratch_nodes,
+            self._scratch_mark, self._scratch_uniq)
         self._dpos += drawn
         self.samples += drawn
         self.checks += checks
-        return bool(outcome > 0)
+        return rows
 
     # ------------------------------------------------------------------ the planner's call
     def extend(self, node: Node, primitive: int) -> Node | None:
@@ -376,44 +401,64 @@ class ChanceConstraintChecker:
 
         A pair asked before gets its first answer again (no second test of the same prefix).
         """
-        key = (node.index, primitive)
-        if key in self._tested:
-            self.repeats += 1
-            return self._tested[key]
-        if not 0 <= primitive < self.n_primitives:
-            raise ParameterError("primitive", f"expected 0..{self.n_primitives - 1}, got "
-                                              f"{primitive!r}")
-        ends, ok = self._successors(node)
-        end = ends[primitive]
-        if ok is not None:
-            seg = end[None, :]
-            inside = ok[primitive]
-        else:
-            seg = np.asarray(self._swept(np.asarray(node.pose, dtype=float),
-                                         self.omegas[primitive], self.scene, self._resolution),
-                             dtype=float)
-            inside = bool(np.all(self._in_region(self.scene, seg)))
-        if not inside:
-            self.refused_static += 1
-            self._tested[key] = None
-            return None
-        idx = len(self.nodes)
-        if idx >= self._known.shape[0]:
-            self._grow()
-        self._parent_arr[idx] = node.index
-        self._store_segment(idx, seg)
-        self._depth_of_candidate = node.depth + 1
-        if self._test(idx):
-            child = Node(idx, (float(end[0]), float(end[1]), float(end[2])), node.index, primitive,
-                         node.depth + 1, node.cost + self.step_cost)
-            self.nodes.append(child)
-            self._tested[key] = child
-            return child
-        self._known[idx] = False
-        self._res[idx] = False
-        self.refused_test += 1
-        self._tested[key] = None
-        return None
+        return self.extend_many(node, (primitive,))[0]
+
+    def extend_many(self, node: Node, primitives: Any) -> list[Node | None]:
+        """:meth:`extend` for several primitives of one node, in order, in one compiled call.
+
+        Same answers, draws and counts as calling :meth:`extend` for each in turn.
+        """
+        ends, cat, off, inside = self._successors(node)
+        out: list[Node | None] = []
+        todo: list[int] = []
+        slots: list[int] = []
+        later: list[tuple[int, tuple[int, int]]] = []
+        pending = set()
+        tested = self._tested
+        nidx = node.index
+        for k in primitives:
+            if type(k) is not int:
+                if isinstance(k, bool) or not isinstance(k, (int, np.integer)):
+                    raise ParameterError("primitive", f"expected an integer, got {k!r}")
+                k = int(k)
+            if not 0 <= k < self.n_primitives:
+                raise ParameterError("primitive", f"expected 0..{self.n_primitives - 1}, got "
+                                                  f"{k!r}")
+            key = (nidx, k)
+            out.append(None)
+            if key in tested or key in pending:
+                self.repeats += 1
+                later.append((len(out) - 1, key))
+            elif not inside[k]:
+                self.refused_static += 1
+                tested[key] = None
+            else:
+                pending.add(key)
+                todo.append(k)
+                slots.append(len(out) - 1)
+        if todo:
+            n = len(self.nodes)
+            lens = self._local_len
+            self._capacity(n + len(todo), sum([lens[k] for k in todo]), node.depth + 1)
+            rows = self._run_batch(nidx, np.array(todo, dtype=np.int64), cat, off).tolist()
+            self.tests += len(todo)
+            depth = node.depth + 1
+            cost = node.cost + self.step_cost
+            for j, k in enumerate(todo):
+                key = (nidx, k)
+                if rows[j] >= 0:
+                    e = ends[k]
+                    child = Node(rows[j], (float(e[0]), float(e[1]), float(e[2])), nidx, k,
+                                 depth, cost)
+                    self.nodes.append(child)
+                    tested[key] = child
+                    out[slots[j]] = child
+                else:
+                    self.refused_test += 1
+                    tested[key] = None
+        for slot, key in later:
+            out[slot] = self._tested[key]
+        return out
 
 
 # ---------------------------------------------------------------------- the compiled test
@@ -445,28 +490,35 @@ def seg_hit(node, w, seg_off, seg_len, pfw, pbox, ubox, fpn, start, verts,  # no
     return False
 
 @njit(cache=True)
-def _compiled_test(idx, known, res, parent, seg_off, seg_len, segs, fpv, fpc, pfw,  # noqa: ANN001
-                pbox, ubox, draws, dpos, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes,
-                mark, uniq, need):
+def _successor_kernel(x, y, t, local, off, fpv, fpn, fpc, region, start, verts,  # noqa: ANN001
+                      nv, aabb):
+    """Checked poses of every primitive from pose (x, y, t) and whether each stays inside."""
+    c = np.cos(t)
+    s = np.sin(t)
+    cat = np.empty(local.shape)
+    for i in range(local.shape[0]):
+        cat[i, 0] = x + c * local[i, 0] - s * local[i, 1]
+        cat[i, 1] = y + s * local[i, 0] + c * local[i, 1]
+        cat[i, 2] = t + local[i, 2]
+    ok = _in_region_kernel(cat, fpv, fpn, fpc, region, start, verts, nv, aabb)
+    inside = np.ones(off.shape[0] - 1, dtype=np.bool_)
+    for k in range(off.shape[0] - 1):
+        for i in range(off[k], off[k + 1]):
+            if not ok[i]:
+                inside[k] = False
+                break
+    return cat, inside
+
+
+@njit(cache=True, inline="always")
+def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: ANN001
+              draws, dpos, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes, mark, uniq):
     """One sequential test of the path ending at row ``idx``: (outcome, drawn, checks).
 
     Mirrors ``ChanceConstraintChecker._test_python``: for the new draws of each check point,
     the worlds the candidate does not know are walked up the tree to the first node that
     knows them, then down, evaluating a segment only where its prefix is still free.
     """
-    o = seg_off[idx]
-    m = seg_len[idx]
-    _place_kernel(segs[o:o + m], fpv, fpn, fpc, pfw[o:o + m], pbox[o:o + m])
-    ubox[idx, 0] = np.inf
-    ubox[idx, 1] = np.inf
-    ubox[idx, 2] = -np.inf
-    ubox[idx, 3] = -np.inf
-    for i in range(o, o + m):
-        for f in range(pbox.shape[1]):
-            ubox[idx, 0] = min(ubox[idx, 0], pbox[i, f, 0])
-            ubox[idx, 1] = min(ubox[idx, 1], pbox[i, f, 1])
-            ubox[idx, 2] = max(ubox[idx, 2], pbox[i, f, 2])
-            ubox[idx, 3] = max(ubox[idx, 3], pbox[i, f, 3])
     checks = 0
     drawn = 0
     hits = 0
@@ -475,7 +527,7 @@ def _compiled_test(idx, known, res, parent, seg_off, seg_len, segs, fpv, fpc, pf
         nu = 0
         for j in range(drawn, cp):
             w = draws[dpos + j]
-            if not known[idx, w] and not mark[w]:
+            if state[idx, w] == 0 and not mark[w]:
                 mark[w] = True
                 uniq[nu] = w
                 nu += 1
@@ -489,7 +541,7 @@ def _compiled_test(idx, known, res, parent, seg_off, seg_len, segs, fpv, fpc, pf
             k = 0
             for i in range(nsrc):
                 w = uniq[i] if levels == 0 else lv[levels - 1, i]
-                if not known[cur, w]:
+                if state[cur, w] == 0:
                     lv[levels, k] = w
                     k += 1
             if k == 0:
@@ -506,15 +558,14 @@ def _compiled_test(idx, known, res, parent, seg_off, seg_len, segs, fpv, fpc, pf
             par = parent[node]
             for i in range(k):
                 w = lv[lvl, i]
-                if par >= 0 and res[par, w]:
-                    res[node, w] = True
+                if par >= 0 and state[par, w] == 2:
+                    state[node, w] = 2
                 else:
-                    res[node, w] = seg_hit(node, w, seg_off, seg_len, pfw, pbox, ubox, fpn,
-                                           start, verts, nv, aabb)
+                    state[node, w] = 2 if seg_hit(node, w, seg_off, seg_len, pfw, pbox, ubox,
+                                                  fpn, start, verts, nv, aabb) else 1
                     checks += 1
-                known[node, w] = True
         for j in range(drawn, cp):
-            if res[idx, draws[dpos + j]]:
+            if state[idx, draws[dpos + j]] == 2:
                 hits += 1
         drawn = cp
         v = verdict[c, hits]
@@ -523,7 +574,47 @@ def _compiled_test(idx, known, res, parent, seg_off, seg_len, segs, fpv, fpc, pf
     return -1, drawn, checks
 
 
+@njit(cache=True)
+def _compiled_batch(first, par, cand, cat, off, state, parent, seg_off,  # noqa: ANN001
+                    seg_len, segs, fpv, fpc, pfw, pbox, ubox, draws, dpos, cps, verdict, fpn,
+                    start, verts, nv, aabb, lv, nodes, mark, uniq):
+    """Test the candidates one after another (see ``ChanceConstraintChecker._run_batch``)."""
+    rows = np.full(cand.shape[0], -1, dtype=np.int64)
+    row = first
+    drawn = 0
+    checks = 0
+    for j in range(cand.shape[0]):
+        k = cand[j]
+        o = seg_off[row - 1] + seg_len[row - 1]
+        m = off[k + 1] - off[k]
+        parent[row] = par
+        seg_off[row] = o
+        seg_len[row] = m
+        segs[o:o + m] = cat[off[k]:off[k + 1]]
+        _place_kernel(segs[o:o + m], fpv, fpn, fpc, pfw[o:o + m], pbox[o:o + m])
+        ubox[row, 0] = np.inf
+        ubox[row, 1] = np.inf
+        ubox[row, 2] = -np.inf
+        ubox[row, 3] = -np.inf
+        for i in range(o, o + m):
+            for f in range(pbox.shape[1]):
+                ubox[row, 0] = min(ubox[row, 0], pbox[i, f, 0])
+                ubox[row, 1] = min(ubox[row, 1], pbox[i, f, 1])
+                ubox[row, 2] = max(ubox[row, 2], pbox[i, f, 2])
+                ubox[row, 3] = max(ubox[row, 3], pbox[i, f, 3])
+        v, d, c = _test_row(row, state, parent, seg_off, seg_len, pfw, pbox, ubox, draws,
+                            dpos + drawn, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes,
+                            mark, uniq)
+        drawn += d
+        checks += c
+        if v > 0:
+            rows[j] = row
+            row += 1
+        else:
+            state[row, :] = 0
+    return rows, drawn, checks
 
-def _test_kernel(*args: Any) -> tuple[int, int, int]:
-    """The compiled test (compiled on first use, then cached on disk by numba)."""
-    return _compiled_test(*args)  # type: ignore[no-any-return]
+
+def _batch_kernel(*args: Any) -> tuple[np.ndarray, int, int]:
+    """The compiled batch of tests (compiled on first use, then cached on disk by numba)."""
+    return _compiled_batch(*args)  # type: ignore[no-any-return]

@@ -4,7 +4,9 @@ Configurations are binned into cells of ``xy_cell`` metres and ``theta_cell`` ra
 pi/2 in the protocol); each cell is expanded at most once. The priority is ``g + h`` with ``g`` the
 travelled length (``checker.step_cost`` per primitive) and ``h`` the Euclidean distance from (x, y)
 to the goal box centre. A child is sent to the checker only if its cell is still open and its ``g``
-beats the best known for that cell, so no test is spent on a child the search would throw away. An
+beats the best known for that cell, so no test is spent on a child the search would throw away;
+of several children of one node in the same cell, the next is tested only if the earlier ones
+were refused (the children of one expansion go to the checker in one batch per round). An
 iteration is one expansion; the search stops when an expanded node lies in the goal box, when the
 queue is empty, or after ``max_iterations`` expansions. Ties break on ``h``, then on insertion
 order, so a run is a deterministic function of the checker's answers.
@@ -19,6 +21,8 @@ from __future__ import annotations
 import heapq
 import math
 
+import numpy as np
+
 from muexact.errors import ParameterError
 from muexact.planning.rrt import SearchResult
 
@@ -27,7 +31,8 @@ THETA_CELL = math.pi / 2
 
 
 def _cell(x: float, y: float, t: float, xy: float, th: float, nth: int) -> tuple[int, int, int]:
-    return (math.floor(x / xy), math.floor(y / xy), math.floor((t % (2 * math.pi)) / th) % nth)
+    """The cell of a configuration (heading bins taken modulo a full turn)."""
+    return (math.floor(x / xy), math.floor(y / xy), math.floor(t / th) % nth)
 
 
 def hybrid_astar(checker, max_iterations: int = 5000,  # type: ignore[no-untyped-def]
@@ -44,6 +49,8 @@ def hybrid_astar(checker, max_iterations: int = 5000,  # type: ignore[no-untyped
     if not (xy_cell > 0 and theta_cell > 0):
         raise ParameterError("xy_cell", "cell sizes must be positive")
     nth = max(1, round(2 * math.pi / theta_cell))
+    cell_size = np.array([xy_cell, xy_cell, theta_cell])
+    inf = math.inf
     gx, gy, _ = checker.goal_centre
     step = checker.step_cost
     root = checker.root
@@ -66,16 +73,29 @@ def hybrid_astar(checker, max_iterations: int = 5000,  # type: ignore[no-untyped
         if checker.in_goal(node.pose):  # type: ignore[attr-defined]
             return SearchResult(True, node, iterations)  # type: ignore[arg-type]
         g = node.cost + step  # type: ignore[attr-defined]
-        ends = checker.successors(node).tolist()
-        for k, (cx, cy, ct) in enumerate(ends):
-            c = _cell(cx, cy, ct, xy_cell, theta_cell, nth)
-            if c in closed or g >= best_g.get(c, math.inf):
-                continue
-            child = checker.extend(node, k)
-            if child is None:
-                continue
-            best_g[c] = g
-            h = math.hypot(cx - gx, cy - gy)
-            counter += 1
-            heapq.heappush(open_heap, (g + h, h, counter, child))
+        ends = checker.successors(node)
+        cells = np.floor(ends / cell_size).astype(np.int64)
+        cells[:, 2] %= nth
+        # the children worth a test: open cell, better g; one per cell per round (a later
+        # primitive into the same cell is tested only if the earlier ones were refused)
+        waiting = []
+        for k, c in enumerate(map(tuple, cells.tolist())):
+            if c not in closed and g < best_g.get(c, inf):
+                waiting.append((k, c))
+        while waiting:
+            batch, rest, cells = [], [], set()
+            for k, c in waiting:
+                (rest if c in cells else batch).append((k, c))
+                cells.add(c)
+            children = checker.extend_many(node, [k for k, _ in batch])
+            won = set()
+            for (k, c), child in zip(batch, children, strict=True):
+                if child is None:
+                    continue
+                won.add(c)
+                best_g[c] = g
+                h = math.hypot(ends[k, 0] - gx, ends[k, 1] - gy)
+                counter += 1
+                heapq.heappush(open_heap, (g + h, h, counter, child))
+            waiting = [(k, c) for k, c in rest if c not in won]
     return SearchResult(False, None, iterations)
