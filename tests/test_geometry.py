@@ -54,7 +54,7 @@ def star(draw: st.DrawFn) -> Polygon:
 
 def near_touching(a: Polygon, b: Polygon) -> bool:
     """Whether the pair lies in the documented band where the answer may differ."""
-    return a.buffer(EPSILON * 10).intersects(b) != a.buffer(-EPSILON * 10).intersects(b)
+    return a.buffer(EPSILON).intersects(b) != a.buffer(-EPSILON).intersects(b)
 
 
 def _coords(p: Polygon) -> np.ndarray:
@@ -150,7 +150,7 @@ def test_footprint_in_region_matches_shapely() -> None:
     checked = 0
     for p, g in zip(poses, got, strict=True):
         f = placed_polygon(scene.footprint, p)
-        e = EPSILON * 10
+        e = EPSILON
         edge = box(-e, -e, 10 + e, 10 + e).covers(f) != box(e, e, 10 - e, 10 - e).covers(f)
         if edge or any(near_touching(f, s) for s in statics):
             continue

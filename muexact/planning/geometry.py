@@ -29,7 +29,7 @@ from muexact.errors import ParameterError
 from muexact.planning.scene import Scene
 
 #: Width (m) of the band around touching where the kernel and shapely may disagree.
-EPSILON = 1e-9
+EPSILON = 1e-8
 
 
 # ----------------------------------------------------------------------------- preparation
