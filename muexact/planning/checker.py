@@ -126,6 +126,7 @@ class ChanceConstraintChecker:
             raise ParameterError("table", "one verdict row of checkpoint + 1 entries per "
                                           "checkpoint; the last row has no 0")
         self._cp_arr = np.asarray(cps, dtype=np.int64)
+        self._nmax = cps[-1]
         self._verdict_arr = np.full((len(cps), cps[-1] + 1), -1, dtype=np.int8)
         for i, v in enumerate(self._verdicts):
             self._verdict_arr[i, :v.size] = v
@@ -189,6 +190,7 @@ class ChanceConstraintChecker:
                                       "or hits a static obstacle")
         self._store_segment(0, seg)
         self._place_row(0)
+        self._seg_end = len(seg)  # end of the accepted nodes' poses in _segs
         self.root = Node(0, start, -1, -1, 0, 0.0)  # type: ignore[arg-type]
         self.nodes.append(self.root)
 
@@ -348,7 +350,7 @@ class ChanceConstraintChecker:
     def _capacity(self, rows: int, poses: int, depth: int) -> None:
         while self._state.shape[0] < rows:
             self._grow()
-        end = int(self._seg_off[len(self.nodes) - 1] + self._seg_len[len(self.nodes) - 1])
+        end = self._seg_end
         if end + poses > self._segs.shape[0]:
             cap = max(end + poses, 2 * self._segs.shape[0])
             for name in ("_segs", "_pfw", "_pbox"):
@@ -369,7 +371,8 @@ class ChanceConstraintChecker:
         ``len(self.nodes)``.
         """
         first = len(self.nodes)
-        self._reserve(len(cand))
+        if self._dpos + len(cand) * self._nmax > self._draws.size:
+            self._reserve(len(cand))
         if self.engine == "python":
             rows = np.full(len(cand), -1, dtype=np.int64)
             row = first
@@ -439,20 +442,28 @@ class ChanceConstraintChecker:
         if todo:
             n = len(self.nodes)
             lens = self._local_len
-            self._capacity(n + len(todo), sum([lens[k] for k in todo]), node.depth + 1)
+            m = len(todo)
+            poses = 0
+            for k in todo:
+                poses += lens[k]
+            if (n + m > self._state.shape[0] or self._seg_end + poses > self._segs.shape[0]
+                    or node.depth + 2 > self._scratch_lv.shape[0]):
+                self._capacity(n + m, poses, node.depth + 1)
             rows = self._run_batch(nidx, np.array(todo, dtype=np.int64), cat, off).tolist()
-            self.tests += len(todo)
+            self.tests += m
             depth = node.depth + 1
             cost = node.cost + self.step_cost
+            nodes = self.nodes
             for j, k in enumerate(todo):
                 key = (nidx, k)
                 if rows[j] >= 0:
                     e = ends[k]
                     child = Node(rows[j], (float(e[0]), float(e[1]), float(e[2])), nidx, k,
                                  depth, cost)
-                    self.nodes.append(child)
+                    nodes.append(child)
                     tested[key] = child
                     out[slots[j]] = child
+                    self._seg_end += lens[k]
                 else:
                     self.refused_test += 1
                     tested[key] = None

@@ -55,25 +55,26 @@ def hybrid_astar(checker, max_iterations: int = 5000,  # type: ignore[no-untyped
     step = checker.step_cost
     root = checker.root
     x, y, t = root.pose
-    open_heap: list[tuple[float, float, int, object]] = []
+    open_heap: list[tuple[float, float, int, object, tuple[int, int, int]]] = []
     counter = 0
     h0 = math.hypot(x - gx, y - gy)
-    heapq.heappush(open_heap, (h0, h0, counter, root))
-    best_g = {_cell(x, y, t, xy_cell, theta_cell, nth): 0.0}
+    c0 = _cell(x, y, t, xy_cell, theta_cell, nth)
+    heapq.heappush(open_heap, (h0, h0, counter, root, c0))
+    best_g = {c0: 0.0}
     closed: set[tuple[int, int, int]] = set()
     iterations = 0
+    pop, push, hypot = heapq.heappop, heapq.heappush, math.hypot
+    successors, extend_many, in_goal = checker.successors, checker.extend_many, checker.in_goal
     while open_heap and iterations < max_iterations:
-        _, _, _, node = heapq.heappop(open_heap)
-        x, y, t = node.pose  # type: ignore[attr-defined]
-        cell = _cell(x, y, t, xy_cell, theta_cell, nth)
+        _, _, _, node, cell = pop(open_heap)
         if cell in closed:
             continue
         closed.add(cell)
         iterations += 1
-        if checker.in_goal(node.pose):  # type: ignore[attr-defined]
+        if in_goal(node.pose):  # type: ignore[attr-defined]
             return SearchResult(True, node, iterations)  # type: ignore[arg-type]
         g = node.cost + step  # type: ignore[attr-defined]
-        ends = checker.successors(node)
+        ends = successors(node)
         cells = np.floor(ends / cell_size).astype(np.int64)
         cells[:, 2] %= nth
         # the children worth a test: open cell, better g; one per cell per round (a later
@@ -82,20 +83,23 @@ def hybrid_astar(checker, max_iterations: int = 5000,  # type: ignore[no-untyped
         for k, c in enumerate(map(tuple, cells.tolist())):
             if c not in closed and g < best_g.get(c, inf):
                 waiting.append((k, c))
+        if not waiting:
+            continue
+        xy = ends[:, :2].tolist()
         while waiting:
-            batch, rest, cells = [], [], set()
-            for k, c in waiting:
-                (rest if c in cells else batch).append((k, c))
-                cells.add(c)
-            children = checker.extend_many(node, [k for k, _ in batch])
+            batch, rest, taken = [], [], set()
+            for kc in waiting:
+                (rest if kc[1] in taken else batch).append(kc)
+                taken.add(kc[1])
+            children = extend_many(node, [k for k, _ in batch])
             won = set()
             for (k, c), child in zip(batch, children, strict=True):
                 if child is None:
                     continue
                 won.add(c)
                 best_g[c] = g
-                h = math.hypot(ends[k, 0] - gx, ends[k, 1] - gy)
+                h = hypot(xy[k][0] - gx, xy[k][1] - gy)
                 counter += 1
-                heapq.heappush(open_heap, (g + h, h, counter, child))
-            waiting = [(k, c) for k, c in rest if c not in won]
+                push(open_heap, (g + h, h, counter, child, c))
+            waiting = [kc for kc in rest if kc[1] not in won] if rest else rest
     return SearchResult(False, None, iterations)

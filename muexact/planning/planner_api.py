@@ -157,7 +157,7 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
                                                   engine=engine)
     checker.warm_up()
     if planner == "rrt":
-        rrt_mod.nearest_node(np.zeros(1), np.zeros(1), np.zeros(1), 0.0, 0.0, 0.0)
+        rrt_mod.warm_up()
     setup_s = time.perf_counter() - t0
 
     t1 = time.perf_counter()

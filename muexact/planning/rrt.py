@@ -15,10 +15,11 @@ Example::
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
+from numba import njit
 
 from muexact.errors import ParameterError
 from muexact.planning.checker import Node
@@ -48,61 +49,85 @@ def nearest_node(xs: np.ndarray, ys: np.ndarray, ts: np.ndarray, qx: float, qy: 
     n = len(xs)
     if n == 0 or len(ys) != n or len(ts) != n:
         raise ParameterError("xs", "needs one or more nodes, with equal-length coordinates")
-    return int(_nearest_kernel()(np.asarray(xs, float), np.asarray(ys, float),
-                                 np.asarray(ts, float), n, qx, qy, qt))
+    t = np.asarray(ts, float)
+    return int(_nearest(np.asarray(xs, float), np.asarray(ys, float), np.cos(t), np.sin(t),
+                        np.ones(n, dtype=np.bool_), n, qx, qy, qt, np.empty((n, 2))))
 
 
-_NEAREST: Any = None
+@njit(cache=True)
+def _nearest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):  # noqa: ANN001, ANN202
+    """The metric's argmin over the first ``n`` nodes still ``alive`` (-1 if none)."""
+    cq = np.cos(qt)
+    sq = np.sin(qt)
+    mx = 0.0
+    ma = 0.0
+    for i in range(n):
+        if not alive[i]:
+            continue
+        dx = xs[i] - qx
+        dy = ys[i] - qy
+        d = dx * dx + dy * dy
+        a = 1.0 - (cs[i] * cq + sn[i] * sq)  # 1 - cos(theta_i - qt)
+        a *= a
+        scratch[i, 0] = d
+        scratch[i, 1] = a
+        mx = max(mx, d)
+        ma = max(ma, a)
+    sx = 0.5 / mx if mx > 0 else 0.0
+    sa = 0.5 / ma if ma > 0 else 0.0
+    best = -1
+    bscore = np.inf
+    for i in range(n):
+        if not alive[i]:
+            continue
+        score = sx * scratch[i, 0] + sa * scratch[i, 1]
+        if score < bscore:
+            bscore = score
+            best = i
+    return best
 
 
-def _nearest_kernel() -> Any:
-    global _NEAREST
-    if _NEAREST is None:
-        from numba import njit
+@njit(cache=True)
+def _pick(ends, mask, qx, qy):  # noqa: ANN001, ANN202
+    """The primitive whose end is nearest to (qx, qy) in the plane, among bits not set in mask."""
+    best = -1
+    bd = np.inf
+    for k in range(ends.shape[0]):
+        if mask >> k & 1:
+            continue
+        dx = ends[k, 0] - qx
+        dy = ends[k, 1] - qy
+        d = dx * dx + dy * dy
+        if d < bd:
+            bd = d
+            best = k
+    return best
 
-        @njit(cache=True)
-        def kernel(xs, ys, ts, n, qx, qy, qt):  # noqa: ANN001, ANN202
-            mx = 0.0
-            ma = 0.0
-            for i in range(n):
-                dx = xs[i] - qx
-                dy = ys[i] - qy
-                d = dx * dx + dy * dy
-                a = 1.0 - np.cos(ts[i] - qt)
-                a *= a
-                mx = max(mx, d)
-                ma = max(ma, a)
-            sx = 0.5 / mx if mx > 0 else 0.0
-            sa = 0.5 / ma if ma > 0 else 0.0
-            best = 0
-            bscore = np.inf
-            for i in range(n):
-                dx = xs[i] - qx
-                dy = ys[i] - qy
-                a = 1.0 - np.cos(ts[i] - qt)
-                score = sx * (dx * dx + dy * dy) + sa * a * a
-                if score < bscore:
-                    bscore = score
-                    best = i
-            return best
 
-        _NEAREST = kernel
-    return _NEAREST
+def warm_up() -> None:
+    """Load (or compile) the RRT's compiled helpers, so a timed search does not pay for it."""
+    nearest_node(np.zeros(1), np.zeros(1), np.zeros(1), 0.0, 0.0, 0.0)
+    _pick(np.zeros((1, 3)), 0, 0.0, 0.0)
 
 
 def rrt(checker, rng: np.random.Generator, max_iterations: int = 5000,  # type: ignore[no-untyped-def]
-        goal_bias: float = GOAL_BIAS) -> SearchResult:
+        goal_bias: float = GOAL_BIAS, untried: bool = True,
+        prune: bool = False) -> SearchResult:
     """Grow a tree from ``checker.root`` until a node reaches the goal box.
+
+    ``untried`` (default): a node's primitives are offered once each, the nearest to the target
+    among those not asked yet (else the nearest of all, whose repeat is a wasted iteration);
+    ``prune``: a node whose primitives were all asked leaves the nearest-node search.
 
     Example::
 
         res = rrt(checker, np.random.default_rng(3))
     """
-    if max_iterations < 0:
-        raise ParameterError("max_iterations", "must be >= 0")
+    if isinstance(max_iterations, bool) or not isinstance(max_iterations, (int, np.integer)) \
+            or max_iterations < 0:
+        raise ParameterError("max_iterations", "must be a non-negative integer")
     if not 0.0 <= goal_bias <= 1.0:
         raise ParameterError("goal_bias", "must lie in [0, 1]")
-    nearest = _nearest_kernel()
     root = checker.root
     if checker.in_goal(root.pose):
         return SearchResult(True, root, 0)
@@ -111,41 +136,62 @@ def rrt(checker, rng: np.random.Generator, max_iterations: int = 5000,  # type: 
     cap = 1024
     xs = np.empty(cap)
     ys = np.empty(cap)
-    ts = np.empty(cap)
+    cs = np.empty(cap)
+    sn = np.empty(cap)
+    alive = np.ones(cap, dtype=np.bool_)
+    scratch = np.empty((cap, 2))
+    tried = [0] * cap  # bit k set: primitive k of that tree node was asked
     nodes: list[Node] = [root]
-    xs[0], ys[0], ts[0] = root.pose
+    xs[0], ys[0] = root.pose[0], root.pose[1]
+    cs[0], sn[0] = math.cos(root.pose[2]), math.sin(root.pose[2])
     n = 1
     seen = {root.index}
-    # random numbers in blocks (same stream as one draw at a time, in the same order)
-    block = 4 * max(1, min(max_iterations, 4096))
-    u = rng.random((block, 4))
+    full = (1 << checker.n_primitives) - 1
+    # random numbers in blocks (the same stream as one draw at a time, in the same order)
+    block = max(1, min(max_iterations, 4096))
+    u = rng.random((block, 4)).tolist()
     ui = 0
+    two_pi = 2.0 * math.pi
     for it in range(1, max_iterations + 1):
         if ui == block:
-            u = rng.random((block, 4))
+            u = rng.random((block, 4)).tolist()
             ui = 0
-        r = u[ui]
+        r0, r1, r2, r3 = u[ui]
         ui += 1
-        if r[0] < goal_bias:
+        if r0 < goal_bias:
             qx, qy, qt = gx, gy, gt
         else:
-            qx = x0 + (x1 - x0) * r[1]
-            qy = y0 + (y1 - y0) * r[2]
-            qt = -np.pi + 2.0 * np.pi * r[3]
-        near = nodes[nearest(xs, ys, ts, n, qx, qy, qt)]
-        ends = checker.successors(near).tolist()
-        k = min(range(len(ends)), key=lambda i: (ends[i][0] - qx) ** 2 + (ends[i][1] - qy) ** 2)
+            qx = x0 + (x1 - x0) * r1
+            qy = y0 + (y1 - y0) * r2
+            qt = -math.pi + two_pi * r3
+        j = _nearest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch)
+        if j < 0:  # every node's every primitive was asked: the tree cannot grow
+            return SearchResult(False, None, it)
+        near = nodes[j]
+        ends = checker.successors(near)
+        if untried:
+            k = _pick(ends, tried[j], qx, qy)
+            if k < 0:
+                continue  # every primitive of this node was asked already
+            tried[j] |= 1 << k
+            if prune and tried[j] == full:
+                alive[j] = False
+        else:
+            k = _pick(ends, 0, qx, qy)
         child = checker.extend(near, k)
         if child is None or child.index in seen:
             continue  # refused, or a repeat of a pair asked before (already in the tree)
         seen.add(child.index)
         if n == cap:
             cap *= 2
-            xs = np.resize(xs, cap)
-            ys = np.resize(ys, cap)
-            ts = np.resize(ts, cap)
+            xs, ys, cs, sn = (np.resize(v, cap) for v in (xs, ys, cs, sn))
+            alive = np.resize(alive, cap)
+            scratch = np.empty((cap, 2))
+            tried.extend([0] * (cap - len(tried)))
         nodes.append(child)
-        xs[n], ys[n], ts[n] = child.pose
+        px, py, pt = child.pose
+        xs[n], ys[n], cs[n], sn[n] = px, py, math.cos(pt), math.sin(pt)
+        alive[n] = True
         n += 1
         if checker.in_goal(child.pose):
             return SearchResult(True, child, it)
