@@ -78,6 +78,7 @@ def test_memo_matches_recomputation_from_scratch(planner: str, mode: str) -> Non
     assert [r.iterations for _, r in runs] == [runs[0][1].iterations] * 3
     (a, _), (b, _), (s, _) = runs
     assert a.checks == b.checks and a.tests == b.tests == s.tests and a.samples == s.samples
+    assert a.memo_misses == b.memo_misses >= a.checks
     assert a.refused_test == s.refused_test > 0
     # every memoised result equals the path's collision recomputed from scratch in that world
     for node in a.nodes[1:]:
@@ -110,6 +111,9 @@ def test_checks_count_only_evaluations() -> None:
             pk, pr = c.known_results(node.parent)
             free_known += int((known & ~pr).sum())
     assert 0 < free_known <= c.checks  # refused candidates' checks come on top
+    # memo misses: every (node, world) result filled in, checked or settled by its prefix
+    filled = sum(int(c.known_results(nd.index)[0].sum()) for nd in c.nodes)
+    assert c.checks <= c.memo_misses and filled <= c.memo_misses
     before = (c.checks, c.tests, c.samples)
     for node in c.nodes[:10]:
         for k in range(c.n_primitives):

@@ -73,6 +73,7 @@ class CheckerStats:
     """Counters of a checker: what the search cost in tests, draws and collision checks."""
 
     checks: int
+    memo_misses: int
     tests: int
     samples: int
     accepted: int
@@ -177,6 +178,8 @@ class ChanceConstraintChecker:
         self._succ: dict[int, tuple[np.ndarray, list[bool] | None]] = {}
         self._tested: dict[tuple[int, int], Node | None] = {}
         self.checks = 0
+        #: (node, world) results filled in, as the paper's memo misses (checks + short cuts)
+        self.memo_misses = 0
         self.tests = 0
         self.samples = 0
         self.refused_static = 0
@@ -245,8 +248,9 @@ class ChanceConstraintChecker:
 
     def stats(self) -> CheckerStats:
         """The counters so far."""
-        return CheckerStats(self.checks, self.tests, self.samples, len(self.nodes) - 1,
-                            self.refused_static, self.refused_test, self.repeats)
+        return CheckerStats(self.checks, self.memo_misses, self.tests, self.samples,
+                            len(self.nodes) - 1, self.refused_static, self.refused_test,
+                            self.repeats)
 
     def warm_up(self) -> None:
         """Load (or compile) the compiled test now, on copies, leaving the checker unchanged.
@@ -330,6 +334,7 @@ class ChanceConstraintChecker:
                 hit = self.pool.collides(self._segs[off:off + ln], need)
                 state[cur, need] = np.where(hit, HIT, FREE)
                 self.checks += int(need.size)
+            self.memo_misses += int(m.size)
 
     def _test_python(self, idx: int) -> bool:
         drawn = 0
@@ -387,7 +392,7 @@ class ChanceConstraintChecker:
                     self._state[row] = UNKNOWN
             return rows
         fp, ps = self.pool.footprint, self.pool.pieces
-        rows, drawn, checks = _batch_kernel(
+        rows, drawn, checks, misses = _batch_kernel(
             first, parent, cand, cat, off, self._state, self._parent_arr,
             self._seg_off, self._seg_len, self._segs, fp.verts, fp.centroid, self._pfw,
             self._pbox, self._ubox, self._draws, self._dpos, self._cp_arr, self._verdict_arr,
@@ -396,6 +401,7 @@ class ChanceConstraintChecker:
         self._dpos += drawn
         self.samples += drawn
         self.checks += checks
+        self.memo_misses += misses
         return rows
 
     # ------------------------------------------------------------------ the planner's call
@@ -531,6 +537,7 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
     knows them, then down, evaluating a segment only where its prefix is still free.
     """
     checks = 0
+    fills = 0
     drawn = 0
     hits = 0
     for c in range(cps.shape[0]):
@@ -567,6 +574,7 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
             node = nodes[lvl, 0]
             k = nodes[lvl, 1]
             par = parent[node]
+            fills += k
             for i in range(k):
                 w = lv[lvl, i]
                 if par >= 0 and state[par, w] == 2:
@@ -581,8 +589,8 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
         drawn = cp
         v = verdict[c, hits]
         if v != 0:
-            return v, drawn, checks
-    return -1, drawn, checks
+            return v, drawn, checks, fills
+    return -1, drawn, checks, fills
 
 
 @njit(cache=True)
@@ -594,6 +602,7 @@ def _compiled_batch(first, par, cand, cat, off, state, parent, seg_off,  # noqa:
     row = first
     drawn = 0
     checks = 0
+    fills = 0
     for j in range(cand.shape[0]):
         k = cand[j]
         o = seg_off[row - 1] + seg_len[row - 1]
@@ -613,19 +622,20 @@ def _compiled_batch(first, par, cand, cat, off, state, parent, seg_off,  # noqa:
                 ubox[row, 1] = min(ubox[row, 1], pbox[i, f, 1])
                 ubox[row, 2] = max(ubox[row, 2], pbox[i, f, 2])
                 ubox[row, 3] = max(ubox[row, 3], pbox[i, f, 3])
-        v, d, c = _test_row(row, state, parent, seg_off, seg_len, pfw, pbox, ubox, draws,
+        v, d, c, f = _test_row(row, state, parent, seg_off, seg_len, pfw, pbox, ubox, draws,
                             dpos + drawn, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes,
                             mark, uniq)
         drawn += d
         checks += c
+        fills += f
         if v > 0:
             rows[j] = row
             row += 1
         else:
             state[row, :] = 0
-    return rows, drawn, checks
+    return rows, drawn, checks, fills
 
 
-def _batch_kernel(*args: Any) -> tuple[np.ndarray, int, int]:
+def _batch_kernel(*args: Any) -> tuple[np.ndarray, int, int, int]:
     """The compiled batch of tests (compiled on first use, then cached on disk by numba)."""
     return _compiled_batch(*args)  # type: ignore[no-any-return]

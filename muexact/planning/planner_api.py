@@ -46,7 +46,8 @@ class Tree:
 class PlanResult:
     """What one planning run returns (``to_json`` is the ``muexact plan --json`` document).
 
-    ``checks`` counts footprint-segment-against-world evaluations (memo misses), ``tests`` the
+    ``checks`` counts footprint-segment-against-world evaluations, ``memo_misses`` the (node,
+    world) results filled in (checks plus those settled by a colliding prefix), ``tests`` the
     sequential tests run and ``samples`` the world draws they made; ``p_coll`` is the certified
     collision probability of the returned path on the original scene (``None`` if not solved or
     not asked for). ``tree``, ``scene`` and ``world_pool`` (the pool planned against; ``None``
@@ -66,6 +67,7 @@ class PlanResult:
     cost: float | None
     iterations: int
     checks: int
+    memo_misses: int
     tests: int
     samples: int
     nodes: int
@@ -84,7 +86,8 @@ class PlanResult:
             "p_max": str(self.p_max), "seed": self.seed, "mode": self.mode, "pool": self.pool,
             "max_iterations": self.max_iterations, "solved": self.solved,
             "poses": [list(p) for p in self.poses], "cost": self.cost,
-            "iterations": self.iterations, "checks": self.checks, "tests": self.tests,
+            "iterations": self.iterations, "checks": self.checks,
+            "memo_misses": self.memo_misses, "tests": self.tests,
             "samples": self.samples, "nodes": self.nodes, "time_s": self.time_s,
             "setup_s": self.setup_s, "certify_s": self.certify_s,
             "p_coll": None if self.p_coll is None else self.p_coll.to_json(),
@@ -188,7 +191,8 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         problem=scene.name or (problem if isinstance(problem, str) else "scene"),
         planner=planner, test=test, p_max=pm, seed=int(seed), mode=mode, pool=pool_size,
         max_iterations=int(max_iterations), solved=bool(found.solved), poses=poses, cost=cost,
-        iterations=int(found.iterations), checks=int(checker.checks), tests=int(checker.tests),
+        iterations=int(found.iterations), checks=int(checker.checks),
+        memo_misses=int(checker.memo_misses), tests=int(checker.tests),
         samples=int(checker.samples), nodes=len(nodes), time_s=time_s, setup_s=setup_s,
         certify_s=certify_s, p_coll=p_coll, tree=tree, scene=scene,
         world_pool=None if test in BASELINES else worlds)
