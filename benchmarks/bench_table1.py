@@ -59,7 +59,8 @@ def run_one(row: dict[str, str], seed: int) -> dict[str, object]:
     return {
         "p_max": row["p_max"], "problem": row["problem"], "planner": row["planner"],
         "test": row["test"], "seed": seed, "solved": int(r.solved), "time_s": r.time_s,
-        "setup_s": r.setup_s, "certify_s": r.certify_s, "checks": r.checks, "tests": r.tests,
+        "setup_s": r.setup_s, "certify_s": r.certify_s, "checks": r.checks,
+        "memo_misses": r.memo_misses, "tests": r.tests,
         "samples": r.samples, "iterations": r.iterations, "nodes": r.nodes,
         "cost": "" if r.cost is None else r.cost,
         "p_estimate": "" if pc is None else pc.estimate,
@@ -83,6 +84,7 @@ def summarise(row: dict[str, str], runs: list[dict[str, object]]) -> dict[str, o
     ref = MEASURED_HERE.get(key, float(row["time_s_mean"]))
     med = statistics.median(times)
     checks = [int(r["checks"]) for r in runs]  # type: ignore[call-overload]
+    misses = [int(r["memo_misses"]) for r in runs]  # type: ignore[call-overload]
     est = [float(r["p_estimate"]) for r in solved]  # type: ignore[arg-type]
     mc = [float(r["p_mc"]) for r in solved]  # type: ignore[arg-type]
     upper = [float(r["p_upper"]) for r in solved]  # type: ignore[arg-type]
@@ -93,6 +95,7 @@ def summarise(row: dict[str, str], runs: list[dict[str, object]]) -> dict[str, o
         "median_s": med, "worst_s": max(times),
         "setup_median_s": statistics.median(float(r["setup_s"]) for r in runs),  # type: ignore
         "checks_mean": statistics.fmean(checks),
+        "misses_mean": statistics.fmean(misses),
         "paper_checks": float(row["checks_1e6_mean"]) * 1e6,
         "checks_per_s": sum(checks) / max(sum(times), 1e-12),
         "p_estimate_mean": statistics.fmean(est) if est else float("nan"),
@@ -108,15 +111,17 @@ def summarise(row: dict[str, str], runs: list[dict[str, object]]) -> dict[str, o
 def markdown(cells: list[dict[str, object]]) -> str:
     """The per-cell table for docs/planning.md."""
     head = ("| p_max | problem | planner | test | solved % (paper) | z | median s | worst s | "
-            "set-up s | checks (paper) | checks/s | p_coll certified mean ± sd [mean upper] "
-            "(paper) | paper s | speedup |\n|" + "---|" * 14 + "\n")
+            "set-up s | checks / memo misses (paper's misses) | checks/s | "
+            "p_coll certified mean ± sd [mean upper] (paper) | paper s | speedup |\n|"
+            + "---|" * 14 + "\n")
     lines = []
     for c in cells:
         lines.append(
             f"| {c['p_max']} | {c['problem']} | {c['planner']} | {c['test']} | "
             f"{c['solved_pct']:.0f} ({c['paper_solved_pct']:.0f}) | {c['solved_z']:+.1f} | "
             f"{c['median_s']:.3f} | {c['worst_s']:.3f} | {c['setup_median_s']:.3f} | "
-            f"{c['checks_mean'] / 1e6:.2f}M ({c['paper_checks'] / 1e6:.2f}M) | "
+            f"{c['checks_mean'] / 1e6:.2f}M / {c['misses_mean'] / 1e6:.2f}M "
+            f"({c['paper_checks'] / 1e6:.2f}M) | "
             f"{c['checks_per_s'] / 1e6:.1f}M | {c['p_estimate_mean']:.3f} ± "
             f"{c['p_estimate_std']:.3f} [{c['p_upper_mean']:.3f}] ({c['paper_p_coll']}) | "
             f"{c['paper_time_s']:.1f}{'*' if c['paper_time_kind'] == 'median here' else ''} | "

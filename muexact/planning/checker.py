@@ -171,7 +171,6 @@ class ChanceConstraintChecker:
         self._ubox = np.zeros((cap, 4))
         nmax = cps[-1]
         self._scratch_mark = np.zeros(self._size, dtype=bool)
-        self._scratch_uniq = np.zeros(nmax, dtype=np.int64)
         self._scratch_lv = np.zeros((64, nmax), dtype=np.int64)
         self._scratch_nodes = np.zeros((64, 2), dtype=np.int64)
         self.nodes: list[Node] = []
@@ -397,7 +396,7 @@ class ChanceConstraintChecker:
             self._seg_off, self._seg_len, self._segs, fp.verts, fp.centroid, self._pfw,
             self._pbox, self._ubox, self._draws, self._dpos, self._cp_arr, self._verdict_arr,
             fp.nv, ps.start, ps.verts, ps.nv, ps.aabb, self._scratch_lv, self._scratch_nodes,
-            self._scratch_mark, self._scratch_uniq)
+            self._scratch_mark)
         self._dpos += drawn
         self.samples += drawn
         self.checks += checks
@@ -529,7 +528,7 @@ def _successor_kernel(x, y, t, local, off, fpv, fpn, fpc, region, start, verts, 
 
 @njit(cache=True, inline="always")
 def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: ANN001
-              draws, dpos, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes, mark, uniq):
+              draws, dpos, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes, mark):
     """One sequential test of the path ending at row ``idx``: (outcome, drawn, checks).
 
     Mirrors ``ChanceConstraintChecker._test_python``: for the new draws of each check point,
@@ -542,33 +541,38 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
     hits = 0
     for c in range(cps.shape[0]):
         cp = cps[c]
+        # the new draws the candidate does not know, once each: level 0 of the walk
         nu = 0
         for j in range(drawn, cp):
             w = draws[dpos + j]
             if state[idx, w] == 0 and not mark[w]:
                 mark[w] = True
-                uniq[nu] = w
+                lv[0, nu] = w
                 nu += 1
         for i in range(nu):
-            mark[uniq[i]] = False
+            mark[lv[0, i]] = False
         # walk up: level l holds the worlds still unknown at the l-th node of the chain
         levels = 0
-        cur = idx
-        nsrc = nu
-        while cur >= 0 and nsrc > 0:
-            k = 0
-            for i in range(nsrc):
-                w = uniq[i] if levels == 0 else lv[levels - 1, i]
-                if state[cur, w] == 0:
-                    lv[levels, k] = w
-                    k += 1
-            if k == 0:
-                break
-            nodes[levels, 0] = cur
-            nodes[levels, 1] = k
-            nsrc = k
-            levels += 1
-            cur = parent[cur]
+        if nu > 0:
+            nodes[0, 0] = idx
+            nodes[0, 1] = nu
+            levels = 1
+            nsrc = nu
+            cur = parent[idx]
+            while cur >= 0:
+                k = 0
+                for i in range(nsrc):
+                    w = lv[levels - 1, i]
+                    if state[cur, w] == 0:
+                        lv[levels, k] = w
+                        k += 1
+                if k == 0:
+                    break
+                nodes[levels, 0] = cur
+                nodes[levels, 1] = k
+                nsrc = k
+                levels += 1
+                cur = parent[cur]
         # walk down: evaluate each segment only in the worlds where the prefix is free
         for lvl in range(levels - 1, -1, -1):
             node = nodes[lvl, 0]
@@ -596,7 +600,7 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
 @njit(cache=True)
 def _compiled_batch(first, par, cand, cat, off, state, parent, seg_off,  # noqa: ANN001
                     seg_len, segs, fpv, fpc, pfw, pbox, ubox, draws, dpos, cps, verdict, fpn,
-                    start, verts, nv, aabb, lv, nodes, mark, uniq):
+                    start, verts, nv, aabb, lv, nodes, mark):
     """Test the candidates one after another (see ``ChanceConstraintChecker._run_batch``)."""
     rows = np.full(cand.shape[0], -1, dtype=np.int64)
     row = first
@@ -624,7 +628,7 @@ def _compiled_batch(first, par, cand, cat, off, state, parent, seg_off,  # noqa:
                 ubox[row, 3] = max(ubox[row, 3], pbox[i, f, 3])
         v, d, c, f = _test_row(row, state, parent, seg_off, seg_len, pfw, pbox, ubox, draws,
                             dpos + drawn, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes,
-                            mark, uniq)
+                            mark)
         drawn += d
         checks += c
         fills += f
