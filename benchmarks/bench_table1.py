@@ -154,6 +154,52 @@ def baselines(seeds: int, bar: tqdm) -> str:
     return "\n".join(out) + "\n"
 
 
+def profile(rows: list[dict[str, str]]) -> None:
+    """Where the search time goes: compiled tests vs Python, per cell; and a cProfile summary."""
+    from muexact.planning import checker as checker_mod
+
+    spent = [0.0]
+    kernel = checker_mod._batch_kernel
+
+    def timed(*a: object) -> object:
+        t = time.perf_counter()
+        out = kernel(*a)
+        spent[0] += time.perf_counter() - t
+        return out
+
+    lines = ["| p_max | problem | planner | test | search s (5 seeds) | in compiled tests | "
+             "share |", "|" + "---|" * 7]
+    checker_mod._batch_kernel = timed  # type: ignore[assignment]
+    try:
+        bar = tqdm(total=len(rows), desc="split", unit="cell")
+        for row in rows:
+            spent[0] = 0.0
+            total = 0.0
+            for seed in range(1000, 1005):
+                total += float(run_one(row, seed)["time_s"])  # type: ignore[arg-type]
+            lines.append(f"| {row['p_max']} | {row['problem']} | {row['planner']} | "
+                         f"{row['test']} | {total:.3f} | {spent[0]:.3f} | "
+                         f"{100 * spent[0] / max(total, 1e-12):.0f} % |")
+            bar.update(1)
+        bar.close()
+    finally:
+        checker_mod._batch_kernel = kernel  # type: ignore[assignment]
+    prof = cProfile.Profile()
+    bar = tqdm(total=len(rows), desc="profile", unit="plan")
+    for row in rows:
+        prof.enable()
+        run_one(row, 2000)
+        prof.disable()
+        bar.update(1)
+    bar.close()
+    buf = io.StringIO()
+    st = pstats.Stats(prof, stream=buf)
+    st.sort_stats("tottime").print_stats(25)
+    text = "\n".join(lines) + "\n\n" + buf.getvalue()
+    (RESULTS / "table1_profile.txt").write_text(text)
+    sys.stdout.write(text[:6000])
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=20, help="instances per cell (default 20)")
@@ -203,20 +249,7 @@ def main(argv: list[str] | None = None) -> int:
         (RESULTS / "baselines.md").write_text(text)
         sys.stdout.write("\n" + text)
     if args.profile:
-        prof = cProfile.Profile()
-        bar = tqdm(total=len(rows), desc="profile", unit="plan")
-        for row in rows:
-            r = dict(row)
-            prof.enable()
-            run_one(r, 1000)
-            prof.disable()
-            bar.update(1)
-        bar.close()
-        buf = io.StringIO()
-        st = pstats.Stats(prof, stream=buf)
-        st.sort_stats("tottime").print_stats(25)
-        (RESULTS / "table1_profile.txt").write_text(buf.getvalue())
-        sys.stdout.write(buf.getvalue()[:4000])
+        profile(rows)
     return 0
 
 
