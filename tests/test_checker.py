@@ -203,3 +203,27 @@ def test_bad_parameters() -> None:
         c.segment(5)
     with pytest.raises(InputError):
         small_scene(start=(9.9, 5.0, 0.0))
+
+
+@pytest.mark.parametrize("engine", ["compiled", "python"])
+def test_extend_many_equals_extend_one_by_one(engine: str) -> None:
+    scene = builtin_scene("MG-HU")
+    runs = []
+    for batched in (False, True):
+        rng = np.random.default_rng(11)
+        c = ChanceConstraintChecker(scene, WorldPool(scene, 300, rng),
+                                    decision_table("sprt", 0.1), rng=rng, mode="swept",
+                                    engine=engine)
+        frontier = [c.root]
+        for _ in range(3):
+            nxt = []
+            for node in frontier[:4]:
+                ks = [0, 3, 3, 8, 1]  # a repeat inside one call is answered, not re-tested
+                kids = (c.extend_many(node, ks) if batched
+                        else [c.extend(node, k) for k in ks])
+                assert kids[1] is kids[2]
+                nxt += [k for k in kids if k is not None]
+            frontier = nxt
+        runs.append(([(n.parent, n.primitive, n.pose) for n in c.nodes],
+                     c.stats(), c.known_results(len(c.nodes) - 1)[1].tolist()))
+    assert runs[0] == runs[1]

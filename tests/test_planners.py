@@ -152,3 +152,13 @@ def test_plan_bad_input() -> None:
         plan("BL", p_max=0.25, alpha=0.7)
     with pytest.raises(InputError):
         plan("no-such-problem", p_max=0.25)
+
+
+@pytest.mark.parametrize("test", ["sprt", "ztest", "designed", "all-real", "most-likely"])
+def test_every_test_runs_through_plan(test: str) -> None:
+    r = plan("MG-SU", planner="hybrid-astar", test=test, p_max="0.1", seed=3, mode="swept",
+             mc_samples=2000)
+    assert r.solved and r.test == test and r.p_coll.mode == "swept"
+    assert r.p_coll.lower <= r.p_coll.estimate <= r.p_coll.upper
+    if test in ("sprt", "designed", "all-real"):
+        assert r.p_coll.lower <= 0.1 + 0.01

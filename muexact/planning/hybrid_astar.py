@@ -22,6 +22,7 @@ import heapq
 import math
 
 import numpy as np
+from numba import njit
 
 from muexact.errors import ParameterError
 from muexact.planning.rrt import SearchResult
@@ -33,6 +34,26 @@ THETA_CELL = math.pi / 2
 def _cell(x: float, y: float, t: float, xy: float, th: float, nth: int) -> tuple[int, int, int]:
     """The cell of a configuration (heading bins taken modulo a full turn)."""
     return (math.floor(x / xy), math.floor(y / xy), math.floor(t / th) % nth)
+
+
+@njit(cache=True)
+def _cells(ends, xy, th, nth):  # noqa: ANN001, ANN202
+    """Cells of end poses (k, 3) as an int array (k, 3), and their (x, y) (k, 2)."""
+    k = ends.shape[0]
+    out = np.empty((k, 3), dtype=np.int64)
+    pts = np.empty((k, 2))
+    for i in range(k):
+        out[i, 0] = np.floor(ends[i, 0] / xy)
+        out[i, 1] = np.floor(ends[i, 1] / xy)
+        out[i, 2] = np.floor(ends[i, 2] / th) % nth
+        pts[i, 0] = ends[i, 0]
+        pts[i, 1] = ends[i, 1]
+    return out, pts
+
+
+def warm_up() -> None:
+    """Load (or compile) the compiled helper, so a timed search does not pay for it."""
+    _cells(np.zeros((1, 3)), XY_CELL, THETA_CELL, 4)
 
 
 def hybrid_astar(checker, max_iterations: int = 5000,  # type: ignore[no-untyped-def]
@@ -49,7 +70,6 @@ def hybrid_astar(checker, max_iterations: int = 5000,  # type: ignore[no-untyped
     if not (xy_cell > 0 and theta_cell > 0):
         raise ParameterError("xy_cell", "cell sizes must be positive")
     nth = max(1, round(2 * math.pi / theta_cell))
-    cell_size = np.array([xy_cell, xy_cell, theta_cell])
     inf = math.inf
     gx, gy, _ = checker.goal_centre
     step = checker.step_cost
@@ -75,8 +95,7 @@ def hybrid_astar(checker, max_iterations: int = 5000,  # type: ignore[no-untyped
             return SearchResult(True, node, iterations)  # type: ignore[arg-type]
         g = node.cost + step  # type: ignore[attr-defined]
         ends = successors(node)
-        cells = np.floor(ends / cell_size).astype(np.int64)
-        cells[:, 2] %= nth
+        cells, xy = _cells(ends, xy_cell, theta_cell, nth)
         # the children worth a test: open cell, better g; one per cell per round (a later
         # primitive into the same cell is tested only if the earlier ones were refused)
         waiting = []
@@ -85,7 +104,7 @@ def hybrid_astar(checker, max_iterations: int = 5000,  # type: ignore[no-untyped
                 waiting.append((k, c))
         if not waiting:
             continue
-        xy = ends[:, :2].tolist()
+        xy = xy.tolist()
         while waiting:
             batch, rest, taken = [], [], set()
             for kc in waiting:

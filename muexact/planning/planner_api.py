@@ -117,6 +117,7 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         print(r.solved, r.iterations, r.checks, r.time_s)
     """
     from muexact.planning import checker as checker_mod
+    from muexact.planning import hybrid_astar as hybrid_astar_mod
     from muexact.planning import rrt as rrt_mod
     from muexact.planning.baselines import BASELINES, baseline_scene
     from muexact.planning.hybrid_astar import hybrid_astar
@@ -161,6 +162,8 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     checker.warm_up()
     if planner == "rrt":
         rrt_mod.warm_up()
+    else:
+        hybrid_astar_mod.warm_up()
     setup_s = time.perf_counter() - t0
 
     t1 = time.perf_counter()
