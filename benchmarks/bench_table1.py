@@ -1,12 +1,13 @@
 """Benchmark: the paper's Table I rerun with muexact's checker, RRT and Hybrid A*.
 
 Run: ``/work/venv/bin/python benchmarks/bench_table1.py [--seeds 20] [--baselines 10]
-[--profile]``. Protocol as the paper (``shared/scenarios/paper_scenarios.json``): end-pose mode,
-a fresh pool of 1000 worlds per instance, the paper's SPRT and z-test settings per ``p_max``,
+[--swept 10] [--profile]``. Protocol as the paper (``shared/scenarios/paper_scenarios.json``):
+end-pose mode, a fresh pool of 1000 worlds per instance, the paper's SPRT and z-test settings per ``p_max``,
 5000 iterations, one plan at a time. Per instance: search time (``time_s``), set-up, checks,
 and the certified ``p_coll`` of the returned path (interval at 0.99 and Monte Carlo over 10 000
 fresh worlds, end poses). Writes ``benchmarks/results/table1_runs.csv`` (one row per plan),
-``table1_cells.csv`` and ``table1.md`` (one row per cell), ``baselines.md``, and with
+``table1_cells.csv`` and ``table1.md`` (one row per cell), ``baselines.md``, ``swept.md`` (the
+default swept mode with the SPRT on the four problems), and with
 ``--profile`` a cProfile summary ``table1_profile.txt``.
 
 Speed is compared with the paper's own code: the medians measured on this kind of machine where
@@ -154,6 +155,27 @@ def baselines(seeds: int, bar: tqdm) -> str:
     return "\n".join(out) + "\n"
 
 
+def swept(seeds: int, bar: tqdm) -> str:
+    """The default (swept) mode on the four problems with the SPRT: cost of the stricter check."""
+    out = ["| problem | p_max | planner | solved % | median s | worst s | checks | p_coll swept "
+           "certified mean [mean upper] |", "|" + "---|" * 8]
+    for problem, pm in (("MG-HU", "0.1"), ("MG-SU", "0.1"), ("HG-HU", "0.1"), ("BL", "0.25")):
+        for planner in ("rrt", "hybrid-astar"):
+            rs = []
+            for seed in range(seeds):
+                rs.append(plan(problem, planner=planner, test="sprt", p_max=pm, seed=seed,
+                               mode="swept"))
+                bar.update(1)
+            ok = [r for r in rs if r.solved]
+            times = [r.time_s for r in rs]
+            est = (f"{statistics.fmean(r.p_coll.estimate for r in ok):.3f} "
+                   f"[{statistics.fmean(r.p_coll.upper for r in ok):.3f}]") if ok else "-"
+            out.append(f"| {problem} | {pm} | {planner} | {100 * len(ok) / seeds:.0f} | "
+                       f"{statistics.median(times):.3f} | {max(times):.3f} | "
+                       f"{statistics.fmean(r.checks for r in rs) / 1e6:.2f}M | {est} |")
+    return "\n".join(out) + "\n"
+
+
 def profile(rows: list[dict[str, str]]) -> None:
     """Where the search time goes: compiled tests vs Python, per cell; and a cProfile summary."""
     from muexact.planning import checker as checker_mod
@@ -205,6 +227,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=20, help="instances per cell (default 20)")
     ap.add_argument("--baselines", type=int, default=10,
                     help="instances per baseline row (0: skip)")
+    ap.add_argument("--swept", type=int, default=10,
+                    help="instances per row of the swept-mode table (0: skip)")
     ap.add_argument("--profile", action="store_true", help="also profile one seed per cell")
     ap.add_argument("--cells", default="", help="only cells whose 'p_max,problem' contains this")
     args = ap.parse_args(argv)
@@ -247,6 +271,12 @@ def main(argv: list[str] | None = None) -> int:
         text = baselines(args.baselines, bar)
         bar.close()
         (RESULTS / "baselines.md").write_text(text)
+        sys.stdout.write("\n" + text)
+    if args.swept:
+        bar = tqdm(total=8 * args.swept, desc="swept", unit="plan")
+        text = swept(args.swept, bar)
+        bar.close()
+        (RESULTS / "swept.md").write_text(text)
         sys.stdout.write("\n" + text)
     if args.profile:
         profile(rows)
