@@ -2,13 +2,14 @@
 
 Run: ``/work/venv/bin/python benchmarks/bench_table1.py [--seeds 20] [--baselines 10]
 [--swept 10] [--profile]``. Protocol as the paper (``shared/scenarios/paper_scenarios.json``):
-end-pose mode, a fresh pool of 1000 worlds per instance, the paper's SPRT and z-test settings per ``p_max``,
-5000 iterations, one plan at a time. Per instance: search time (``time_s``), set-up, checks,
-and the certified ``p_coll`` of the returned path (interval at 0.99 and Monte Carlo over 10 000
-fresh worlds, end poses). Writes ``benchmarks/results/table1_runs.csv`` (one row per plan),
-``table1_cells.csv`` and ``table1.md`` (one row per cell), ``baselines.md``, ``swept.md`` (the
-default swept mode with the SPRT on the four problems), and with
-``--profile`` a cProfile summary ``table1_profile.txt``.
+end-pose mode, a fresh pool of 1000 worlds per instance, the paper's SPRT and z-test settings
+per ``p_max``, 5000 iterations, one plan at a time. Per instance: search time (``time_s``),
+set-up, checks, and the certified ``p_coll`` of the returned path (interval at 0.99 and Monte
+Carlo over 10 000 fresh worlds, end poses). Writes ``benchmarks/results/table1_runs.csv`` (one
+row per plan), ``table1_cells.csv`` and ``table1.md`` (one row per cell), ``baselines.md``,
+``swept.md`` (the default swept mode with the SPRT on the four problems), and with
+``--profile`` a per-cell split of the search time and a cProfile summary
+``table1_profile.txt``.
 
 Speed is compared with the paper's own code: the medians measured on this kind of machine where
 the issue gives them (p_max = 0.1 with the SPRT; BL at 0.25), else the paper's published means.
