@@ -146,6 +146,7 @@ class ChanceConstraintChecker:
         np.cumsum([len(q) for q in parts], out=self._local_off[1:])
         self._local_len = [len(q) for q in parts]
         self._geometry = geometry.scene_geometry(scene)
+        self._fp, self._ps = pool.footprint, pool.pieces
         self.n_primitives = len(self.omegas)
         self.step_cost = float(scene.step_cost)
         (gx0, gx1), (gy0, gy1) = scene.goal_box
@@ -205,11 +206,11 @@ class ChanceConstraintChecker:
             # from the origin by the node's heading and add its position
             g = self._geometry
             fp, st = g.footprint, g.static
-            cat, inside = _successor_kernel(node.pose[0], node.pose[1], node.pose[2],
+            ends, cat, inside = _successor_kernel(node.pose[0], node.pose[1], node.pose[2],
                                             self._local, self._local_off, fp.verts, fp.nv,
                                             fp.centroid, g.region, st.start, st.verts, st.nv,
                                             st.aabb)
-            s = (cat[self._local_off[1:] - 1], cat, self._local_off, inside.tolist())
+            s = (ends, cat, self._local_off, inside.tolist())
             self._succ[node.index] = s
         return s
 
@@ -454,7 +455,24 @@ class ChanceConstraintChecker:
             if (n + m > self._state.shape[0] or self._seg_end + poses > self._segs.shape[0]
                     or node.depth + 2 > self._scratch_lv.shape[0]):
                 self._capacity(n + m, poses, node.depth + 1)
-            rows = self._run_batch(nidx, np.array(todo, dtype=np.int64), cat, off).tolist()
+            cand = np.array(todo, dtype=np.int64)
+            if self.engine == "python":
+                rows = self._run_batch(nidx, cand, cat, off).tolist()
+            else:
+                if self._dpos + m * self._nmax > self._draws.size:
+                    self._reserve(m)
+                fp, ps = self._fp, self._ps
+                r, drawn, checks, misses = _batch_kernel(
+                    n, nidx, cand, cat, off, self._state, self._parent_arr, self._seg_off,
+                    self._seg_len, self._segs, fp.verts, fp.centroid, self._pfw, self._pbox,
+                    self._ubox, self._draws, self._dpos, self._cp_arr, self._verdict_arr,
+                    fp.nv, ps.start, ps.verts, ps.nv, ps.aabb, self._scratch_lv,
+                    self._scratch_nodes, self._scratch_mark)
+                self._dpos += drawn
+                self.samples += drawn
+                self.checks += checks
+                self.memo_misses += misses
+                rows = r.tolist()
             self.tests += m
             depth = node.depth + 1
             cost = node.cost + self.step_cost
@@ -518,12 +536,14 @@ def _successor_kernel(x, y, t, local, off, fpv, fpn, fpc, region, start, verts, 
         cat[i, 2] = t + local[i, 2]
     ok = _in_region_kernel(cat, fpv, fpn, fpc, region, start, verts, nv, aabb)
     inside = np.ones(off.shape[0] - 1, dtype=np.bool_)
+    ends = np.empty((off.shape[0] - 1, 3))
     for k in range(off.shape[0] - 1):
+        ends[k] = cat[off[k + 1] - 1]
         for i in range(off[k], off[k + 1]):
             if not ok[i]:
                 inside[k] = False
                 break
-    return cat, inside
+    return ends, cat, inside
 
 
 @njit(cache=True, inline="always")
