@@ -12,6 +12,8 @@ feasible path (claim ``infeasible``), none less risky (``min-risk``) or none che
 
 from __future__ import annotations
 
+import base64
+import binascii
 from collections import deque
 from collections.abc import Callable
 from fractions import Fraction
@@ -19,7 +21,7 @@ from typing import Any
 
 from muexact.check import Claim
 from muexact.grid import Cell, GridProblem, evaluate_path
-from muexact.rup import check_refutation
+from muexact.rup import check_refutation, parse_binary_drup
 from muexact.solution import Solution
 
 FORMAT = "muexact-certificate/1"
@@ -157,11 +159,20 @@ def _parse(problem: GridProblem, cert: Any) -> _Parsed:
                        f"{'positive' if sign > 0 else 'negative'} literals")
         clauses.append(c)
     proof = cert.get("proof")
-    if not isinstance(proof, dict) or proof.get("format") != "drup" or not isinstance(
+    if isinstance(proof, dict) and proof.get("format") == "drup" and isinstance(
         proof.get("steps"), list
     ):
-        raise _Bad("/certificate/proof: expected {\"format\": \"drup\", \"steps\": [...]}")
-    return claim, variables, clauses, proof["steps"]
+        return claim, variables, clauses, proof["steps"]
+    if isinstance(proof, dict) and proof.get("format") == "drup-binary" and isinstance(
+        proof.get("base64"), str
+    ):
+        try:
+            data = base64.b64decode(proof["base64"], validate=True)
+            return claim, variables, clauses, list(parse_binary_drup(data))
+        except (ValueError, binascii.Error) as exc:
+            raise _Bad(f"/certificate/proof/base64: not a binary DRUP proof ({exc})") from None
+    raise _Bad("/certificate/proof: expected {\"format\": \"drup\", \"steps\": [...]} or "
+               "{\"format\": \"drup-binary\", \"base64\": \"...\"}")
 
 
 def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[str]]:

@@ -12,7 +12,8 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-Step = str | Sequence[int]
+#: A proof step: DRUP text (``"1 -2 0"``, ``"d 1 -2 0"``), a lemma as ints, or ``(deletion, lits)``.
+Step = str | Sequence[int] | tuple[bool, Sequence[int]]
 
 
 @dataclass(frozen=True)
@@ -35,12 +36,49 @@ def _parse_step(step: Step) -> tuple[bool, list[int]]:
         if not toks or toks[-1] != "0":
             raise ValueError(f"proof step {step!r} does not end with 0")
         lits = [int(t) for t in toks[:-1]]
+    elif isinstance(step, tuple) and len(step) == 2 and isinstance(step[0], bool):
+        dele = step[0]
+        lits = [int(t) for t in step[1]]
     else:
         dele = False
         lits = [int(t) for t in step]
     if any(v == 0 for v in lits):
         raise ValueError(f"proof step {step!r} has a 0 inside")
     return dele, lits
+
+
+def parse_binary_drup(data: bytes) -> list[tuple[bool, list[int]]]:
+    """Decode a binary DRUP/DRAT proof (``a``/``d``, varint literals ``2v + sign``, ``0`` ends).
+
+    This is the format CaDiCaL writes; only a clause's terminator is a zero byte.
+
+    >>> parse_binary_drup(bytes([97, 2, 5, 0, 100, 2, 0]))
+    [(False, [1, -2]), (True, [1])]
+    """
+    steps: list[tuple[bool, list[int]]] = []
+    for chunk in data.split(b"\x00"):
+        if not chunk:
+            continue
+        head = chunk[0]
+        if head not in (97, 100):
+            raise ValueError(f"binary proof step starts with byte {head}, not 'a' or 'd'")
+        lits: list[int] = []
+        value = shift = 0
+        for byte in chunk[1:]:
+            value |= (byte & 0x7F) << shift
+            if byte & 0x80:
+                shift += 7
+                continue
+            if value < 2:
+                raise ValueError(f"binary proof literal code {value} is not a literal")
+            lits.append(-(value >> 1) if value & 1 else value >> 1)
+            value = shift = 0
+        if shift:
+            raise ValueError("binary proof ends inside a literal")
+        steps.append((head == 100, lits))
+    if data and not data.endswith(b"\x00"):
+        raise ValueError("binary proof does not end with a 0 byte")
+    return steps
 
 
 class _Db:

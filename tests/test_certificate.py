@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 import copy
 import dataclasses
 from fractions import Fraction as F
@@ -95,8 +96,18 @@ def test_bad_proofs_fail(unsat: tuple[GridProblem, Solution]) -> None:
     for steps in (["0"], [], ["1 2 0", "0"], "not a list", [7], ["d 1 2 0", "0"]):
         bad = copy.deepcopy(sol.certificate)
         assert bad is not None
-        bad["proof"]["steps"] = steps
+        bad["proof"] = {"format": "drup", "steps": steps}
         assert not _valid(prob, _with_cert(sol, bad)), steps
+    cert = sol.certificate
+    assert cert is not None and cert["proof"]["format"] == "drup-binary"
+    raw = base64.b64decode(cert["proof"]["base64"])
+    for data in (raw[:-1], raw[: len(raw) // 2], b"x" + raw, b""):
+        bad = copy.deepcopy(cert)
+        bad["proof"]["base64"] = base64.b64encode(data).decode()
+        assert not _valid(prob, _with_cert(sol, bad))
+    bad = copy.deepcopy(cert)
+    bad["proof"]["base64"] = "not base64!"
+    assert not _valid(prob, _with_cert(sol, bad))
 
 
 @pytest.mark.parametrize("edit", [

@@ -27,6 +27,7 @@ def run(args: argparse.Namespace) -> int:
     from muexact.errors import ParameterError
     from muexact.gridio import load_grid
     from muexact.solvers import solve
+    from muexact.solvers.clauses import describe_proof
 
     if args.time_limit is not None and not args.time_limit > 0:
         raise ParameterError("--time-limit", f"must be positive seconds, got {args.time_limit}")
@@ -45,8 +46,7 @@ def run(args: argparse.Namespace) -> int:
         if sol.certificate is not None:
             cert = sol.certificate
             sys.stdout.write(f"certificate: {cert['claim']}, {len(cert['clauses'])} clauses, "
-                             f"{len(cert['proof']['steps'])} proof steps "
-                             f"(verify with muexact check)\n")
+                             f"{describe_proof(cert)} (verify with muexact check)\n")
         elif sol.optimal or sol.status == "infeasible":
             sys.stdout.write("certificate: none (this answer is not certified)\n")
         if sol.status == "unknown":

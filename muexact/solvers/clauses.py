@@ -53,13 +53,28 @@ class ClauseLog:
         """Log "every path cheaper than the answer hits one of ``mask``"."""
         return self._add("cost", mask, 1, {})
 
-    def certificate(self, claim: str, proof: list[str], method: str) -> dict[str, Any]:
-        """The certificate document (see ``docs/solvers.md``)."""
+    def certificate(self, claim: str, proof: list[str] | bytes, method: str) -> dict[str, Any]:
+        """The certificate document (see ``docs/solvers.md``); a ``bytes`` proof is binary DRUP."""
+        if isinstance(proof, bytes):
+            import base64
+
+            prf: dict[str, Any] = {"format": "drup-binary",
+                                   "base64": base64.b64encode(proof).decode("ascii")}
+        else:
+            prf = {"format": "drup", "steps": proof}
         return {
             "format": FORMAT,
             "claim": claim,
             "method": method,
             "variables": [list(k) for k in self.scen.keys],
             "clauses": self.entries,
-            "proof": {"format": "drup", "steps": proof},
+            "proof": prf,
         }
+
+
+def describe_proof(cert: dict[str, Any]) -> str:
+    """A short description of a certificate's proof, e.g. ``"DRUP, 12 steps"``."""
+    prf = cert.get("proof") or {}
+    if prf.get("format") == "drup-binary":
+        return f"binary DRUP, {len(prf.get('base64', '')) * 3 // 4} bytes"
+    return f"DRUP, {len(prf.get('steps', []))} steps"

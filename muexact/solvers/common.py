@@ -47,7 +47,7 @@ class Budget:
         self.nodes += k
         if self.node_limit is not None and self.nodes > self.node_limit:
             raise Stop("node-limit")
-        if self.deadline is not None and (self.nodes & 255) == 0:
+        if self.deadline is not None:
             self.check()
 
     def elapsed(self) -> float:

@@ -19,6 +19,7 @@ def section(out_dir: Path, write: Callable[[str], None]) -> int:
     from muexact.examples import demo_grid
     from muexact.gridio import dump_grid
     from muexact.solvers import solve
+    from muexact.solvers.clauses import describe_proof
 
     problem = demo_grid()
     tight = dataclasses.replace(problem, p_max=Fraction(1, 20))
@@ -37,7 +38,7 @@ def section(out_dir: Path, write: Callable[[str], None]) -> int:
                 else "no path")
         cert = sol.certificate
         cert_text = (f"; certificate: {len(cert['clauses'])} clauses, "
-                     f"{len(cert['proof']['steps'])} DRUP steps" if cert else "")
+                     f"{describe_proof(cert)}" if cert else "")
         write(f"   {objective:8s} p_max = {prob.p_max}: {sol.status} ({sol.method}), {what}"
               f"{', optimal' if sol.optimal else ''}{cert_text}\n")
         for c in report.claims:

@@ -56,8 +56,27 @@ class _Sat:
     def certificate(self, claim: str) -> dict[str, Any] | None:
         if not self.proof:
             return None
-        steps = ["0"] if self.has_empty else list(self.solver.get_proof() or [])
-        return self.log.certificate(claim, steps, "sat")
+        if self.has_empty:
+            return self.log.certificate(claim, ["0"], "sat")
+        raw = self._binary_proof()
+        if raw is not None:
+            return self.log.certificate(claim, raw, "sat")
+        return self.log.certificate(claim, list(self.solver.get_proof() or []), "sat")
+
+    def _binary_proof(self) -> bytes | None:
+        """CaDiCaL's proof as the binary DRUP bytes it wrote (python-sat's own conversion to
+        text is a byte-by-byte Python loop, slower than the whole solve on large proofs)."""
+        inner = getattr(self.solver, "solver", None)
+        prfile = getattr(inner, "prfile", None)
+        prfp = getattr(inner, "prfp", None)
+        if getattr(inner, "cadical", None) is None or prfile is None or prfp is None:
+            return None
+        import pysolvers  # type: ignore[import-not-found]
+
+        pysolvers.flushpr(prfp)
+        prfile.seek(0)
+        data: bytes = prfile.read()
+        return data
 
     def close(self) -> None:
         self.solver.delete()
