@@ -125,17 +125,28 @@ class CellGraph:
                                 mask[a] |= bit
         self.mask = mask
         adj: list[list[int]] = []
+        append = adj.append
+        last_x, last_y = w - 1, h - 1
         for x, y in anchors:
+            p = y * w + x
             nb = []
-            if x + 1 < w and idx[y * w + x + 1] >= 0:
-                nb.append(idx[y * w + x + 1])
-            if x > 0 and idx[y * w + x - 1] >= 0:
-                nb.append(idx[y * w + x - 1])
-            if y + 1 < h and idx[(y + 1) * w + x] >= 0:
-                nb.append(idx[(y + 1) * w + x])
-            if y > 0 and idx[(y - 1) * w + x] >= 0:
-                nb.append(idx[(y - 1) * w + x])
-            adj.append(nb)
+            if x < last_x:
+                j = idx[p + 1]
+                if j >= 0:
+                    nb.append(j)
+            if x:
+                j = idx[p - 1]
+                if j >= 0:
+                    nb.append(j)
+            if y < last_y:
+                j = idx[p + w]
+                if j >= 0:
+                    nb.append(j)
+            if y:
+                j = idx[p - w]
+                if j >= 0:
+                    nb.append(j)
+            append(nb)
         self.adj = adj
         sx, sy = problem.start
         self.start = idx[sy * w + sx]
@@ -223,27 +234,29 @@ class NodeGraph:
         n = len(cm)
         comp = [-1] * n
         masks: list[int] = []
+        adj_sets: list[set[int]] = []
         for s in range(n):
             if comp[s] >= 0:
                 continue
             c = len(masks)
             m = cm[s]
             masks.append(m)
+            edges: set[int] = set()
+            adj_sets.append(edges)
             comp[s] = c
             stack = [s]
             while stack:
                 v = stack.pop()
                 for u in cadj[v]:
-                    if comp[u] < 0 and cm[u] == m:
-                        comp[u] = c
-                        stack.append(u)
-        adj_sets: list[set[int]] = [set() for _ in masks]
-        for v in range(n):
-            cv = comp[v]
-            for u in cadj[v]:
-                cu = comp[u]
-                if cu != cv:
-                    adj_sets[cv].add(cu)
+                    cu = comp[u]
+                    if cu < 0:
+                        if cm[u] == m:
+                            comp[u] = c
+                            stack.append(u)
+                    elif cu != c:
+                        # u's component was built before: record the edge both ways now
+                        edges.add(cu)
+                        adj_sets[cu].add(c)
         self.comp = comp
         self.mask = masks
         self.adj = [sorted(a) for a in adj_sets]
