@@ -2,10 +2,11 @@
 
 Each iteration samples a target (with probability ``goal_bias`` the goal box centre with heading
 pi/2, else a uniform configuration of the region), picks the tree node nearest to it under the
-protocol's metric (``0.5 * d_xy^2 / max d_xy^2 + 0.5 * (1 - cos dtheta)^2 / max (1 - cos)^2``, the
+protocol's metric (``0.5 d_xy^2 / max d_xy^2 + 0.5 (1 - cos dtheta)^2 / max (1 - cos)^2``, the
 maxima taken over the tree), and asks the checker for that node's child by the primitive whose end
-pose is nearest to the target in the plane. The search stops when an accepted child's (x, y) lies
-in the goal box, or after ``max_iterations`` iterations. No probability appears here.
+pose is nearest to the target under the same metric (maxima over the candidates), among the
+primitives of that node not asked yet. The search stops when an accepted child's (x, y) lies in
+the goal box, or after ``max_iterations`` iterations. No probability appears here.
 
 Example::
 
@@ -25,6 +26,8 @@ from muexact.errors import ParameterError
 from muexact.planning.checker import Node
 
 GOAL_BIAS = 0.3
+#: choose the primitive by the nearest-node metric over the candidates (True) or plane distance
+METRIC_PICK = True
 
 
 @dataclass(frozen=True)
@@ -88,16 +91,37 @@ def _nearest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):  # noqa: ANN001, AN
 
 
 @njit(cache=True)
-def _pick(ends, mask, qx, qy):  # noqa: ANN001, ANN202
-    """The primitive whose end is nearest to (qx, qy) in the plane, among bits not set in mask."""
-    best = -1
-    bd = np.inf
-    for k in range(ends.shape[0]):
-        if mask >> k & 1:
-            continue
+def _pick(ends, mask, qx, qy, qt, metric):  # noqa: ANN001, ANN202
+    """The primitive whose end pose is nearest to the target, among bits not set in ``mask``.
+
+    ``metric`` False: squared distance in the plane; True: the nearest-node metric, normalised
+    over the candidates.
+    """
+    n = ends.shape[0]
+    dd = np.empty(n)
+    aa = np.empty(n)
+    mx = 0.0
+    ma = 0.0
+    for k in range(n):
         dx = ends[k, 0] - qx
         dy = ends[k, 1] - qy
-        d = dx * dx + dy * dy
+        a = 1.0 - np.cos(ends[k, 2] - qt)
+        dd[k] = dx * dx + dy * dy
+        aa[k] = a * a
+        if not mask >> k & 1:
+            mx = max(mx, dd[k])
+            ma = max(ma, aa[k])
+    sx = 1.0
+    sa = 0.0
+    if metric:
+        sx = 0.5 / mx if mx > 0 else 0.0
+        sa = 0.5 / ma if ma > 0 else 0.0
+    best = -1
+    bd = np.inf
+    for k in range(n):
+        if mask >> k & 1:
+            continue
+        d = sx * dd[k] + sa * aa[k]
         if d < bd:
             bd = d
             best = k
@@ -107,17 +131,19 @@ def _pick(ends, mask, qx, qy):  # noqa: ANN001, ANN202
 def warm_up() -> None:
     """Load (or compile) the RRT's compiled helpers, so a timed search does not pay for it."""
     nearest_node(np.zeros(1), np.zeros(1), np.zeros(1), 0.0, 0.0, 0.0)
-    _pick(np.zeros((1, 3)), 0, 0.0, 0.0)
+    _pick(np.zeros((1, 3)), 0, 0.0, 0.0, 0.0, False)
 
 
 def rrt(checker, rng: np.random.Generator, max_iterations: int = 5000,  # type: ignore[no-untyped-def]
         goal_bias: float = GOAL_BIAS, untried: bool = True,
-        prune: bool = False) -> SearchResult:
+        prune: bool = False, metric: bool = METRIC_PICK) -> SearchResult:
     """Grow a tree from ``checker.root`` until a node reaches the goal box.
 
     ``untried`` (default): a node's primitives are offered once each, the nearest to the target
     among those not asked yet (else the nearest of all, whose repeat is a wasted iteration);
-    ``prune``: a node whose primitives were all asked leaves the nearest-node search.
+    ``prune``: a node whose primitives were all asked leaves the nearest-node search;
+    ``metric`` (default): "nearest" primitive under the protocol's metric normalised over the
+    candidates, else by distance in the plane.
 
     Example::
 
@@ -170,14 +196,14 @@ def rrt(checker, rng: np.random.Generator, max_iterations: int = 5000,  # type: 
         near = nodes[j]
         ends = checker.successors(near)
         if untried:
-            k = _pick(ends, tried[j], qx, qy)
+            k = _pick(ends, tried[j], qx, qy, qt, metric)
             if k < 0:
                 continue  # every primitive of this node was asked already
             tried[j] |= 1 << k
             if prune and tried[j] == full:
                 alive[j] = False
         else:
-            k = _pick(ends, 0, qx, qy)
+            k = _pick(ends, 0, qx, qy, qt, metric)
         child = checker.extend(near, k)
         if child is None or child.index in seen:
             continue  # refused, or a repeat of a pair asked before (already in the tree)
