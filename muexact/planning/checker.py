@@ -6,14 +6,19 @@ it runs a compiled sequential test (a ``muexact.sequential`` ``DecisionTable``) 
 from the start to the child, drawing world indices uniformly (with replacement) from a
 :class:`~muexact.planning.worlds.WorldPool`. So a planner is an ordinary deterministic algorithm.
 
-Memo. Every accepted node keeps two rows over the pool, ``known[w]`` and ``result[w]`` (the path
+Memo. Every accepted node keeps one ``int8`` row over the pool: unknown, free or hit (the path
 from the start to the node collides in world ``w``). A child's result in ``w`` is its parent's
 OR its own new segment's; when the parent does not know ``w`` yet, the missing prefix segments
 are evaluated for ``w`` (top down, stopping in each world at its first hit) and memoised in every
 node on the way. A *check* is one footprint segment (its end pose, or its swept poses) evaluated
-against one world sample; looked-up results are not checks. Each ``(node, primitive)`` pair is
-tested at most once: asking again returns the first answer without a new test (a second test of
-the same prefix would bias the search towards lucky draws).
+against one world sample; looked-up results are not checks; ``memo_misses`` counts the results
+filled in (checks plus those settled by a colliding prefix), the paper's measure. Each ``(node,
+primitive)`` pair is tested at most once: asking again returns the first answer without a new
+test (a second test of the same prefix would bias the search towards lucky draws).
+
+The test itself runs compiled (numba), one call per batch of candidates, on the foundation's
+separating-axis kernels (``muexact.planning.geometry``); ``engine="python"`` runs the same
+algorithm with numpy and ``WorldPool.collides``, as a reference.
 
 Example::
 
@@ -409,6 +414,11 @@ class ChanceConstraintChecker:
         """The child of ``node`` by ``primitive`` if its path passes the test, else ``None``.
 
         A pair asked before gets its first answer again (no second test of the same prefix).
+
+        Example::
+
+            child = checker.extend(checker.root, 0)
+            path = checker.path(child) if child is not None else None
         """
         return self.extend_many(node, (primitive,))[0]
 
@@ -416,6 +426,11 @@ class ChanceConstraintChecker:
         """:meth:`extend` for several primitives of one node, in order, in one compiled call.
 
         Same answers, draws and counts as calling :meth:`extend` for each in turn.
+
+        Example::
+
+            kids = checker.extend_many(checker.root, range(checker.n_primitives))
+            accepted = [k for k in kids if k is not None]
         """
         ends, cat, off, inside = self._successors(node)
         out: list[Node | None] = []
