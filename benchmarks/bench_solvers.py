@@ -150,6 +150,7 @@ def part_scaling(sizes: list[int], count: int, seed: int, bnb_limit: float) -> d
                     direct_sat = bool(s.solve())
                 t1 = time.perf_counter()
                 prob = load_grid(inst)
+                t_load = time.perf_counter() - t1
                 sol = solve(prob, "feasible", "sat")
                 t2 = time.perf_counter()
                 t_direct, t_sat = t1 - t0, t2 - t1
@@ -160,6 +161,7 @@ def part_scaling(sizes: list[int], count: int, seed: int, bnb_limit: float) -> d
                 t_bnb = time.perf_counter() - t3
                 checked = _check(prob, sol)
                 rows.append({"sat": direct_sat, "direct_s": t_direct, "sat_s": t_sat,
+                             "load_s": t_load, "sat_solver_s": sol.stats.get("sat_time_s"),
                              "bnb_s": t_bnb, "bnb_status": bsol.status, "right": right,
                              "checked": checked, "rounds": sol.stats.get("rounds")})
             med_d = _med([r["direct_s"] for r in rows])
@@ -170,6 +172,8 @@ def part_scaling(sizes: list[int], count: int, seed: int, bnb_limit: float) -> d
                 "all_right": all(r["right"] for r in rows),
                 "all_checked": all(r["checked"] for r in rows),
                 "median_direct_s": med_d, "median_sat_s": med_s, "ratio": med_s / med_d,
+                "median_load_s": _med([r["load_s"] for r in rows]),
+                "median_sat_solver_s": _med([r["sat_solver_s"] or 0.0 for r in rows]),
                 "median_bnb_s": _med([r["bnb_s"] for r in rows]),
                 "bnb_finished": len(bnb_done), "bnb_time_limit_s": bnb_limit,
                 "max_rounds": max(r["rounds"] or 0 for r in rows), "rows": rows,
@@ -254,7 +258,9 @@ def main() -> int:
         results["scaling"] = part_scaling(sizes, args.count, args.seed, args.bnb_limit)
         plot_scaling(results["scaling"], ROOT / "docs" / "solvers_scaling.png")
         for n, r in results["scaling"]["sizes"].items():
-            print(f"n={n}: direct {r['median_direct_s']:.4f} s, sat {r['median_sat_s']:.4f} s, "
+            print(f"n={n}: direct {r['median_direct_s']:.4f} s, sat {r['median_sat_s']:.4f} s "
+                  f"(reading {r['median_load_s']:.4f} s, in the SAT solver "
+                  f"{r['median_sat_solver_s']:.4f} s), "
                   f"ratio {r['ratio']:.2f}, bnb {r['median_bnb_s']:.3f} s "
                   f"({r['bnb_finished']}/{len(r['rows'])} finished), sat {r['satisfiable']}, "
                   f"right {r['all_right']}, checked {r['all_checked']}")

@@ -9,6 +9,7 @@ and the DRUP proof of the solver over exactly the logged clauses is the certific
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from fractions import Fraction
 from typing import Any
@@ -32,6 +33,7 @@ class _Sat:
         self.n = scen.n
         self.calls = 0
         self.has_empty = False
+        self.sat_time = 0.0
 
     def add(self, lits: list[int] | None) -> None:
         if lits is None:
@@ -44,8 +46,14 @@ class _Sat:
     def model(self, budget: Budget) -> int | None:
         """The hit mask of a model, or None when the clauses are unsatisfiable."""
         self.calls += 1
-        if self.has_empty or not sat_solve(self.solver, budget):
+        if self.has_empty:
             return None
+        t0 = time.perf_counter()
+        try:
+            if not sat_solve(self.solver, budget):
+                return None
+        finally:
+            self.sat_time += time.perf_counter() - t0
         n = self.n
         h = 0
         for v in self.solver.get_model() or ():
@@ -106,7 +114,8 @@ def _add_cuts(sat: _Sat, cuts: tuple[int, ...]) -> None:
 
 
 def _stats(sat: _Sat, rounds: int, extra: dict[str, Any] | None = None) -> dict[str, Any]:
-    st: dict[str, Any] = {"rounds": rounds, "sat_calls": sat.calls, **sat.log.counts}
+    st: dict[str, Any] = {"rounds": rounds, "sat_calls": sat.calls,
+                          "sat_time_s": round(sat.sat_time, 6), **sat.log.counts}
     if extra:
         st.update(extra)
     return st
