@@ -94,21 +94,22 @@ class CellGraph:
         self.width, self.height = w, h
         static = problem.static
         fp = problem.footprint
-        idx = [-1] * (w * h)
-        anchors: list[Cell] = []
+        size = w * h
         if fp == ((0, 0),):
-            for y in range(h):
-                row = y * w
-                for x in range(w):
-                    if (x, y) not in static:
-                        idx[row + x] = len(anchors)
-                        anchors.append((x, y))
+            legal = bytearray(b"\x01") * size
+            for x, y in static:
+                legal[y * w + x] = 0
         else:
+            legal = bytearray(size)
             for y in range(h):
                 for x in range(w):
                     if problem.is_legal((x, y)):
-                        idx[y * w + x] = len(anchors)
-                        anchors.append((x, y))
+                        legal[y * w + x] = 1
+        pos = [p for p in range(size) if legal[p]]
+        idx = [-1] * size
+        for k, p in enumerate(pos):
+            idx[p] = k
+        anchors: list[Cell] = [(p % w, p // w) for p in pos]
         self.idx = idx
         self.anchors = anchors
         n = len(anchors)
@@ -124,29 +125,13 @@ class CellGraph:
                             if a >= 0:
                                 mask[a] |= bit
         self.mask = mask
-        adj: list[list[int]] = []
-        append = adj.append
-        last_x, last_y = w - 1, h - 1
-        for x, y in anchors:
-            p = y * w + x
-            nb = []
-            if x < last_x:
-                j = idx[p + 1]
-                if j >= 0:
-                    nb.append(j)
-            if x:
-                j = idx[p - 1]
-                if j >= 0:
-                    nb.append(j)
-            if y < last_y:
-                j = idx[p + w]
-                if j >= 0:
-                    nb.append(j)
-            if y:
-                j = idx[p - w]
-                if j >= 0:
-                    nb.append(j)
-            append(nb)
+        # neighbour index lists by direction (-1: none), then merged; comprehensions are fast
+        last = w - 1
+        east = [idx[p + 1] if p % w != last else -1 for p in pos]
+        west = [idx[p - 1] if p % w else -1 for p in pos]
+        north = [idx[p + w] if p + w < size else -1 for p in pos]
+        south = [idx[p - w] if p >= w else -1 for p in pos]
+        adj = [[j for j in t if j >= 0] for t in zip(east, west, north, south, strict=True)]
         self.adj = adj
         sx, sy = problem.start
         self.start = idx[sy * w + sx]
