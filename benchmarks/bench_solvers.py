@@ -132,11 +132,11 @@ def part_scaling(sizes: list[int], count: int, seed: int, bnb_limit: float) -> d
     from pysat.formula import CNF as PCNF
     from pysat.solvers import Solver
 
-    rng = np.random.default_rng(seed)
     out: dict[str, Any] = {"ratio": 4.26, "formulas_per_size": count, "seed": seed, "sizes": {}}
     with tempfile.TemporaryDirectory() as tmp:
         tmpd = Path(tmp)
         for n in sizes:
+            rng = np.random.default_rng(1000 * seed + n)  # the same formulas whatever the sizes
             rows = []
             for k in tqdm(range(count), desc=f"random 3-SAT n={n}", leave=False):
                 cnf = random_3sat(n, rng)
@@ -181,6 +181,11 @@ def part_scaling(sizes: list[int], count: int, seed: int, bnb_limit: float) -> d
     return out
 
 
+def count_of(res: dict[str, Any], n: int) -> int:
+    """Number of formulas run at size ``n``."""
+    return len(res["sizes"][str(n)]["rows"])
+
+
 def plot_scaling(res: dict[str, Any], path: Path) -> None:
     import matplotlib
 
@@ -190,10 +195,16 @@ def plot_scaling(res: dict[str, Any], path: Path) -> None:
     sizes = sorted(int(n) for n in res["sizes"])
     fig, ax = plt.subplots(figsize=(6, 4))
     for key, label in (("median_direct_s", "cadical195 on the formula"),
-                       ("median_sat_s", "muexact sat on the reduced instance"),
-                       ("median_bnb_s", "muexact bnb on the reduced instance")):
+                       ("median_sat_s", "muexact sat on the reduced instance")):
         ax.plot(sizes, [res["sizes"][str(n)][key] for n in sizes], marker="o", label=label)
+    half = [n for n in sizes if 2 * res["sizes"][str(n)]["bnb_finished"] > count_of(res, n)]
+    ax.plot(half, [res["sizes"][str(n)]["median_bnb_s"] for n in half], marker="o",
+            label="muexact bnb on the reduced instance")
+    capped = [n for n in sizes if n not in half]
     lim = res["sizes"][str(sizes[0])]["bnb_time_limit_s"]
+    if capped:
+        ax.plot(capped, [lim] * len(capped), "x", color="C2", ms=9,
+                label="bnb: most runs hit the time limit")
     ax.axhline(lim, color="grey", lw=0.8, ls=":", label=f"bnb time limit ({lim:g} s)")
     ax.set_yscale("log")
     ax.set_xlabel("variables (random 3-SAT, ratio 4.26)")

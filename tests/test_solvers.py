@@ -165,3 +165,14 @@ def test_bad_parameters() -> None:
         solve(demo_grid(), method="magic")
     with pytest.raises(ParameterError):
         solve(demo_grid(), time_limit=0)
+
+
+def test_glucose_call_is_interrupted_at_the_deadline() -> None:
+    # the reduction of the pigeonhole formula PHP(9): a single long SAT call
+    from pysat.examples.genhard import PHP
+
+    php = PHP(9)
+    prob = reduce_cnf(CNF(php.nv, tuple(tuple(c) for c in php.clauses)))
+    sol = solve(prob, "feasible", "sat", time_limit=1.0)
+    assert sol.stats["requested"] == "sat"
+    assert sol.status == "unknown" and sol.stats["stopped"] == "time-limit"

@@ -31,13 +31,15 @@ def solve(
     node_limit: int | None = None,
     certify: bool = True,
     bnb_shape: str = "auto",
-    sat_solver: str = "cadical195",
+    sat_solver: str = "auto",
 ) -> Solution:
     """Solve ``problem`` exactly; ``unknown`` (with the best path so far) on a limit or Ctrl-C.
 
     ``certify`` asks for certificates (DRUP proofs) where the method can give them;
     ``bnb_shape`` picks the ``bnb`` search (``dfs`` or ``labels``); ``sat_solver`` names the
-    python-sat solver (``cadical195`` or ``glucose4``).
+    python-sat solver: ``cadical195`` (fastest; one call cannot be interrupted), ``glucose4``
+    (interruptible at the deadline or by Ctrl-C) or ``auto`` (cadical195, or glucose4 when a
+    ``time_limit`` is given).
 
     >>> from muexact.examples import demo_grid
     >>> sol = solve(demo_grid(), objective="min-cost")
@@ -52,8 +54,11 @@ def solve(
     if bnb_shape not in BNB_SHAPES:
         raise ParameterError("bnb_shape", f"must be one of {', '.join(BNB_SHAPES)}; "
                                           f"got {bnb_shape!r}")
-    if sat_solver not in ("cadical195", "glucose4"):
-        raise ParameterError("sat_solver", f"must be cadical195 or glucose4; got {sat_solver!r}")
+    if sat_solver not in ("auto", "cadical195", "glucose4"):
+        raise ParameterError("sat_solver", f"must be auto, cadical195 or glucose4; "
+                                           f"got {sat_solver!r}")
+    if sat_solver == "auto":
+        sat_solver = "cadical195" if time_limit is None else "glucose4"
     budget = Budget(time_limit, node_limit)
     inc = Incumbent()
     used = method

@@ -77,28 +77,41 @@ class Incumbent:
         return True
 
 
-def sat_solve(solver: Any, budget: Budget) -> bool:
-    """``solver.solve()`` run in a worker thread, so a deadline or Ctrl-C can cut the wait short.
+def sat_solve(solver: Any, budget: Budget, interruptible: bool) -> bool:
+    """One SAT call that respects the budget as far as the solver allows.
 
-    CaDiCaL in python-sat cannot be interrupted; on a time-out the worker is left to finish in the
-    background (its result is ignored) and :class:`Stop` is raised. Ctrl-C raises
-    KeyboardInterrupt in the caller the same way.
+    An ``interruptible`` solver (glucose4) runs ``solve_limited`` in a worker thread, which
+    releases the GIL; at the deadline or on Ctrl-C it is interrupted and :class:`Stop` or
+    KeyboardInterrupt is raised at once. cadical195 in python-sat can be neither interrupted nor
+    left running (it keeps the GIL for the whole call), so it is called directly and the budget is
+    checked when it returns; Ctrl-C then takes effect as soon as the call ends.
     """
+    if not interruptible:
+        result = bool(solver.solve())
+        budget.check()
+        return result
     box: dict[str, Any] = {}
 
     def work() -> None:
         try:
-            box["r"] = solver.solve()
+            box["r"] = solver.solve_limited(expect_interrupt=True)
         except BaseException as exc:  # pragma: no cover - re-raised below
             box["e"] = exc
 
     th = threading.Thread(target=work, name="muexact-sat", daemon=True)
     th.start()
-    while th.is_alive():
-        rem = budget.remaining()
-        if rem is not None and rem <= 0:
-            raise Stop("time-limit")
-        th.join(0.05 if rem is None else min(0.05, max(rem, 0.001)))
+    try:
+        while th.is_alive():
+            rem = budget.remaining()
+            if rem is not None and rem <= 0:
+                raise Stop("time-limit")
+            th.join(0.05 if rem is None else min(0.05, max(rem, 0.001)))
+    except BaseException:
+        solver.interrupt()
+        th.join()
+        raise
     if "e" in box:
         raise box["e"]
+    if box.get("r") is None:
+        raise Stop("time-limit")
     return bool(box["r"])

@@ -28,6 +28,7 @@ class _Sat:
         from pysat.solvers import Solver
 
         self.solver = Solver(name=name, with_proof=proof)
+        self.interruptible = name != "cadical195"
         self.log = ClauseLog(scen)
         self.proof = proof
         self.n = scen.n
@@ -50,7 +51,7 @@ class _Sat:
             return None
         t0 = time.perf_counter()
         try:
-            if not sat_solve(self.solver, budget):
+            if not sat_solve(self.solver, budget, self.interruptible):
                 return None
         finally:
             self.sat_time += time.perf_counter() - t0
