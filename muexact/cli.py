@@ -75,6 +75,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MuexactError as exc:
         sys.stderr.write(f"muexact {args.command}: error: {exc}\n")
         return 2
+    except MemoryError:  # an input too large for this machine is still bad input, not a crash
+        sys.stderr.write(f"muexact {args.command}: error: out of memory (input or option too "
+                         "large)\n")
+        return 2
     except KeyboardInterrupt:
         sys.stderr.write("muexact: interrupted\n")
         return 130

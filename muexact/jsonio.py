@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from collections.abc import Iterable
 from fractions import Fraction
 from pathlib import Path
@@ -19,13 +20,32 @@ from muexact.errors import FormatError, InputError
 #: Largest input file accepted, in bytes.
 MAX_FILE_BYTES = 512 * 1024 * 1024
 
+#: Largest decimal exponent read exactly (``1e999999999`` would build a billion-digit integer).
+MAX_EXPONENT = 10_000
+
+_EXPONENT = re.compile(r"[eE]\s*([+-]?\d+)\s*$")
+
 
 class JsonDecimal(str):
     """The literal text of a JSON number that has a fraction or an exponent (``0.15``, ``1e-2``)."""
 
 
+def rational(text: str) -> Fraction:
+    """The exact value of a decimal or ``a/b`` text; ValueError/ZeroDivisionError if it is none.
+
+    Shared by every reader of exact numbers, so all refuse absurd exponents the same way.
+
+    >>> rational("0.15"), rational(" 3/10 ")
+    (Fraction(3, 20), Fraction(3, 10))
+    """
+    m = _EXPONENT.search(text)
+    if m and abs(int(m.group(1))) > MAX_EXPONENT:
+        raise ValueError(f"exponent beyond +-{MAX_EXPONENT}")
+    return Fraction(text.strip())
+
+
 def _reject_constant(name: str) -> Any:
-    raise FormatError("", f"{name} is not a number JSON allows")
+    raise ValueError(f"{name} is not a number JSON allows")
 
 
 def loads(text: str, what: str = "input") -> Any:
@@ -37,6 +57,8 @@ def loads(text: str, what: str = "input") -> Any:
                               f"column {exc.colno})") from None
     except RecursionError:
         raise FormatError("", f"{what} is nested too deeply") from None
+    except ValueError as exc:  # NaN/Infinity, or an integer beyond Python's digit limit
+        raise FormatError("", f"{what} is not valid JSON ({exc})") from None
 
 
 def read_json(path: str | os.PathLike[str]) -> Any:
@@ -73,9 +95,8 @@ def fraction(value: Any, where: str) -> Fraction:
             raise InputError(where, f"{value!r} is not a finite number")
         return Fraction(repr(value))
     if isinstance(value, str):
-        text = value.strip()
         try:
-            return Fraction(text)
+            return rational(value)
         except (ValueError, ZeroDivisionError):
             hint = 'use e.g. "3/10" or "0.15"'
             raise InputError(where, f"{value!r} is not a number ({hint})") from None
@@ -127,9 +148,17 @@ def _default(obj: Any) -> Any:
     raise TypeError(f"cannot serialise {type(obj).__name__}")
 
 
-def write_text(path: str | os.PathLike[str], text: str,
-               protect: Iterable[str | os.PathLike[str]] = ()) -> None:
-    """Write ``text`` to ``path`` atomically, refusing to overwrite any of the ``protect`` files."""
+def check_output(path: str | os.PathLike[str],
+                 protect: Iterable[str | os.PathLike[str]] = ()) -> None:
+    """Raise InputError unless ``path`` can be written without touching a ``protect`` file.
+
+    Commands call it on every output before doing any work, so a bad ``-o`` costs nothing and
+    never leaves one output written and the next missing.
+
+    >>> check_output("/no/such/dir/x.json")
+    Traceback (most recent call last):
+    muexact.errors.InputError: /no/such/dir/x.json: directory /no/such/dir does not exist
+    """
     p = Path(path)
     target = os.path.realpath(p)
     for q in protect:
@@ -140,6 +169,13 @@ def write_text(path: str | os.PathLike[str], text: str,
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(str(p), f"directory {parent} does not exist")
+
+
+def write_text(path: str | os.PathLike[str], text: str,
+               protect: Iterable[str | os.PathLike[str]] = ()) -> None:
+    """Write ``text`` to ``path`` atomically, refusing to overwrite any of the ``protect`` files."""
+    p = Path(path)
+    check_output(p, protect)
     tmp = p.with_name(f".{p.name}.tmp{os.getpid()}")
     try:
         tmp.write_text(text, encoding="utf-8")

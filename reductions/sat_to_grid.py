@@ -305,11 +305,11 @@ def reduction_info(problem: GridProblem) -> ReductionInfo:
             if x == 0 or abs(x) > n:
                 raise InputError(where, f"literal {x} is not one of the {n} variables")
         lits.append(row)
-    lay = layout(cnf)
-    if lay.width != problem.width or problem.height != HEIGHT:
-        raise InputError("/width", f"a reduced instance of this formula is {lay.width} x "
-                                   f"{HEIGHT}, not {problem.width} x {problem.height}")
-    return ReductionInfo(cnf, tuple(lits), lay)
+    width, height = predicted_size(cnf)  # before layout(): the record may claim 10**30 variables
+    if (width, height) != (problem.width, problem.height):
+        raise InputError("/width", f"a reduced instance of this formula is {width} x "
+                                   f"{height}, not {problem.width} x {problem.height}")
+    return ReductionInfo(cnf, tuple(lits), layout(cnf))
 
 
 def as_assignment(value: Assignment | Sequence[bool] | Iterable[int], num_vars: int) -> Assignment:

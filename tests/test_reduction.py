@@ -434,11 +434,11 @@ def test_cli_decode_failures(tmp_path: Path) -> None:
 
 def test_cli_reduce_render_and_protection(tmp_path: Path) -> None:
     cnf = tmp_path / "ex.cnf"
-    cnf.write_text("c paper example\np cnf 3 3\n1 -2 -3 0\n-1 -2 3 0\n")
+    cnf.write_text("c paper example\np cnf 3 1\n1 -2 -3 0\n-1 -2 3 0\n")
     inst, pic = tmp_path / "ex.json", tmp_path / "ex.png"
     r = run_cli("reduce", str(cnf), "-o", str(inst), "--render", str(pic))
     assert r.returncode == 0, r.stderr
-    assert "warning" in r.stderr and "declares 3 clauses" in r.stderr
+    assert "warning" in r.stderr and "declares 1 clauses" in r.stderr
     assert pic.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert load_grid(inst).width == 35
     before = cnf.read_text()

@@ -15,12 +15,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from muexact.errors import InputError
     from muexact.gridio import load_grid
     from muexact.solution import load_solution
     from reductions import decode_path, reduction_info
 
     problem = load_grid(args.instance)
-    reduction_info(problem)  # not a reduced instance: bad input, exit 2
+    try:
+        reduction_info(problem)  # not a reduced instance: bad input, exit 2
+    except InputError as exc:
+        raise InputError(f"{args.instance}: {exc.where}", exc.problem) from None
     solution = load_solution(args.solution)
     if solution.path is None:
         sys.stderr.write("muexact decode: the solution carries no path\n")

@@ -48,9 +48,10 @@ def run(args: argparse.Namespace) -> int:
                "max_samples": args.max_samples}
     options = {k: v for k, v in options.items() if v is not None}
     inputs = [] if args.problem.upper() in BUILTIN else [args.problem]
-    for target in (args.output, args.plot):
-        if target is not None and Path(target).is_dir():
-            raise InputError(target, "is a directory, not a file")
+    if args.output is not None:
+        jsonio.check_output(args.output, protect=inputs)
+    if args.plot is not None:
+        jsonio.check_output(args.plot, protect=inputs + [args.output] if args.output else inputs)
     if args.plot is not None and Path(args.plot).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise InputError(args.plot, "the picture's name must end in .png, .svg or .pdf")
     result = plan(args.problem, planner=args.planner, test=args.test, p_max=args.p_max,

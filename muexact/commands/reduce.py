@@ -22,12 +22,11 @@ def run(args: argparse.Namespace) -> int:
     from muexact.gridio import grid_to_json
     from reductions import load_dimacs, reduce_cnf
 
-    if args.render and os.path.realpath(args.render) in (
-        os.path.realpath(args.formula), os.path.realpath(args.output)
-    ):
-        raise InputError(args.render, "the picture would overwrite the formula or the instance")
-    if args.render and os.path.splitext(args.render)[1].lower() not in (".svg", ".png"):
-        raise InputError(args.render, "the picture must be a .svg or .png file")
+    jsonio.check_output(args.output, protect=[args.formula])
+    if args.render:
+        jsonio.check_output(args.render, protect=[args.formula, args.output])
+        if os.path.splitext(args.render)[1].lower() not in (".svg", ".png"):
+            raise InputError(args.render, "the picture must be a .svg or .png file")
     cnf = load_dimacs(args.formula)
     for w in cnf.warnings:
         sys.stderr.write(f"muexact reduce: warning: {w}\n")

@@ -17,17 +17,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import os
-
+    from muexact import jsonio
     from muexact.errors import InputError, ParameterError
     from muexact.gridio import load_grid
     from muexact.render import render_grid
     from muexact.solution import load_solution
 
     inputs = [args.instance] + ([args.solution] if args.solution else [])
-    for q in inputs:
-        if os.path.realpath(q) == os.path.realpath(args.output):
-            raise InputError(args.output, "refusing to overwrite an input file")
+    jsonio.check_output(args.output, protect=inputs)
     if args.panels is not None and args.panels < 1:
         raise ParameterError("--panels", f"must be at least 1, got {args.panels}")
     problem = load_grid(args.instance)

@@ -31,7 +31,7 @@ from muexact.errors import InputError, ParameterError
 from muexact.interval import Interval
 from muexact.planning.primitives import SWEPT_RESOLUTION, arc_between
 from muexact.planning.scene import Scene
-from muexact.planning.worlds import PreparedObstacle, WorldPool, as_generator
+from muexact.planning.worlds import MAX_DRAWS, PreparedObstacle, WorldPool, as_generator
 from muexact.probability import collision_probability
 
 #: Default number of pose samples per obstacle for the interval.
@@ -181,6 +181,8 @@ def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: floa
     for name, v in (("samples", samples), ("mc_samples", mc_samples)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
             raise ParameterError(name, f"must be a positive integer, got {v!r}")
+        if v > MAX_DRAWS:
+            raise ParameterError(name, f"{v} exceeds the limit of {MAX_DRAWS}")
     pts = checked_poses(scene, poses, mode, resolution)
     gen = as_generator(rng)
     g_obst, g_mc = gen.spawn(2)

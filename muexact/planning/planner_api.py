@@ -123,7 +123,7 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     from muexact.planning.hybrid_astar import hybrid_astar
     from muexact.planning.scene import Scene
     from muexact.planning.sceneio import load_scene
-    from muexact.planning.worlds import WorldPool
+    from muexact.planning.worlds import MAX_DRAWS, WorldPool
     from muexact.sequential import decision_table
     from muexact.sequential.config import as_fraction
 
@@ -139,10 +139,9 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ParameterError("seed", f"must be a non-negative integer, got {seed!r}")
     pool_size = _positive_int(pool, "pool")
-    if isinstance(max_iterations, bool) or not isinstance(max_iterations, (int, np.integer)) \
-            or max_iterations < 0:
-        raise ParameterError("max_iterations", f"must be a non-negative integer, got "
-                                               f"{max_iterations!r}")
+    if pool_size > MAX_DRAWS:
+        raise ParameterError("pool", f"{pool_size} worlds exceed the limit of {MAX_DRAWS}")
+    _positive_int(max_iterations, "max_iterations")  # 0 would report "not solved" for nothing
     scene = problem if isinstance(problem, Scene) else load_scene(problem)
     if p_max is None:
         if scene.p_max is None:

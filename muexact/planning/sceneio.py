@@ -336,6 +336,9 @@ def load_scene(path_or_name: str | os.PathLike[str]) -> Scene:
     """
     if isinstance(path_or_name, str) and path_or_name.upper() in BUILTIN:
         return builtin_scene(path_or_name)
+    if not os.path.exists(path_or_name):
+        raise InputError(str(path_or_name), f"no such file, nor a built-in problem "
+                                            f"({', '.join(BUILTIN)})")
     data = jsonio.read_json(path_or_name)
     try:
         return parse_scene(data)

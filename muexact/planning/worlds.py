@@ -35,11 +35,16 @@ from muexact.planning.geometry import (
 )
 from muexact.planning.scene import Scene
 
+#: Most worlds (or pose samples) drawn at once: far above the paper's pools, short of memory.
+MAX_DRAWS = 1_000_000
+
 
 def as_generator(rng: Any) -> np.random.Generator:
     """A numpy Generator from a Generator, an int seed, a SeedSequence or None (fresh entropy)."""
     if isinstance(rng, np.random.Generator):
         return rng
+    if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool) and rng < 0:
+        raise ParameterError("seed", f"must be a non-negative integer, got {rng}")
     return np.random.default_rng(rng)
 
 
@@ -132,6 +137,8 @@ class WorldPool:
     def __init__(self, scene: Scene, size: int = 1000, rng: Any = 0) -> None:
         if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
             raise ParameterError("size", f"the pool needs a positive integer size, got {size!r}")
+        if size > MAX_DRAWS:
+            raise ParameterError("size", f"{size} worlds exceed the limit of {MAX_DRAWS}")
         gen = as_generator(rng)
         self.scene = scene
         self.size = int(size)

@@ -14,6 +14,7 @@ from fractions import Fraction
 from statistics import NormalDist
 from typing import Any
 
+from muexact import jsonio
 from muexact.errors import ParameterError
 
 #: the paper's error rates and step (Section VI)
@@ -42,7 +43,7 @@ def as_fraction(value: Any, name: str) -> Fraction:
         return Fraction(repr(value))
     if isinstance(value, str):
         try:
-            return Fraction(value.strip())
+            return jsonio.rational(value)
         except (ValueError, ZeroDivisionError):
             raise ParameterError(
                 name, f"{value!r} is not a number (use e.g. \"11/100\" or \"0.11\")"
@@ -64,6 +65,16 @@ def _open_unit(value: Fraction, name: str) -> None:
 def _error_rate(value: Fraction, name: str) -> None:
     if not 0 < value < Fraction(1, 2):
         raise ParameterError(name, f"must lie strictly between 0 and 1/2, got {value}")
+
+
+#: Largest N_max accepted: a decision table holds about N_max^2 / (2 step) verdicts, and the
+#: exact OC is a DP over them (the paper uses N_max = 300).
+MAX_SAMPLES = 20_000
+
+
+def _at_most(value: int, limit: int, name: str) -> None:
+    if value > limit:
+        raise ParameterError(name, f"{value} exceeds the limit of {limit}")
 
 
 def _positive_int(value: int, name: str) -> None:
@@ -232,6 +243,7 @@ def sprt_config(
     _error_rate(b, "beta")
     _positive_int(st, "step")
     _positive_int(n_max, "max_samples")
+    _at_most(n_max, MAX_SAMPLES, "max_samples")
     if conservative not in ("I", "II"):
         raise ParameterError("conservative", f"must be 'I' or 'II', got {conservative!r}")
     p0, p1 = d.p_max + hw, d.p_max - hw
@@ -298,6 +310,7 @@ def ztest_config(
     st = d.step if step is None else _as_int(step, "step")
     _positive_int(st, "step")
     _positive_int(n_max, "max_samples")
+    _at_most(n_max, MAX_SAMPLES, "max_samples")
     if z is None:
         zq = NormalDist().inv_cdf(1 - float(a))
     else:

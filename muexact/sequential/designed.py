@@ -26,7 +26,9 @@ import numpy as np
 
 from muexact.errors import ParameterError
 from muexact.sequential.config import (
+    MAX_SAMPLES,
     _as_int,
+    _at_most,
     _error_rate,
     _open_unit,
     _positive_int,
@@ -109,6 +111,7 @@ def design_config(
     _error_rate(a, "alpha")
     _positive_int(st, "step")
     _positive_int(n_max, "max_samples")
+    _at_most(n_max, MAX_SAMPLES, "max_samples")
     fs = st if first_step is None else _as_int(first_step, "first_step")
     _positive_int(fs, "first_step")
     cfg = DesignConfig(d.p_max, hw, a, n_max, st, fs, region, frac)

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from muexact import jsonio
 from muexact.errors import ParameterError
 from muexact.sequential.table import SAFE, UNSAFE, DecisionTable
 
@@ -51,7 +52,7 @@ def _true_p(p: Any) -> Fraction | float:
         value = p
     elif isinstance(p, str):
         try:
-            value = Fraction(p.strip())
+            value = jsonio.rational(p)
         except (ValueError, ZeroDivisionError):
             raise ParameterError("true_p", f"{p!r} is not a number") from None
     else:
