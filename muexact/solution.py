@@ -43,6 +43,11 @@ class Solution:
             raise InputError(
                 "/objective", f"must be one of {', '.join(OBJECTIVES)}; got {self.objective!r}"
             )
+        if self.p_coll is not None:  # the claim is exact: a float here would leak into the file
+            if isinstance(self.p_coll, bool) or not isinstance(self.p_coll, (int, Fraction)):
+                raise InputError("/p_coll", f"must be an exact rational (Fraction), got "
+                                            f"{self.p_coll!r}")
+            object.__setattr__(self, "p_coll", Fraction(self.p_coll))
 
     def to_json(self) -> dict[str, Any]:
         """The JSON document (fractions as strings)."""
