@@ -162,13 +162,20 @@ def check_output(path: str | os.PathLike[str],
     p = Path(path)
     target = os.path.realpath(p)
     for q in protect:
-        if os.path.realpath(q) == target:
+        if os.path.realpath(q) == target or _same_file(p, q):  # also a hard link to an input
             raise InputError(str(p), "refusing to overwrite an input file")
     if p.is_dir():
         raise InputError(str(p), "is a directory")
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(str(p), f"directory {parent} does not exist")
+
+
+def _same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
 
 
 def write_text(path: str | os.PathLike[str], text: str,

@@ -87,6 +87,7 @@ CASES: list[tuple[str, str]] = [
     ("decode {d}/red.json {d}/list.json", "list.json: /: a solution is a JSON object"),
     # render
     ("render {d}/inst.json -o {d}/inst.json", "refusing to overwrite an input file"),
+    ("render {d}/inst.json -o {d}/inst-link.svg", "refusing to overwrite an input file"),
     ("render {d}/inst.json --solution {d}/sol.json -o {d}/sol.json", "refusing to overwrite"),
     ("render {d}/inst.json -o {d}/no/dir/x.svg", "does not exist"),
     ("render {d}/inst.json -o {d}", "is a directory"),
@@ -135,6 +136,7 @@ def case_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     for name, text in FILES.items():
         (d / name).write_text(text)
     dump_grid(demo_grid(), d / "inst.json")
+    (d / "inst-link.svg").hardlink_to(d / "inst.json")  # a picture written here would wreck it
     return d
 
 
