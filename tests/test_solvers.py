@@ -145,10 +145,10 @@ def test_interrupt_keeps_the_best_path(monkeypatch: pytest.MonkeyPatch) -> None:
     from muexact.examples import demo_grid
     from muexact.solvers import sat
 
-    def interrupt(*args: object) -> int:
+    def interrupt(*args: object) -> list[int]:
         raise KeyboardInterrupt  # as if Ctrl-C came right after the first path was found
 
-    monkeypatch.setattr(sat, "cost_cut", interrupt)
+    monkeypatch.setattr(sat, "cost_cuts", interrupt)
     prob = dataclasses.replace(demo_grid(), p_max=F(1, 2))
     sol = solve(prob, "min-cost", "sat")
     assert sol.status == "unknown" and sol.stats["stopped"] == "interrupted"
