@@ -176,3 +176,30 @@ def test_glucose_call_is_interrupted_at_the_deadline() -> None:
     sol = solve(prob, "feasible", "sat", time_limit=1.0)
     assert sol.stats["requested"] == "sat"
     assert sol.status == "unknown" and sol.stats["stopped"] == "time-limit"
+
+
+def test_benchmark_grid_generator_is_seeded_and_to_spec() -> None:
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+    from random_grids import random_grid
+
+    a, b = random_grid(3), random_grid(3)
+    assert a == b and a != random_grid(4)
+    assert (a.width, a.height, a.start, a.goal, a.p_max) == (64, 64, (0, 0), ((63, 63),), F(3, 10))
+    assert len(a.static) == 410 and a.footprint == ((0, 0),) and len(a.maps) == 20
+    for m in a.maps:
+        assert 2 <= len(m.scenarios) <= 4
+        for s in m.scenarios:
+            assert 1 <= len(s.obstacles) <= 3
+            for o in s.obstacles:
+                assert 5 <= len(o.cells) <= 30
+                seen, todo = set(), [next(iter(o.cells))]
+                while todo:  # 4-connected
+                    x, y = todo.pop()
+                    if (x, y) in seen or (x, y) not in o.cells:
+                        continue
+                    seen.add((x, y))
+                    todo += [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)]
+                assert seen == o.cells
