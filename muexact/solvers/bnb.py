@@ -21,7 +21,14 @@ from fractions import Fraction
 from muexact.grid import GridProblem
 from muexact.solvers.clauses import ClauseLog
 from muexact.solvers.common import Budget, Incumbent
-from muexact.solvers.reach import CellGraph, NodeGraph, Scenarios, bits, layered_cuts
+from muexact.solvers.reach import (
+    CellGraph,
+    NodeGraph,
+    RiskSum,
+    Scenarios,
+    bits,
+    layered_cuts,
+)
 from muexact.solvers.result import Answer
 
 
@@ -47,15 +54,15 @@ class _Dfs:
         scen: Scenarios = self.scen
         while True:
             if self.risk_matters:
-                if self.too_risky(scen.p_coll(hit)):
+                acc = RiskSum(scen, hit)
+                if self.too_risky(acc.p()):
                     self.log.risk(scen.minimal_subset(hit, self.too_risky))
                     return ("conflict", 0, 0, ())
                 free = self.all & ~hit & ~out
                 for k in bits(free):
-                    m = hit | (1 << k)
-                    if self.too_risky(scen.p_coll(m)):
+                    if self.too_risky(acc.p_with(k)):
                         out |= 1 << k
-                        self.log.risk(scen.minimal_subset(m, self.too_risky))
+                        self.log.risk(scen.minimal_subset(hit | (1 << k), self.too_risky))
             fl = layered_cuts(self.ng, hit, out)
             if not fl.reached:
                 assert fl.conflict is not None

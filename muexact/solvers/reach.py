@@ -74,14 +74,69 @@ class Scenarios:
 
         Greedy: try to drop the least probable scenarios first, so the clause keeps few, heavy
         scenarios. ``p_coll`` is monotone in the hit set, so one pass gives a minimal subset.
+        Each trial updates one map's factor of ``prod (1 - mass_i)`` (exact), not the whole sum.
         """
-        order = sorted(bits(mask), key=lambda k: self.probs[k])
+        acc = RiskSum(self, mask)
         cur = mask
-        for k in order:
-            trial = cur & ~(1 << k)
-            if too_risky(self.p_coll(trial)):
-                cur = trial
+        for k in sorted(bits(mask), key=lambda k: self.probs[k]):
+            if too_risky(acc.p_without(k)):
+                acc.remove(k)
+                cur &= ~(1 << k)
         return cur
+
+
+class RiskSum:
+    """``p_coll`` of a hit set kept as per-map masses, for cheap exact one-scenario changes."""
+
+    def __init__(self, scen: Scenarios, mask: int) -> None:
+        self.scen = scen
+        self.mass: dict[int, Fraction] = {}
+        for k in bits(mask):
+            i = scen.map_of[k]
+            self.mass[i] = self.mass.get(i, Fraction(0)) + scen.probs[k]
+        self.zeros = 0  # maps whose factor 1 - mass is 0
+        self.prod = Fraction(1)  # product of the nonzero factors
+        for m in self.mass.values():
+            if m == 1:
+                self.zeros += 1
+            else:
+                self.prod *= 1 - m
+
+    def p(self) -> Fraction:
+        """The current ``p_coll``."""
+        return Fraction(1) if self.zeros else 1 - self.prod
+
+    def _with(self, i: int, new_mass: Fraction) -> tuple[int, Fraction]:
+        old = self.mass.get(i, Fraction(0))
+        zeros, prod = self.zeros, self.prod
+        if old == 1:
+            zeros -= 1
+        else:
+            prod = prod / (1 - old)
+        if new_mass == 1:
+            zeros += 1
+        else:
+            prod = prod * (1 - new_mass)
+        return zeros, prod
+
+    def p_with(self, k: int) -> Fraction:
+        """``p_coll`` after adding scenario ``k`` (not in the set)."""
+        i = self.scen.map_of[k]
+        zeros, prod = self._with(i, self.mass.get(i, Fraction(0)) + self.scen.probs[k])
+        return Fraction(1) if zeros else 1 - prod
+
+    def p_without(self, k: int) -> Fraction:
+        """``p_coll`` after removing scenario ``k`` (in the set)."""
+        i = self.scen.map_of[k]
+        zeros, prod = self._with(i, self.mass[i] - self.scen.probs[k])
+        return Fraction(1) if zeros else 1 - prod
+
+    def remove(self, k: int) -> None:
+        """Remove scenario ``k`` (in the set)."""
+        i = self.scen.map_of[k]
+        new = self.mass[i] - self.scen.probs[k]
+        self.zeros, self.prod = self._with(i, new)
+        self.mass[i] = new
 
 
 class CellGraph:
