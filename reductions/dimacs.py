@@ -2,10 +2,10 @@
 
 Accepted: ``c`` comment lines (anywhere), a ``p cnf VARS CLAUSES`` header with any spacing,
 clauses split across lines or several on one line, and the SATLIB ``%`` trailer (everything
-from a line starting with ``%`` on is ignored). More clauses than the header declares and a
-last clause without its terminating ``0`` are warnings (kept in :attr:`CNF.warnings`); fewer
-clauses than declared (a truncated file), a literal beyond the declared variable count, a
-non-integer token or a bad header is an :class:`~muexact.errors.InputError` naming the line.
+from a line starting with ``%`` on is ignored). A clause count that differs from the header (more,
+or fewer as in a truncated file) and a last clause without its terminating ``0`` are warnings
+(kept in :attr:`CNF.warnings`); a literal beyond the declared variable count, a non-integer token
+or a bad header is an :class:`~muexact.errors.InputError` naming the line.
 """
 
 from __future__ import annotations
@@ -156,12 +156,10 @@ def parse_dimacs(text: str, source: str = "") -> CNF:
         warnings.append(f"{prefix}line {current_line}: the last clause is not terminated by 0 "
                         "(accepted as a clause)")
         clauses.append(tuple(current))
-    if len(clauses) < header[1]:  # a truncated file, or a wrong header: either way not this CNF
-        raise InputError(f"{prefix}line {header_line}", f"the header declares {header[1]} "
-                         f"clauses, the file holds only {len(clauses)} (truncated?)")
-    if len(clauses) > header[1]:
+    if len(clauses) != header[1]:  # the issue's contract: a warning, never an error
+        hint = " (truncated?)" if len(clauses) < header[1] else ""
         warnings.append(f"{prefix}line {header_line}: the header declares {header[1]} clauses, "
-                        f"the file holds {len(clauses)}")
+                        f"the file holds {len(clauses)}{hint}")
     return CNF(header[0], tuple(clauses), tuple(warnings))
 
 

@@ -73,7 +73,6 @@ CASES: list[tuple[str, str]] = [
     ("check {d}/inst.json {d}/hugeexp_sol.json", "/p_coll: '1e-999999999' is not a number"),
     ("check {d}/inst.json {d}/mal.json", "mal.json is not valid JSON"),
     # reduce
-    ("reduce {d}/trunc.cnf -o {d}/out.json", "declares 5 clauses, the file holds only 2"),
     ("reduce {d}/badlit.cnf -o {d}/out.json", "literal 4 is beyond the 3 declared variables"),
     ("reduce {d}/f.cnf -o {d}/f.cnf", "refusing to overwrite an input file"),
     ("reduce {d}/f.cnf -o {d}/no/dir/x.json", "does not exist"),
@@ -159,3 +158,13 @@ def test_bad_input_is_one_line_and_exit_2(case_dir: Path, argv: str, words: str)
     after = _digest(case_dir)
     assert {k: after.get(k) for k in before} == before, "an input file changed"
     assert not left, "a failed command left an output behind"
+
+
+def test_truncated_dimacs_is_a_warning_not_an_error(tmp_path: Path) -> None:
+    """Issue 3's contract: a clause count that differs from the header is a warning."""
+    cnf = tmp_path / "trunc.cnf"
+    cnf.write_text("p cnf 3 5\n1 -2 3 0\n-1 2 0\n")
+    r = subprocess.run([sys.executable, "-m", "muexact", "reduce", str(cnf), "-o",
+                        str(tmp_path / "out.json")], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert "warning" in r.stderr and "declares 5 clauses, the file holds 2 (truncated?)" in r.stderr

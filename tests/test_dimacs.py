@@ -41,15 +41,14 @@ def test_tabs_and_blank_lines() -> None:
     assert cnf.clauses == ((1, 2), (-1,))
 
 
-def test_extra_clauses_are_a_warning_missing_clauses_an_error() -> None:
+def test_clause_count_mismatch_is_a_warning() -> None:
     more = parse_dimacs("p cnf 2 1\n1 0\n2 0\n")
     assert more.num_clauses == 2
     assert len(more.warnings) == 1 and "declares 1 clauses, the file holds 2" in more.warnings[0]
-    # fewer clauses than declared: the file was cut short (or the header is wrong); reducing what
-    # is left would silently answer for a different formula
-    with pytest.raises(InputError, match=r"^f\.cnf: line 1: the header declares 5 clauses, the "
-                                         r"file holds only 1 \(truncated\?\)$"):
-        parse_dimacs("p cnf 2 5\n1 0\n", source="f.cnf")
+    fewer = parse_dimacs("p cnf 2 5\n1 0\n", source="f.cnf")
+    assert fewer.warnings == (
+        "f.cnf: line 1: the header declares 5 clauses, the file holds 1 (truncated?)",
+    )
 
 
 def test_unterminated_last_clause_is_kept_with_a_warning() -> None:
