@@ -1,6 +1,6 @@
 """Benchmark of certify_path: the certified interval plus the 10 000-world Monte Carlo.
 
-Run: /work/venv/bin/python benchmarks/bench_certify.py [--repeats 7]
+Run: python benchmarks/bench_certify.py [--repeats 7]
 
 For each built-in problem, paths returned by the planners (``muexact.planning.plan``, RRT and
 Hybrid A*, seeds 0..SEEDS-1, SPRT at p_max 0.1, BL at 0.25, end-pose mode; certification

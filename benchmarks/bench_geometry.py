@@ -1,6 +1,6 @@
 """Benchmark of the collision hot path (WorldPool.collides) against shapely.
 
-Run: /work/venv/bin/python benchmarks/bench_geometry.py [--repeats 7]
+Run: python benchmarks/bench_geometry.py [--repeats 7]
 
 Reports, per built-in problem (pool of 1000 worlds, seed 0):
 - the typical planner call: one pose, 250 drawn worlds (median microseconds per call);

@@ -1,6 +1,6 @@
 """Benchmark: exact OC of one configuration at one p, and the designed boundaries, N_max = 300.
 
-Run: ``/work/venv/bin/python benchmarks/bench_oc.py [--repeats R]``. Prints medians (ms) as a
+Run: ``python benchmarks/bench_oc.py [--repeats R]``. Prints medians (ms) as a
 Markdown table; targets: OC at one float p < 10 ms, designed boundaries < 1 s.
 """
 

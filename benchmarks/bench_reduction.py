@@ -1,7 +1,7 @@
 """Benchmark: build and write the MUFPP-S instance of a random 3-SAT formula (target: 250
 variables, 1065 clauses in under 1 s), plus a size sweep showing linear growth.
 
-Run: ``/work/venv/bin/python benchmarks/bench_reduction.py [--repeats 15] [--seed 0]``.
+Run: ``python benchmarks/bench_reduction.py [--repeats 15] [--seed 0]``.
 Prints a markdown table of medians (seconds) for: reading the DIMACS file, ``reduce_cnf``,
 writing the ``muexact-grid/1`` file, and the three together; then the ``muexact reduce`` command
 end to end (a fresh Python process, so interpreter start-up included).

@@ -1,6 +1,6 @@
 """Benchmark of the exact solvers against the speed targets of issue 4 (figures in docs/solvers.md).
 
-Run: ``/work/venv/bin/python benchmarks/bench_solvers.py [--parts uf20,uf50,scaling,grids]``.
+Run: ``python benchmarks/bench_solvers.py [--parts uf20,uf50,scaling,grids]``.
 
 - ``uf20``: the 100 SATLIB uf20-91 formulas reduced; ``bnb`` and ``sat`` in-process (solve only,
   and reduce + solve), every verdict and every answer checked.
@@ -40,7 +40,7 @@ from muexact.solvers import solve
 from reductions import CNF, load_dimacs, reduce_cnf
 
 ROOT = Path(__file__).resolve().parent.parent
-SATLIB = Path("/work/shared/benchmarks/satlib")
+SATLIB = Path(__file__).resolve().parent / "data" / "satlib"
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 

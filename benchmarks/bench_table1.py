@@ -1,6 +1,6 @@
 """Benchmark: the paper's Table I rerun with muexact's checker, RRT and Hybrid A*.
 
-Run: ``/work/venv/bin/python benchmarks/bench_table1.py [--seeds 20] [--baselines 10]
+Run: ``python benchmarks/bench_table1.py [--seeds 20] [--baselines 10]
 [--swept 10] [--profile]``. Protocol as the paper (``shared/scenarios/paper_scenarios.json``):
 end-pose mode, a fresh pool of 1000 worlds per instance, the paper's SPRT and z-test settings
 per ``p_max``, 5000 iterations, one plan at a time. Per instance: search time (``time_s``),
@@ -34,7 +34,7 @@ from muexact.planning.planner_api import plan
 
 ROOT = Path(__file__).resolve().parent
 RESULTS = ROOT / "results"
-ANCHORS = ROOT.parent.parent / "shared" / "anchors" / "table1_paper.csv"
+ANCHORS = ROOT / "data" / "anchors" / "table1_paper.csv"
 
 #: the paper's code timed on this kind of machine (median search seconds), from issue 6
 MEASURED_HERE = {

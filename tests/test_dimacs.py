@@ -8,13 +8,12 @@ import sys
 from pathlib import Path
 
 import pytest
+from datapaths import SATLIB
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from muexact.errors import InputError
 from reductions import CNF, load_dimacs, parse_dimacs
-
-SATLIB = Path("/work/shared/benchmarks/satlib")
 
 
 def test_real_file_quirks() -> None:

@@ -6,10 +6,10 @@ import csv
 import json
 import math
 from fractions import Fraction
-from pathlib import Path
 
 import numpy as np
 import pytest
+from datapaths import ANCHORS
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -24,11 +24,11 @@ from muexact.sequential import (
 )
 from muexact.sequential.table import sprt_bounds
 
-ANCHORS = Path(__file__).resolve().parents[2] / "shared" / "anchors" / "oc_paper_configs.csv"
+ANCHOR_CSV = ANCHORS / "oc_paper_configs.csv"
 
 
 def _anchor_rows() -> list[dict[str, str]]:
-    with open(ANCHORS, newline="") as fh:
+    with open(ANCHOR_CSV, newline="") as fh:
         return list(csv.DictReader(fh))
 
 

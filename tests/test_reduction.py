@@ -19,6 +19,7 @@ from fractions import Fraction
 from pathlib import Path
 
 import pytest
+from datapaths import SATLIB
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from pysat.solvers import Solver
@@ -42,7 +43,6 @@ from reductions import (
     witness_solution,
 )
 
-SATLIB = Path("/work/shared/benchmarks/satlib")
 Cell = tuple[int, int]
 MOVES4 = [(1, 0), (-1, 0), (0, 1), (0, -1)]
 

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from datapaths import SATLIB
 
 from muexact import jsonio
 from muexact.errors import InputError
@@ -61,7 +62,7 @@ def test_auto_panels() -> None:
 
 
 def test_wide_instance_is_cut_into_panels(tmp_path: Path) -> None:
-    cnf = load_dimacs("/work/shared/benchmarks/satlib/uf20-91/uf20-01.cnf")
+    cnf = load_dimacs(SATLIB / "uf20-91" / "uf20-01.cnf")
     problem = reduce_cnf(cnf)
     out, one = tmp_path / "uf20.png", tmp_path / "uf20-one.png"
     render_grid(problem, out)

@@ -6,6 +6,7 @@ import glob
 import itertools
 
 import pytest
+from datapaths import SATLIB
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from pysat.examples.genhard import PHP
@@ -36,7 +37,7 @@ def test_pigeonhole_proofs_check(holes: int, solver: str) -> None:
 
 
 @pytest.mark.parametrize("path", sorted(glob.glob(
-    "/work/shared/benchmarks/satlib/uuf50-218/*.cnf"))[:3])
+    str(SATLIB / "uuf50-218" / "*.cnf")))[:3])
 def test_uuf50_proofs_check(path: str) -> None:
     clauses = CNF(from_file=path).clauses
     assert check_refutation(clauses, _proof("cadical195", clauses)).valid

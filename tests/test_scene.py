@@ -11,6 +11,7 @@ from typing import Any
 
 import jsonschema
 import pytest
+from datapaths import PAPER_SCENARIOS
 
 from muexact.errors import FormatError, InputError
 from muexact.planning.scene import Scene, placed_polygon
@@ -23,8 +24,6 @@ from muexact.planning.sceneio import (
     scene_to_json,
 )
 from muexact.schemas import load_schema
-
-SHARED = Path("/work/shared/scenarios/paper_scenarios.json")
 
 
 def doc(**changes: Any) -> dict[str, Any]:
@@ -46,11 +45,8 @@ def test_builtins_round_trip_and_match_the_schema(name: str, tmp_path: Path) -> 
 
 
 def test_shipped_copy_matches_the_shared_settings() -> None:
-    if not SHARED.exists():  # CI without /work/shared: the copy is all there is
-        assert builtin_scene("BL").maps
-        return
     shipped = Path(__file__).parents[1] / "muexact/planning/data/paper_scenarios.json"
-    assert json.loads(shipped.read_text()) == json.loads(SHARED.read_text())
+    assert json.loads(shipped.read_text()) == json.loads(PAPER_SCENARIOS.read_text())
 
 
 def test_paper_conventions() -> None:

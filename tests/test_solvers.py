@@ -7,6 +7,7 @@ import glob
 from fractions import Fraction as F
 
 import pytest
+from datapaths import SATLIB
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -17,7 +18,6 @@ from muexact.model import Map, Scenario
 from muexact.solvers import solve
 from reductions import CNF, load_dimacs, reduce_cnf
 
-SATLIB = "/work/shared/benchmarks/satlib"
 FOOTPRINTS = (((0, 0),), ((0, 0), (1, 0)), ((0, 0), (0, 1), (1, 1)))
 
 

@@ -12,6 +12,7 @@ from fractions import Fraction as F
 from pathlib import Path
 
 import pytest
+from datapaths import SATLIB
 
 from muexact.cli import main
 from muexact.examples import demo_grid
@@ -21,7 +22,7 @@ from muexact.model import Map, Scenario
 from reductions import load_dimacs, reduce_cnf
 
 MUEXACT = [sys.executable, "-m", "muexact"]
-UUF = "/work/shared/benchmarks/satlib/uuf50-218/uuf50-01.cnf"
+UUF = str(SATLIB / "uuf50-218" / "uuf50-01.cnf")
 
 
 @pytest.fixture()
