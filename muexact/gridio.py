@@ -4,28 +4,17 @@ from __future__ import annotations
 
 import copy
 import os
-from collections.abc import Mapping
 from typing import Any
 
 from muexact import jsonio
 from muexact.errors import FormatError, InputError
 from muexact.grid import MAX_CELLS, MAX_SIDE, Cell, GridObstacle, GridProblem
+from muexact.jsonio import expect_array as _list
+from muexact.jsonio import expect_object as _obj
 from muexact.model import Map, Scenario
 
 FORMAT = "muexact-grid/1"
 _KNOWN = {"format", "width", "height", "static", "footprint", "start", "goal", "maps", "p_max"}
-
-
-def _obj(value: Any, where: str) -> Mapping[str, Any]:
-    if not isinstance(value, dict):
-        raise InputError(where or "/", f"expected a JSON object, got {jsonio._show(value)}")
-    return value
-
-
-def _list(value: Any, where: str) -> list[Any]:
-    if not isinstance(value, list):
-        raise InputError(where, f"expected a JSON array, got {jsonio._show(value)}")
-    return value
 
 
 def _cell(value: Any, where: str) -> Cell:

@@ -61,14 +61,14 @@ def loads(text: str, what: str = "input") -> Any:
         raise FormatError("", f"{what} is not valid JSON ({exc})") from None
 
 
-def read_json(path: str | os.PathLike[str]) -> Any:
-    """Read and parse a JSON file, with one-line errors for missing, huge or malformed files."""
+def read_text(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES) -> str:
+    """Read a UTF-8 text file; one-line errors for missing, huge, binary or unreadable files."""
     p = Path(path)
     try:
         size = p.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise FormatError(str(p), f"file is {size} bytes, above the limit of {MAX_FILE_BYTES}")
-        text = p.read_text(encoding="utf-8")
+        if size > limit:
+            raise FormatError(str(p), f"file is {size} bytes, above the limit of {limit}")
+        return p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise InputError(str(p), "no such file") from None
     except IsADirectoryError:
@@ -77,7 +77,25 @@ def read_json(path: str | os.PathLike[str]) -> Any:
         raise FormatError(str(p), "is not UTF-8 text") from None
     except OSError as exc:
         raise InputError(str(p), exc.strerror or str(exc)) from None
-    return loads(text, what=str(p))
+
+
+def read_json(path: str | os.PathLike[str]) -> Any:
+    """Read and parse a JSON file, with one-line errors for missing, huge or malformed files."""
+    return loads(read_text(path), what=str(path))
+
+
+def expect_object(value: Any, where: str) -> dict[str, Any]:
+    """``value`` if it is a JSON object, else an InputError naming ``where``."""
+    if not isinstance(value, dict):
+        raise InputError(where or "/", f"expected a JSON object, got {_show(value)}")
+    return value
+
+
+def expect_array(value: Any, where: str) -> list[Any]:
+    """``value`` if it is a JSON array, else an InputError naming ``where``."""
+    if not isinstance(value, list):
+        raise InputError(where, f"expected a JSON array, got {_show(value)}")
+    return value
 
 
 def fraction(value: Any, where: str) -> Fraction:

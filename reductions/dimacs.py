@@ -13,8 +13,8 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
+from muexact import jsonio
 from muexact.errors import InputError
 
 #: Largest DIMACS file accepted, in bytes.
@@ -170,18 +170,5 @@ def load_dimacs(path: str | os.PathLike[str]) -> CNF:
     Traceback (most recent call last):
     muexact.errors.InputError: no/such.cnf: no such file
     """
-    p = Path(path)
-    try:
-        size = p.stat().st_size
-        if size > MAX_DIMACS_BYTES:
-            raise InputError(str(p), f"file is {size} bytes, above the limit of {MAX_DIMACS_BYTES}")
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(str(p), "no such file") from None
-    except IsADirectoryError:
-        raise InputError(str(p), "is a directory, not a file") from None
-    except UnicodeDecodeError:
-        raise InputError(str(p), "is not UTF-8 text") from None
-    except OSError as exc:
-        raise InputError(str(p), exc.strerror or str(exc)) from None
-    return parse_dimacs(text, source=str(p))
+    text = jsonio.read_text(path, limit=MAX_DIMACS_BYTES)
+    return parse_dimacs(text, source=str(path))

@@ -25,6 +25,8 @@ from typing import Any
 
 from muexact import jsonio
 from muexact.errors import FormatError, InputError
+from muexact.jsonio import expect_array as _list
+from muexact.jsonio import expect_object as _obj
 from muexact.model import Map, Obstacle, Scenario
 from muexact.planning.scene import Scene
 
@@ -32,18 +34,6 @@ FORMAT = "muexact-scene/1"
 
 #: The paper's four problems (Section VI), in the order of Table I.
 BUILTIN: tuple[str, ...] = ("MG-HU", "MG-SU", "HG-HU", "BL")
-
-
-def _obj(value: Any, where: str) -> Mapping[str, Any]:
-    if not isinstance(value, dict):
-        raise InputError(where or "/", f"expected a JSON object, got {jsonio._show(value)}")
-    return value
-
-
-def _list(value: Any, where: str) -> list[Any]:
-    if not isinstance(value, list):
-        raise InputError(where, f"expected a JSON array, got {jsonio._show(value)}")
-    return value
 
 
 def _num(value: Any, where: str) -> float:
