@@ -7,8 +7,7 @@ is used.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from muexact._lazy import lazy_exports
 
 __version__ = "0.1.0"
 
@@ -50,15 +49,4 @@ _EXPORTS: dict[str, str] = {
 __all__ = ["__version__", *_EXPORTS]
 
 
-def __getattr__(name: str) -> Any:
-    target = _EXPORTS.get(name)
-    if target is None:
-        raise AttributeError(f"module 'muexact' has no attribute {name!r}")
-    modname, attr = target.split(":")
-    value = getattr(importlib.import_module(modname), attr)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(__all__)
+__getattr__, __dir__ = lazy_exports("muexact", _EXPORTS, globals())

@@ -14,8 +14,7 @@ Module map (each imports numpy/shapely/numba only when it is itself imported):
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from muexact._lazy import lazy_exports
 
 #: public name -> "module:attribute", imported on first use
 _EXPORTS: dict[str, str] = {
@@ -38,15 +37,4 @@ _EXPORTS: dict[str, str] = {
 __all__ = list(_EXPORTS)
 
 
-def __getattr__(name: str) -> Any:
-    target = _EXPORTS.get(name)
-    if target is None:
-        raise AttributeError(f"module 'muexact.planning' has no attribute {name!r}")
-    modname, attr = target.split(":")
-    value = getattr(importlib.import_module(modname), attr)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(__all__)
+__getattr__, __dir__ = lazy_exports("muexact.planning", _EXPORTS, globals())

@@ -8,11 +8,13 @@ from a configuration are exact and the exact OC of a configuration is well defin
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from decimal import Decimal, localcontext
 from fractions import Fraction
+from functools import lru_cache
 from statistics import NormalDist
-from typing import Any
+from typing import Any, TypeVar
 
 from muexact import jsonio
 from muexact.errors import ParameterError
@@ -333,3 +335,20 @@ def ztest_config(
         )
     return ZTestConfig(d.p_max, a, n_max, st, init, zq)
 
+
+
+C = TypeVar("C")
+
+
+@lru_cache(maxsize=512)
+def _memo(builder: Callable[..., Any], p_max: Any, options: tuple[tuple[str, Any], ...]) -> Any:
+    return builder(p_max, **dict(options))
+
+
+def memoised(builder: Callable[..., C], p_max: Any, options: dict[str, Any]) -> C:
+    """``builder(p_max, **options)``, memoised for hashable arguments (runs repeat them)."""
+    try:
+        result: C = _memo(builder, p_max, tuple(sorted(options.items())))
+    except TypeError:  # unhashable argument
+        result = builder(p_max, **options)
+    return result

@@ -9,13 +9,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
 from muexact.errors import ParameterError
-from muexact.sequential.config import SPRTConfig, sprt_config
+from muexact.sequential.config import SPRTConfig, memoised, sprt_config
 from muexact.sequential.sampling import Model, collision_counter
 
 
@@ -52,7 +51,7 @@ def sprt(
     if config is None:
         if p_max is None:
             raise ParameterError("p_max", "give p_max or a config")
-        config = _config(p_max, options)
+        config = memoised(sprt_config, p_max, options)
     elif p_max is not None or options:
         raise ParameterError("config", "give either a config or p_max with options, not both")
     p0, p1 = float(config.p0), float(config.p1)
@@ -86,16 +85,3 @@ def sprt(
             worst = k + n_max - n
             if worst * hit + (n_max - worst) * clean > lo:
                 return SPRTResult(True, n, k, llr, "unreachable")
-
-
-@lru_cache(maxsize=256)
-def _cached(p_max: Any, options: tuple[tuple[str, Any], ...]) -> SPRTConfig:
-    return sprt_config(p_max, **dict(options))
-
-
-def _config(p_max: Any, options: dict[str, Any]) -> SPRTConfig:
-    """The validated settings, memoised for hashable arguments (runs repeat them)."""
-    try:
-        return _cached(p_max, tuple(sorted(options.items())))
-    except TypeError:  # unhashable argument
-        return sprt_config(p_max, **options)

@@ -7,13 +7,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
 from muexact.errors import ParameterError
-from muexact.sequential.config import ZTestConfig, ztest_config
+from muexact.sequential.config import ZTestConfig, memoised, ztest_config
 from muexact.sequential.sampling import Model, collision_counter
 
 
@@ -47,7 +46,7 @@ def ztest(
     if config is None:
         if p_max is None:
             raise ParameterError("p_max", "give p_max or a config")
-        config = _config(p_max, options)
+        config = memoised(ztest_config, p_max, options)
     elif p_max is not None or options:
         raise ParameterError("config", "give either a config or p_max with options, not both")
     q = 1.0 - float(config.p_max)
@@ -72,16 +71,3 @@ def ztest(
             return ZTestResult(False, n, k, slack, "budget")
         if q > (n_max - n + clean) / n_max - slack:
             return ZTestResult(False, n, k, slack, "unreachable")
-
-
-@lru_cache(maxsize=256)
-def _cached(p_max: Any, options: tuple[tuple[str, Any], ...]) -> ZTestConfig:
-    return ztest_config(p_max, **dict(options))
-
-
-def _config(p_max: Any, options: dict[str, Any]) -> ZTestConfig:
-    """The validated settings, memoised for hashable arguments (runs repeat them)."""
-    try:
-        return _cached(p_max, tuple(sorted(options.items())))
-    except TypeError:  # unhashable argument
-        return ztest_config(p_max, **options)
