@@ -9,21 +9,19 @@ from __future__ import annotations
 
 import json
 import os
-import re
 from collections.abc import Iterable
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
+from muexact import rationals
 from muexact.errors import FormatError, InputError
 
 #: Largest input file accepted, in bytes.
 MAX_FILE_BYTES = 512 * 1024 * 1024
 
 #: Largest decimal exponent read exactly (``1e999999999`` would build a billion-digit integer).
-MAX_EXPONENT = 10_000
-
-_EXPONENT = re.compile(r"[eE]\s*([+-]?\d+)\s*$")
+MAX_EXPONENT = rationals.MAX_EXPONENT
 
 
 class JsonDecimal(str):
@@ -33,15 +31,12 @@ class JsonDecimal(str):
 def rational(text: str) -> Fraction:
     """The exact value of a decimal or ``a/b`` text; ValueError/ZeroDivisionError if it is none.
 
-    Shared by every reader of exact numbers, so all refuse absurd exponents the same way.
+    The reader of :mod:`muexact.rationals` (digit and exponent limits shared by every input).
 
     >>> rational("0.15"), rational(" 3/10 ")
     (Fraction(3, 20), Fraction(3, 10))
     """
-    m = _EXPONENT.search(text)
-    if m and abs(int(m.group(1))) > MAX_EXPONENT:
-        raise ValueError(f"exponent beyond +-{MAX_EXPONENT}")
-    return Fraction(text.strip())
+    return rationals.parse_rational(text)
 
 
 def _reject_constant(name: str) -> Any:
@@ -160,7 +155,7 @@ def dumps_pretty(data: Any) -> str:
 
 def _default(obj: Any) -> Any:
     if isinstance(obj, Fraction):
-        return str(obj)
+        return rationals.fraction_to_str(obj)
     if isinstance(obj, (set, frozenset, tuple)):
         return list(obj)
     raise TypeError(f"cannot serialise {type(obj).__name__}")

@@ -1,0 +1,126 @@
+"""Exact numbers from text and back, with limits: the one reader every muexact input goes through.
+
+Files, certificates and command-line flags all turn text into a :class:`~fractions.Fraction` here,
+so they refuse the same absurd inputs the same way (``1e999999999`` would build a billion-digit
+integer; a 10-million-digit numerator takes minutes). Python refuses to convert integers of more
+than 4 300 digits to and from text (``sys.int_info.default_max_str_digits``); exact answers can be
+longer than that (``1 - (1/2)**20000`` has 6 021 digits below and above the bar), so this module
+converts long integers in pieces instead of lifting that process-wide limit.
+"""
+
+from __future__ import annotations
+
+import re
+from fractions import Fraction
+
+__all__ = [
+    "MAX_DIGITS",
+    "MAX_EXPONENT",
+    "parse_rational",
+    "int_from_digits",
+    "int_to_str",
+    "fraction_to_str",
+]
+
+#: Most digits (all digit runs of one number together) read from text.
+MAX_DIGITS = 200_000
+
+#: Largest decimal exponent read exactly.
+MAX_EXPONENT = 10_000
+
+#: Conversions below this many digits use Python's own (within its 4 300-digit limit).
+_SAFE_DIGITS = 4_000
+
+_DECIMAL = re.compile(r"\s*([+-]?)(\d*)(?:\.(\d*))?(?:[eE]([+-]?\d+))?\s*\Z")
+_RATIO = re.compile(r"\s*([+-]?)(\d+)\s*/\s*([+-]?)(\d+)\s*\Z")
+
+
+def int_from_digits(digits: str) -> int:
+    """The integer a run of ASCII decimal digits spells, of any length (no sign, no spaces).
+
+    >>> int_from_digits("0012") == 12 and int_from_digits("9" * 5000) == 10**5000 - 1
+    True
+    """
+    if len(digits) <= _SAFE_DIGITS:
+        return int(digits) if digits else 0
+    half = len(digits) // 2
+    low = len(digits) - half
+    return int_from_digits(digits[:half]) * 10**low + int_from_digits(digits[half:])
+
+
+def int_to_str(n: int) -> str:
+    """Decimal text of an integer of any size (Python's ``str`` stops at 4 300 digits).
+
+    >>> int_to_str(-(10**5000)) == "-1" + "0" * 5000
+    True
+    """
+    if n < 0:
+        return "-" + int_to_str(-n)
+    if n < 10**_SAFE_DIGITS:
+        return str(n)
+    k = _SAFE_DIGITS
+    while 10 ** (2 * k) <= n:
+        k *= 2
+    high, low = divmod(n, 10**k)
+    return int_to_str(high) + int_to_str(low).rjust(k, "0")
+
+
+def fraction_to_str(x: Fraction | int) -> str:
+    """``str(Fraction)`` (``"3/10"``, ``"1"``) for numbers of any size.
+
+    >>> fraction_to_str(Fraction(3, 10)), fraction_to_str(Fraction(4))
+    ('3/10', '4')
+    """
+    x = Fraction(x)
+    if x.denominator == 1:
+        return int_to_str(x.numerator)
+    return f"{int_to_str(x.numerator)}/{int_to_str(x.denominator)}"
+
+
+def parse_rational(text: str, *, max_digits: int = MAX_DIGITS,
+                   max_exponent: int = MAX_EXPONENT) -> Fraction:
+    """The exact value of a decimal (``0.15``, ``-1e-3``, ``.5``) or ratio (``3/10``) text.
+
+    Raises ValueError naming what is wrong: not a number, too many digits, an exponent beyond
+    ``max_exponent``; ZeroDivisionError for a zero denominator. Never slower than linear-ish in
+    the text, never unbounded in memory.
+
+    >>> parse_rational("0.15"), parse_rational(" 3/10 "), parse_rational("1e-2")
+    (Fraction(3, 20), Fraction(3, 10), Fraction(1, 100))
+    >>> parse_rational("1e999999999")
+    Traceback (most recent call last):
+    ValueError: exponent 999999999 beyond +-10000
+    """
+    if not isinstance(text, str):
+        raise ValueError(f"expected text, got {type(text).__name__}")
+    m = _RATIO.match(text)
+    if m:
+        sign, num, dsign, den = m.groups()
+        _check_digits(len(num) + len(den), max_digits)
+        d = int_from_digits(den)
+        if d == 0:
+            raise ZeroDivisionError("zero denominator")
+        value = Fraction(int_from_digits(num), d)
+        return -value if (sign == "-") != (dsign == "-") else value
+    m = _DECIMAL.match(text)
+    if not m or not (m.group(2) or m.group(3)):
+        raise ValueError("not a decimal or a/b number")
+    sign, whole, frac, exp = m.groups()
+    frac = frac or ""
+    _check_digits(len(whole) + len(frac), max_digits)
+    e = 0
+    if exp is not None:
+        digits = exp.lstrip("+-").lstrip("0")
+        if len(digits) > len(str(max_exponent)) or int(digits or "0") > max_exponent:
+            shown = exp if len(exp) <= 20 else exp[:17] + "..."
+            raise ValueError(f"exponent {shown} beyond +-{max_exponent}")
+        e = int(exp)
+    mantissa = int_from_digits(whole + frac)
+    e -= len(frac)
+    value = Fraction(mantissa * 10**e) if e >= 0 else Fraction(mantissa, 10**-e)
+    return -value if sign == "-" else value
+
+
+def _check_digits(count: int, max_digits: int) -> None:
+    if count > max_digits:
+        raise ValueError(f"{count} digits, above the limit of {max_digits}")
