@@ -11,10 +11,9 @@ import json
 import os
 from collections.abc import Iterable
 from fractions import Fraction
-from pathlib import Path
 from typing import Any
 
-from muexact import rationals
+from muexact import files, rationals
 from muexact.errors import FormatError, InputError
 
 #: Largest input file accepted, in bytes.
@@ -57,21 +56,9 @@ def loads(text: str, what: str = "input") -> Any:
 
 
 def read_text(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES) -> str:
-    """Read a UTF-8 text file; one-line errors for missing, huge, binary or unreadable files."""
-    p = Path(path)
-    try:
-        size = p.stat().st_size
-        if size > limit:
-            raise FormatError(str(p), f"file is {size} bytes, above the limit of {limit}")
-        return p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(str(p), "no such file") from None
-    except IsADirectoryError:
-        raise InputError(str(p), "is a directory, not a file") from None
-    except UnicodeDecodeError:
-        raise FormatError(str(p), "is not UTF-8 text") from None
-    except OSError as exc:
-        raise InputError(str(p), exc.strerror or str(exc)) from None
+    """Read a UTF-8 text file; one-line errors for missing, huge, binary or unreadable files and
+    for anything that is not a regular file (a FIFO, ``/dev/zero``): see :mod:`muexact.files`."""
+    return files.read_text(path, limit)
 
 
 def read_json(path: str | os.PathLike[str]) -> Any:
@@ -166,40 +153,18 @@ def check_output(path: str | os.PathLike[str],
     """Raise InputError unless ``path`` can be written without touching a ``protect`` file.
 
     Commands call it on every output before doing any work, so a bad ``-o`` costs nothing and
-    never leaves one output written and the next missing.
+    never leaves one output written and the next missing. What may be written, and how (special
+    files, symbolic links), is :mod:`muexact.files`'s rule.
 
     >>> check_output("/no/such/dir/x.json")
     Traceback (most recent call last):
     muexact.errors.InputError: /no/such/dir/x.json: directory /no/such/dir does not exist
     """
-    p = Path(path)
-    target = os.path.realpath(p)
-    for q in protect:
-        if os.path.realpath(q) == target or _same_file(p, q):  # also a hard link to an input
-            raise InputError(str(p), "refusing to overwrite an input file")
-    if p.is_dir():
-        raise InputError(str(p), "is a directory")
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(str(p), f"directory {parent} does not exist")
-
-
-def _same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
-    try:
-        return os.path.samefile(a, b)
-    except OSError:
-        return False
+    files.check_output(path, protect)
 
 
 def write_text(path: str | os.PathLike[str], text: str,
                protect: Iterable[str | os.PathLike[str]] = ()) -> None:
-    """Write ``text`` to ``path`` atomically, refusing to overwrite any of the ``protect`` files."""
-    p = Path(path)
-    check_output(p, protect)
-    tmp = p.with_name(f".{p.name}.tmp{os.getpid()}")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, p)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise InputError(str(p), exc.strerror or str(exc)) from None
+    """Write ``text`` to ``path`` refusing to overwrite any of the ``protect`` files: atomically
+    for a regular file, into the file for a device or FIFO (:mod:`muexact.files`)."""
+    files.write_text(path, text, protect)
