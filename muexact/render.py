@@ -15,6 +15,7 @@ import os
 from collections.abc import Sequence
 from typing import Any
 
+from muexact import files
 from muexact.errors import InputError
 from muexact.grid import GridProblem
 
@@ -47,6 +48,16 @@ def _reduction_view(problem: GridProblem) -> tuple[dict[tuple[int, int], str], l
     except InputError:
         return {}, []
     return scenario_labels(problem), gadgets
+
+
+def _drawable(text: str) -> str:
+    """``text`` with every lone surrogate (a byte that was not UTF-8 in a file name or argument,
+    or a ``"\\ud800"`` escape in JSON) shown as U+FFFD: matplotlib cannot draw a surrogate.
+
+    >>> _drawable("a\\udc80b")
+    'a\ufffdb'
+    """
+    return "".join("\ufffd" if "\ud800" <= ch <= "\udfff" else ch for ch in text)
 
 
 def _literal(lit: int) -> str:
@@ -143,7 +154,7 @@ def render_grid(
         for j, s in enumerate(m.scenarios):
             shade = base if j == 0 else 0.55 * base + 0.45
             shade[3] = 1.0
-            text = labels.get((i, j))
+            text = _drawable(str(labels.get((i, j)) or ""))
             for o in s.obstacles:
                 for x, y in o.cells:
                     img[y, x] = shade
@@ -153,15 +164,15 @@ def render_grid(
                         texts.append((x, y, text))
             if len(legend) < 25 and not lit_labels and s.obstacles:
                 legend.append(Patch(facecolor=tuple(shade), hatch=_HATCHES[j % len(_HATCHES)],
-                                    label=f"{m.name or f'map {i}'}: {s.name or f'scenario {j}'} "
-                                          f"(p={s.p})"))
+                                    label=_drawable(f"{m.name or f'map {i}'}: "
+                                                    f"{s.name or f'scenario {j}'} (p={s.p})")))
         if lit_labels and len(legend) < 13:
             light = 0.55 * base + 0.45
             for j, s in enumerate(m.scenarios[:2]):
                 face = base if j == 0 else (light[0], light[1], light[2], 1.0)
                 legend.append(Patch(facecolor=tuple(face), hatch=_HATCHES[j],
-                                    label=f"map {i}, scenario {labels.get((i, j), j)} "
-                                          f"(p={s.p})"))
+                                    label=_drawable(f"map {i}, scenario "
+                                                    f"{labels.get((i, j), j)} (p={s.p})")))
     if lit_labels and len(problem.maps) > 6:
         legend.append(Patch(facecolor="white", edgecolor="white",
                             label=f"... {len(problem.maps)} maps in all"))
@@ -230,8 +241,8 @@ def render_grid(
             ys = [a[1] + 0.5 for a in path]
             ax.plot(xs, ys, color="crimson", linewidth=max(0.8, min(2.2, 0.18 * cell_pt)),
                     label="path" if k == 0 else None, zorder=4, solid_joinstyle="round")
-    axes[0][0].set_title(title or str(problem.extra.get("name", "muexact grid instance")),
-                         fontsize=10)
+    heading = title or str(problem.extra.get("name", "muexact grid instance"))
+    axes[0][0].set_title(_drawable(heading), fontsize=10)
     handles, _ = axes[0][0].get_legend_handles_labels()
     if legend_below:
         fig.legend(handles=legend + handles, loc="lower center", ncol=ncol, fontsize=7,
@@ -242,11 +253,12 @@ def render_grid(
                           bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
         fig.tight_layout()
     try:
-        # SVG keeps text as text (searchable, smaller files); PNG at a print-friendly resolution
-        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "muexact"}):
-            fig.savefig(out, dpi=150 if suffix == ".png" else 100, bbox_inches="tight",
-                        pad_inches=0.08, metadata={"Date": None} if suffix == ".svg" else None)
-    except OSError as exc:
-        raise InputError(str(out), exc.strerror or str(exc)) from None
+        # SVG keeps text as text (searchable, smaller files); PNG at a print-friendly resolution;
+        # written atomically, or into a device or FIFO, never replacing one (muexact.files)
+        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "muexact"}), \
+                files.open_output(out) as f:
+            fig.savefig(f, format=suffix[1:], dpi=150 if suffix == ".png" else 100,
+                        bbox_inches="tight", pad_inches=0.08,
+                        metadata={"Date": None} if suffix == ".svg" else None)
     finally:
         plt.close(fig)
