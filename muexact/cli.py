@@ -8,9 +8,13 @@ libraries inside ``run`` so that ``muexact --help`` stays fast.
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
+import io
+import os
 import sys
 from collections.abc import Sequence
+from typing import IO
 
 from muexact import __version__
 from muexact.errors import MuexactError
@@ -35,6 +39,11 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # type: ignore[override]
         sys.stderr.write(f"muexact: error: {message}\n")
         raise SystemExit(2)
+
+    def _print_message(self, message: str, file: IO[str] | None = None) -> None:
+        # argparse ignores a failed write of --help or --version; let main report it
+        if message:
+            (file or sys.stderr).write(message)
 
 
 def _available() -> dict[str, object]:
@@ -64,26 +73,90 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point: parse, dispatch, and turn our errors into one line and exit code 2."""
+    """Entry point: parse, dispatch, and turn our errors into one line and exit code 2.
+
+    Standard output is flushed before returning, so a failed write to it (``> /dev/full``: exit 2
+    with one line; a closed pipe: exit 1, silently) is reported here and not as a traceback at
+    interpreter exit.
+    """
+    command = ["muexact"]
+    _tolerant_stdout()
+    try:
+        try:
+            return _dispatch(argv, command)
+        finally:
+            sys.stdout.flush()
+    except BrokenPipeError:  # the reader left (``| head``): exit 1, silently, as before
+        _discard_stdout()
+        return 1
+    except OSError as exc:
+        if not _stdout_failed(exc):
+            raise
+        _discard_stdout()
+        sys.stderr.write(f"{command[0]}: error: cannot write to standard output "
+                         f"({exc.strerror or exc})\n")
+        return 2
+
+
+def _dispatch(argv: Sequence[str] | None, command: list[str]) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
-        parser.print_help()
+        names = ", ".join(SUBCOMMANDS)
+        sys.stderr.write(f"muexact: error: a command is required (one of {names}; "
+                         "muexact --help tells more)\n")
         return 2
+    command[0] = f"muexact {args.command}"
     try:
         return int(args._run(args))
     except MuexactError as exc:
-        sys.stderr.write(f"muexact {args.command}: error: {exc}\n")
+        sys.stderr.write(f"{command[0]}: error: {exc}\n")
         return 2
     except MemoryError:  # an input too large for this machine is still bad input, not a crash
-        sys.stderr.write(f"muexact {args.command}: error: out of memory (input or option too "
-                         "large)\n")
+        sys.stderr.write(f"{command[0]}: error: out of memory (input or option too large)\n")
         return 2
     except KeyboardInterrupt:
         sys.stderr.write("muexact: interrupted\n")
         return 130
-    except BrokenPipeError:
-        return 1
+
+
+def _tolerant_stdout() -> None:
+    """Let the real stdout show what it cannot encode (a file name with a byte that is not
+    UTF-8) as an escape, as stderr does, instead of failing the command after its work."""
+    if sys.stdout is None:  # started with descriptor 1 closed: the output is not wanted
+        sys.stdout = open(os.devnull, "w")  # lives as long as the process
+    out = sys.stdout
+    if out is sys.__stdout__ and isinstance(out, io.TextIOWrapper) and out.errors == "strict":
+        out.reconfigure(errors="backslashreplace")
+
+
+#: what a failed write to a full, closed or broken stream raises (file errors of the commands
+#: themselves are InputErrors that name the file)
+_WRITE_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO, errno.EBADF, errno.EPIPE}
+
+
+def _stdout_failed(exc: OSError) -> bool:
+    """Whether ``exc`` was a failed write to standard output rather than a fault of ours."""
+    if exc.filename is None and exc.errno in _WRITE_ERRNOS:
+        return True
+    try:  # what could not be written is still buffered: it fails again
+        sys.stdout.flush()
+    except OSError:
+        return True
+    return False
+
+
+def _discard_stdout() -> None:
+    """Point the real stdout at the null device, so the flush at interpreter exit succeeds
+    instead of printing "Exception ignored" and changing the exit code."""
+    if sys.stdout is not sys.__stdout__:  # a replaced stream (tests): leave descriptors alone
+        return
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
 
 
 if __name__ == "__main__":  # pragma: no cover
