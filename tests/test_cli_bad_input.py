@@ -1,7 +1,8 @@
 """Bad input on every finished subcommand: one line on stderr naming the problem, exit code 2.
 
-Each case runs ``python -m muexact`` on realistic mistakes (missing or empty files, JSON of the
-wrong shape, absurd numbers, unwritable or clashing outputs, bad options) and checks that no
+Each case runs the command line (:func:`muexact.cli.main`, in this process; two of them also as
+``python -m muexact``) on realistic mistakes (missing or empty files, JSON of the wrong shape,
+absurd numbers, unwritable or clashing outputs, special files, bad options) and checks that no
 traceback appears and that none of the files the user had changed.
 """
 
@@ -9,12 +10,16 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+import socket
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
+from muexact.cli import main
 from muexact.examples import demo_grid, demo_path
 from muexact.gridio import dump_grid, grid_to_json
 from reductions import CNF, reduce_cnf
@@ -121,43 +126,81 @@ CASES: list[tuple[str, str]] = [
     ("certify MG-HU {d}/poses_nan.json", "/poses/0/2: expected a number"),
     ("certify MG-HU {d}/poses_inf.json", "/poses/0/2: expected a finite number"),
     ("certify MG-HU {d}/list.json", "expected a JSON object"),
+    # special files: an input must be a regular file; an output never replaces one
+    ("check {d}/fifo {d}/sol.json", "fifo: is not a regular file (a FIFO)"),
+    ("check /dev/zero {d}/sol.json", "/dev/zero: is not a regular file (a character device)"),
+    ("reduce {d}/fifo -o {d}/out.json", "fifo: is not a regular file"),
+    ("reduce {d}/f.cnf -o {d}/fifo", "fifo: is a FIFO with no reader"),
+    ("reduce {d}/f.cnf -o {d}/sock", "sock: is a socket; refusing to write into it"),
+    ("render {d}/inst.json -o {d}/fifo.svg", "fifo.svg: is a FIFO with no reader"),
+    ("plan MG-HU --p-max 0.1 -o {d}/fifo", "is a FIFO with no reader"),
+    ("reduce {d}/f.cnf -o {d}/loop/x.json", "Too many levels of symbolic links"),
     # demo
     ("demo --out {d}/f.cnf", "exists and is not a directory"),
     ("demo --out {d}/f.cnf/sub", "cannot create the directory"),
     # argparse-level mistakes are one line and exit 2 as well
     ("plan MG-HU --p-max 0.1 --seed abc", "invalid int value"),
+    ("", "muexact: error: a command is required"),
 ]
+
+#: cases also run as a whole process (interpreter start, ``python -m``, exit status)
+PROCESS_CASES = [CASES[0], CASES[-2]]
 
 
 @pytest.fixture(scope="module")
-def case_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def case_dir(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
     d = tmp_path_factory.mktemp("bad")
     for name, text in FILES.items():
         (d / name).write_text(text)
     dump_grid(demo_grid(), d / "inst.json")
     (d / "inst-link.svg").hardlink_to(d / "inst.json")  # a picture written here would wreck it
-    return d
+    os.mkfifo(d / "fifo")  # no reader: reading or writing it would wait for ever
+    os.mkfifo(d / "fifo.svg")
+    (d / "loop").symlink_to("loop")
+    sock = socket.socket(socket.AF_UNIX)
+    sock.bind(str(d / "sock"))
+    yield d
+    sock.close()
 
 
 def _digest(d: Path) -> dict[str, str]:
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in d.iterdir() if p.is_file()}
 
 
-@pytest.mark.parametrize("argv, words", CASES, ids=[c[0].replace("{d}/", "") for c in CASES])
-def test_bad_input_is_one_line_and_exit_2(case_dir: Path, argv: str, words: str) -> None:
-    before = _digest(case_dir)
-    args = argv.format(d=case_dir).split()
-    r = subprocess.run([sys.executable, "-m", "muexact", *args], capture_output=True, text=True,
-                       timeout=60)
-    left = (case_dir / "out.json").exists()
-    (case_dir / "out.json").unlink(missing_ok=True)  # so one failing case does not fail the next
-    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
-    assert "Traceback" not in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
-    assert words in r.stderr, r.stderr
-    after = _digest(case_dir)
+def _check_outcome(d: Path, before: dict[str, str], code: object, err: str, words: str) -> None:
+    """The promise for bad input: exit 2, one line naming the problem, no file changed or left."""
+    left = (d / "out.json").exists()
+    (d / "out.json").unlink(missing_ok=True)  # so one failing case does not fail the next
+    assert code == 2, (code, err)
+    assert "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1, err
+    assert words in err, err
+    after = _digest(d)
     assert {k: after.get(k) for k in before} == before, "an input file changed"
     assert not left, "a failed command left an output behind"
+    for name in ("fifo", "fifo.svg"):
+        assert (d / name).is_fifo(), f"{name} was replaced"
+    assert (d / "sock").is_socket() and (d / "loop").is_symlink()
+
+
+@pytest.mark.parametrize("argv, words", CASES, ids=[c[0].replace("{d}/", "") for c in CASES])
+def test_bad_input_is_one_line_and_exit_2(case_dir: Path, capsys: pytest.CaptureFixture[str],
+                                          argv: str, words: str) -> None:
+    before = _digest(case_dir)
+    capsys.readouterr()
+    try:
+        code: object = main(argv.format(d=case_dir).split())
+    except SystemExit as exc:  # argparse's own exit
+        code = exc.code
+    _check_outcome(case_dir, before, code, capsys.readouterr().err, words)
+
+
+@pytest.mark.parametrize("argv, words", PROCESS_CASES, ids=["check-missing", "argparse-int"])
+def test_bad_input_as_a_whole_process(case_dir: Path, argv: str, words: str) -> None:
+    before = _digest(case_dir)
+    r = subprocess.run([sys.executable, "-m", "muexact", *argv.format(d=case_dir).split()],
+                       capture_output=True, text=True, timeout=60)
+    _check_outcome(case_dir, before, r.returncode, r.stderr, words)
 
 
 def test_truncated_dimacs_is_a_warning_not_an_error(tmp_path: Path) -> None:
