@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -110,3 +111,72 @@ def test_demo_out_is_a_file(tmp_path: Path) -> None:
     f.write_text("keep me")
     r = run("demo", "--out", str(f))
     assert r.returncode == 2 and f.read_text() == "keep me"
+
+
+def test_no_command_is_one_line_on_stderr_and_exit_2() -> None:
+    r = run()
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.count("\n") == 1 and "muexact: error: a command is required" in r.stderr
+    assert "check" in r.stderr  # names the commands
+
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run_to(stdout: object, *args: str) -> subprocess.CompletedProcess[str]:
+    """Run the command line with its standard output on ``stdout`` (a file or descriptor)."""
+    return subprocess.run([sys.executable, "-m", "muexact", *args], stdout=stdout,
+                          stderr=subprocess.PIPE, text=True, cwd=ROOT, timeout=120)
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+@pytest.mark.parametrize("which", ["help", "check", "solve", "demo"])
+def test_full_stdout_is_one_line_and_exit_2(files: tuple[Path, Path], tmp_path: Path,
+                                            which: str) -> None:
+    inst, sol = files
+    args = {"help": ["--help"], "check": ["check", str(inst), str(sol), "--json"],
+            "solve": ["solve", str(inst), "--json"],
+            "demo": ["demo", "--out", str(tmp_path / "d")]}[which]
+    with open("/dev/full", "w") as full:
+        r = run_to(full, *args)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.count("\n") == 1, r.stderr  # no traceback, no "Exception ignored"
+    assert "cannot write to standard output (No space left on device)" in r.stderr
+
+
+def test_closed_pipe_is_exit_1_silently(files: tuple[Path, Path]) -> None:
+    inst, sol = files
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # the reader is gone, as after ``| head`` has read enough
+    try:
+        r = run_to(write_end, "solve", str(inst), "--json")
+    finally:
+        os.close(write_end)
+    assert r.returncode == 1 and r.stderr == ""
+
+
+def test_solution_to_dev_stdout(files: tuple[Path, Path], tmp_path: Path) -> None:
+    inst, _ = files
+    out = tmp_path / "out.txt"
+    with open(out, "w") as f:
+        r = run_to(f, "solve", str(inst), "-o", "/dev/stdout")
+    assert r.returncode == 0, r.stderr
+    text = out.read_text()  # the document, then the summary, in order, nothing overwritten
+    doc, _, rest = text.partition("\n")
+    assert json.loads(doc)["status"] == "feasible"
+    assert rest.startswith("status: feasible") and "wrote /dev/stdout" in rest
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+def test_output_to_a_device_writes_into_it(files: tuple[Path, Path], tmp_path: Path) -> None:
+    inst, _ = files
+    full, null = tmp_path / "full", tmp_path / "null"  # links here: a faulty writer would
+    full.symlink_to("/dev/full")                        # replace them, not the devices
+    null.symlink_to("/dev/null")
+    r = run("solve", str(inst), "-o", str(full))
+    assert r.returncode == 2 and r.stderr.count("\n") == 1
+    assert "full: No space left on device" in r.stderr
+    r = run("solve", str(inst), "-o", str(null))
+    assert r.returncode == 0, r.stderr
+    assert full.is_symlink() and null.is_symlink()
+    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []

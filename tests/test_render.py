@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import os
 import struct
 import subprocess
 import sys
@@ -13,7 +15,7 @@ from datapaths import SATLIB
 from muexact import jsonio
 from muexact.errors import InputError
 from muexact.examples import demo_grid, demo_path
-from muexact.gridio import dump_grid
+from muexact.gridio import dump_grid, grid_to_json
 from muexact.render import auto_panels, render_grid
 from muexact.solution import Solution
 from reductions import CNF, assignment_to_path, load_dimacs, reduce_cnf, witness_solution
@@ -112,3 +114,48 @@ def test_cli_render(tmp_path: Path) -> None:
     jsonio.write_text(off, jsonio.dumps(Solution("feasible", path=((0, 1), (-1, 1))).to_json()))
     r = run_cli("render", str(inst), "--solution", str(off), "-o", str(tmp_path / "o.svg"))
     assert r.returncode == 2 and "leaves the grid" in r.stderr
+
+
+def test_lone_surrogates_are_drawn_not_a_crash(tmp_path: Path) -> None:
+    """A name with a lone surrogate (JSON "\\ud800", or a non-UTF-8 byte in an argument) is
+    drawn with U+FFFD in its place; matplotlib cannot draw the surrogate itself."""
+    doc = grid_to_json(demo_grid())
+    doc["name"] = "bad \ud800 name"
+    doc["maps"][0]["name"] = "map \udfff"
+    inst = tmp_path / "inst.json"
+    inst.write_text(json.dumps(doc))  # ASCII, the surrogates escaped: valid JSON text
+    assert '"bad \\ud800 name"' in inst.read_text()
+    out = tmp_path / "name.svg"
+    r = run_cli("render", str(inst), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    svg = out.read_text(encoding="utf-8")
+    assert "bad \ufffd name" in svg and "map \ufffd" in svg
+    # --title from the command line with a byte that is not UTF-8 (Python: surrogate \udcff)
+    title = out.with_name("title.png")
+    r2 = subprocess.run([sys.executable, "-m", "muexact", "render", str(inst), "-o", str(title),
+                         "--title", b"caf\xff"], capture_output=True, timeout=120)
+    assert r2.returncode == 0, r2.stderr
+    assert png_size(title)[0] > 100
+    # a picture named with such a byte is written under that name, and reported without a crash
+    odd = os.fsencode(tmp_path) + b"/\xff.svg"
+    r3 = subprocess.run([sys.executable, "-m", "muexact", "render", str(inst), "-o", odd],
+                        capture_output=True, timeout=120,
+                        env={**os.environ, "PYTHONIOENCODING": "utf-8"})  # strict stdout
+    assert r3.returncode == 0 and r3.stderr == b"", r3.stderr
+    assert os.path.exists(odd) and r3.stdout.startswith(b"wrote ")
+    render_grid(demo_grid(), tmp_path / "api.svg", title="t\udc80")
+    assert "t\ufffd" in (tmp_path / "api.svg").read_text(encoding="utf-8")
+
+
+def test_picture_through_a_link_and_no_temporary_left(tmp_path: Path) -> None:
+    real = tmp_path / "real.svg"
+    real.write_text("old")
+    link = tmp_path / "pic.svg"
+    link.symlink_to("real.svg")
+    render_grid(demo_grid(), link)
+    assert link.is_symlink() and "<svg" in real.read_text()
+    with pytest.raises(InputError, match="is a FIFO with no reader"):
+        os.mkfifo(tmp_path / "fifo.png")
+        render_grid(demo_grid(), tmp_path / "fifo.png")
+    assert (tmp_path / "fifo.png").is_fifo()
+    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []
