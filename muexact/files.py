@@ -8,8 +8,10 @@ Outputs are written according to what the path names (symbolic links followed):
 * a regular file, or a name not taken yet: atomically, through a temporary file beside it that is
   renamed over it, so a failure leaves the old file whole and no temporary file behind; the old
   file's permission bits are kept;
-* a symbolic link: the file it points to is written (atomically, beside that file) and the link
-  stays a link;
+* a symbolic link: the file it points to is written (atomically, beside that file; created if
+  missing) and the link stays a link;
+* ``/dev/stdout``, ``/dev/stderr``, ``/dev/fd/N``: written through that descriptor, so that the
+  shell's ``> file``, ``>> file`` or ``| cmd`` holds, in order with what the command prints;
 * a character device (``/dev/null``, ``/dev/stdout`` on a terminal or pipe, ``/dev/full``) or a FIFO
   with a reader: written into directly, never replaced; a FIFO without a reader is refused at once
   instead of waiting for one;
