@@ -185,3 +185,33 @@ def test_grid_path_for_many_poses_agrees_with_single_pose_calls(seed: int, m: in
         if any(near_touching(f, o) for f in feet for o in obs):
             continue
         assert got[w] == any(f.intersects(o) for f in feet for o in obs)
+
+
+def test_small_polygons_far_from_the_origin_keep_their_corners() -> None:
+    """Cleaning tolerances are relative to a polygon's size, not to its distance from 0."""
+    x0 = y0 = 999_999.9
+    square = [(x0, y0), (x0 + 0.05, y0), (x0 + 0.05, y0 + 0.05), (x0, y0 + 0.05)]
+    (piece,) = convex_pieces(square)
+    assert len(piece) == 4
+    near = [(x0 + 0.04, y0 + 0.04), (x0 + 0.2, y0 + 0.04), (x0 + 0.2, y0 + 0.2)]
+    apart = [(x0 + 0.06, y0), (x0 + 0.2, y0), (x0 + 0.2, y0 + 0.1)]
+    for other in (near, apart):
+        assert polygons_intersect(square, other) == Polygon(square).intersects(Polygon(other))
+    fp = Footprint([(0, 0), (0.05, 0), (0.05, 0.05), (0, 0.05)])
+    ps = PieceSet.single([near])
+    assert collide_worlds(fp, np.array([[x0, y0, 0.0]]), ps, np.array([0])).tolist() == [True]
+
+
+def test_near_duplicate_vertices_collapse_to_one_corner() -> None:
+    # two vertices 6e-27 apart: one corner, not two removed (the shape is kept, a triangle)
+    tri = [(0, 0), (0, 1), (1, 6.06e-27), (1, 0)]
+    (piece,) = convex_pieces(tri)
+    assert len(piece) == 3
+    assert Polygon(piece).area == pytest.approx(0.5)
+
+
+def test_a_collinear_polygon_is_refused_by_the_kernels_guard() -> None:
+    with pytest.raises(ParameterError, match="degenerate"):
+        convex_pieces([(0, 0), (1, 0), (2, 0), (3, 0)])
+    with pytest.raises(ParameterError, match="degenerate"):
+        Footprint([(0, 0), (1, 0), (0.5, 1e-18)])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -100,3 +101,20 @@ def test_arc_between_recovers_each_primitive() -> None:
 def test_arc_between_refuses_poses_no_arc_joins() -> None:
     with pytest.raises(InputError, match="not joined by a unicycle arc"):
         arc_between((0.0, 0.0, 0.0), (0.0, 0.5, 0.0), SCENE)
+
+
+def test_a_sweep_beyond_the_pose_limit_is_refused_not_allocated() -> None:
+    from muexact.errors import InputError
+    from muexact.planning.primitives import MAX_SWEEP_POSES, arc_between, sweep_count
+
+    s = dataclasses.replace(builtin_scene("BL"), duration=1e6, forward_speed=1e6)
+    with pytest.raises(InputError, match="above the limit") as exc:
+        sweep_count(0.0, s)
+    assert exc.value.where == "robot/duration"
+    base = builtin_scene("BL")
+    assert sweep_count(0.0, base, resolution=base.duration * base.forward_speed
+                       / MAX_SWEEP_POSES) == MAX_SWEEP_POSES  # at the limit: allowed
+    with pytest.raises(InputError, match="endpoints mode"):
+        arc_between((-9e5, 0, 0), (9e5, 0, 0), base)  # 1.8e6 m in one step
+    with pytest.raises(InputError):
+        sweep_count(0.0, base, resolution=1e-300)  # a count that is not even a finite float

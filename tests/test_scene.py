@@ -171,3 +171,48 @@ def test_the_documented_example_parses() -> None:
     jsonschema.validate(json.loads(block.group(1)), load_schema("muexact-scene-1"))
     scene = loads_scene(block.group(1))
     assert scene.p_max == Fraction(1, 10) and scene.maps[0].name == "camera"
+
+
+@pytest.mark.parametrize(("change", "where"), [
+    # issue 9 item 7: a sliver, absurd kinematics, far coordinates, a 400-digit integer
+    (lambda d: _obstacle(d).__setitem__("polygon", [[0, 0], [1, 0], [0.5, 1e-14]]),
+     "/maps/0/scenarios/0/obstacles/0/polygon"),
+    (lambda d: d["static"].append([[0, 9], [3, 9], [1.5, 9 + 1e-12]]), "/static/0"),
+    (lambda d: d["robot"].__setitem__("duration", 1e300), "/robot/duration"),
+    (lambda d: d["robot"].__setitem__("duration", 1e308), "/robot/duration"),
+    (lambda d: d["robot"].__setitem__("forward_speed", 1e300), "/robot/forward_speed"),
+    (lambda d: d["robot"].__setitem__("forward_speed", 10**400), "/robot/forward_speed"),
+    (lambda d: d["robot"].__setitem__("step_cost", 1e308), "/robot/step_cost"),
+    (lambda d: d["robot"].__setitem__("angular_speeds", [0, 1e308]), "/robot/angular_speeds/1"),
+    (lambda d: (d["robot"].pop("angular_speeds"),
+                d["robot"].__setitem__("angular_speeds_deg", [0, 1e300])),
+     "/robot/angular_speeds_deg/1"),
+    (lambda d: d.__setitem__("region", {"x_min": -1e300, "y_min": 0, "x_max": 10, "y_max": 10}),
+     "/region/x_min"),
+    (lambda d: d.__setitem__("start", [10**400, 0.3, 0]), "/start/0"),
+    (lambda d: d.__setitem__("start", [8.0, 0.3, 1e7]), "/start/2"),
+    (lambda d: d.__setitem__("goal_box", {"x": [8, 2e6], "y": [8, 9]}), "/goal_box/x/1"),
+    (lambda d: _obstacle(d).__setitem__("mean", [1e300, 0, 0]),
+     "/maps/0/scenarios/0/obstacles/0/mean/0"),
+    (lambda d: _obstacle(d).__setitem__("cov_diag", [0.1, 1e300, 0]),
+     "/maps/0/scenarios/0/obstacles/0/cov_diag/1"),
+    (lambda d: (_obstacle(d).pop("cov_diag"),
+                _obstacle(d).__setitem__("cov", [[1e300, 0, 0], [0, 1, 0], [0, 0, 1]])),
+     "/maps/0/scenarios/0/obstacles/0/cov/0/0"),
+    (lambda d: _obstacle(d).__setitem__("polygon", [[0, 0], [3e6, 0], [0, 1]]),
+     "/maps/0/scenarios/0/obstacles/0/polygon/1/0"),
+])
+def test_extreme_numbers_are_refused_with_their_pointer(change: Any, where: str) -> None:
+    d = doc()
+    change(d)
+    _bad(d, where)
+
+
+def test_bounds_are_inclusive_and_thin_but_real_polygons_stay() -> None:
+    # a wall 1 mm thick and 10 m long is far above the sliver bound (area / extent^2 = 1e-4)
+    d = doc(static=[[[0, 9.5], [10, 9.5], [10, 9.501], [0, 9.501]]])
+    assert len(parse_scene(d).static) == 1
+    d = doc()
+    d["robot"]["duration"] = 1e6
+    d["robot"]["forward_speed"] = 1e6
+    assert parse_scene(d).duration == 1e6  # at the bound: accepted (the sweep is checked later)

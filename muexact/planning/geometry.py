@@ -50,23 +50,60 @@ def polygon_centroid(polygon: Any) -> np.ndarray:
 
 
 def _clean(polygon: Any) -> np.ndarray:
-    """Counter-clockwise vertices without the closing point, repeated or collinear vertices."""
-    p = np.asarray(polygon, dtype=np.float64)
+    """Counter-clockwise vertices without the closing point, repeated or collinear vertices.
+
+    The tolerances are relative to the polygon's own extent (not to its distance from the
+    origin), so a small polygon far out keeps its corners. May return fewer than 3 vertices for
+    a degenerate polygon (see :func:`clean_polygon`).
+    """
+    p = np.asarray(polygon, dtype=np.float64).reshape(-1, 2)
     if len(p) > 1 and np.array_equal(p[0], p[-1]):
         p = p[:-1]
+    if len(p) < 3:
+        return p.copy()
     x, y = p[:, 0], p[:, 1]
     if (x * np.roll(y, -1) - np.roll(x, -1) * y).sum() < 0:
         p = p[::-1]
-    keep = []
-    n = len(p)
-    scale = max(1.0, float(np.abs(p).max()))
-    for i in range(n):
-        a, b, c = p[i - 1], p[i], p[(i + 1) % n]
-        cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0])
-        if np.allclose(a, b, atol=1e-14 * scale) or abs(cross) <= 1e-14 * scale * scale:
-            continue
-        keep.append(b)
-    return np.array(keep, dtype=np.float64)
+    scale = float(max(np.ptp(p[:, 0]), np.ptp(p[:, 1])))
+    atol = 1e-14 * scale
+    pts: list[np.ndarray] = []
+    for q in p:  # repeated vertices (against the last one kept, so runs collapse to one)
+        if not (pts and abs(q[0] - pts[-1][0]) <= atol and abs(q[1] - pts[-1][1]) <= atol):
+            pts.append(q)
+    while len(pts) > 1 and abs(pts[0][0] - pts[-1][0]) <= atol \
+            and abs(pts[0][1] - pts[-1][1]) <= atol:
+        pts.pop()
+    removed = True
+    while removed and len(pts) >= 3:  # collinear vertices, against the neighbours kept
+        removed = False
+        keep: list[np.ndarray] = []
+        n = len(pts)
+        for i in range(n):
+            a = keep[-1] if keep else pts[i - 1]
+            b, c = pts[i], pts[(i + 1) % n]
+            cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0])
+            if abs(cross) <= atol * scale:
+                removed = True
+                continue
+            keep.append(b)
+        pts = keep
+    return np.array(pts, dtype=np.float64).reshape(-1, 2)
+
+
+def clean_polygon(polygon: Any) -> np.ndarray:
+    """:func:`_clean`, refusing a polygon left with fewer than 3 vertices (a sliver or a segment).
+
+    Scenes refuse such polygons at load (``muexact.planning.scene.check_polygon``); this is the
+    kernels' own guard for polygons that reach them another way.
+
+    >>> clean_polygon([(0, 0), (1, 0), (2, 0)])
+    Traceback (most recent call last):
+    muexact.errors.ParameterError: polygon: degenerate (its vertices are collinear)
+    """
+    p = _clean(polygon)
+    if len(p) < 3:
+        raise ParameterError("polygon", "degenerate (its vertices are collinear)")
+    return p
 
 
 def is_convex(polygon: Any) -> bool:
@@ -75,7 +112,7 @@ def is_convex(polygon: Any) -> bool:
     >>> is_convex([(0, 0), (2, 0), (1, 1)]), is_convex([(0, 0), (2, 0), (2, 2), (1, 1), (0, 2)])
     (True, False)
     """
-    p = _clean(polygon)
+    p = clean_polygon(polygon)
     d = np.roll(p, -1, axis=0) - p
     cross = d[:, 0] * np.roll(d[:, 1], -1) - d[:, 1] * np.roll(d[:, 0], -1)
     return bool(np.all(cross >= 0))
@@ -87,7 +124,7 @@ def convex_pieces(polygon: Any) -> list[np.ndarray]:
     >>> [len(q) for q in convex_pieces([(0, 0), (2, 0), (2, 2), (1, 1), (0, 2)])]
     [3, 3, 3]
     """
-    p = _clean(polygon)
+    p = clean_polygon(polygon)
     if is_convex(p):
         return [p]
     import shapely
@@ -526,7 +563,8 @@ def convex_intersect(a: Any, b: Any) -> bool:
     >>> convex_intersect([(0, 0), (1, 0), (1, 1), (0, 1)], [(1, 1), (2, 1), (2, 2)])
     True
     """
-    return bool(_convex_hit_py(np.ascontiguousarray(_clean(a)), np.ascontiguousarray(_clean(b))))
+    return bool(_convex_hit_py(np.ascontiguousarray(clean_polygon(a)),
+                               np.ascontiguousarray(clean_polygon(b))))
 
 
 def polygons_intersect(a: Any, b: Any) -> bool:

@@ -7,7 +7,7 @@ Interface (stable)::
     unicycle(poses (n, 3), v, omega, t) -> (n, 3)          # the closed form (omega scalar or (n,))
     swept_poses(pose, omega, scene, resolution=SWEPT_RESOLUTION) -> (m, 3)  # ends with the end pose
     swept_poses_many(poses (n, 3), omega, scene, resolution) -> (n, m, 3)
-    sweep_count(omega, scene, resolution) -> m
+    sweep_count(omega, scene, resolution) -> m             # at most MAX_SWEEP_POSES
     arc_between(p0, p1, scene, resolution) -> (m, 3)       # sweep of a path step (for certify)
 
 A primitive drives ``x' = v cos(theta), y' = v sin(theta), theta' = omega`` for ``duration``
@@ -27,6 +27,10 @@ from muexact.planning.scene import Scene
 
 #: Default swept-mode resolution (m): no footprint point moves more than this between checks.
 SWEPT_RESOLUTION = 0.05
+
+#: Most poses one swept primitive, or one step of a path being certified, may check (at 0.05 m,
+#: a sweep of 500 m): beyond it the memory of a search or a certification would be unbounded.
+MAX_SWEEP_POSES = 10_000
 
 
 def unicycle(poses: Any, v: float, omega: Any, t: Any) -> np.ndarray:
@@ -92,11 +96,22 @@ def sweep_count(omega: float, scene: Scene, resolution: float = SWEPT_RESOLUTION
     >>> sweep_count(0.0, builtin_scene("BL"))
     10
     """
+    count = _sweep_bound(omega, scene, resolution, speed)
+    if not count <= MAX_SWEEP_POSES:
+        raise InputError("robot/duration", f"a primitive sweeps {count:.3g} poses at the "
+                                           f"{resolution:g} m resolution, above the limit of "
+                                           f"{MAX_SWEEP_POSES}: shorten the duration, lower "
+                                           "the speeds, or use the endpoints mode")
+    return max(1, math.ceil(count))
+
+
+def _sweep_bound(omega: float, scene: Scene, resolution: float, speed: float | None) -> float:
+    """``T (v + |omega| r) / resolution`` as a float (possibly huge; never raises on size)."""
     if not (resolution > 0 and math.isfinite(resolution)):
         raise InputError("resolution", f"must be a positive number, got {resolution}")
     v = scene.forward_speed if speed is None else abs(speed)
     bound = scene.duration * (v + abs(omega) * _reach(scene))
-    return max(1, math.ceil(bound / resolution - 1e-9))
+    return bound / resolution - 1e-9
 
 
 def swept_poses(pose: Any, omega: float, scene: Scene,
@@ -158,7 +173,13 @@ def arc_between(p0: Any, p1: Any, scene: Scene, resolution: float = SWEPT_RESOLU
         raise InputError("poses", "consecutive poses are not joined by a unicycle arc "
                                   f"(off by {abs(across):.3g} m); use the endpoints mode")
     speed = along / (t * float(np.sinc(dth / (2 * np.pi))))
-    m = sweep_count(omega, scene, resolution, speed=speed)
+    count = _sweep_bound(omega, scene, resolution, speed)
+    if not count <= MAX_SWEEP_POSES:
+        raise InputError("poses", f"the step from the previous pose is {math.hypot(dx, dy):.3g} "
+                                  f"m long: its sweep needs {count:.3g} poses at the "
+                                  f"{resolution:g} m resolution, above the limit of "
+                                  f"{MAX_SWEEP_POSES}; use the endpoints mode")
+    m = max(1, math.ceil(count))
     ts = t * np.arange(1, m + 1) / m
     out = unicycle(np.broadcast_to(a.reshape(1, 3), (m, 3)), speed, omega, ts)
     out[-1] = b

@@ -10,6 +10,13 @@ at a pose ``(x, y, theta)`` by rotating it by ``theta`` about its own (area) cen
 translating it by ``(x, y)``. The robot's configuration is the pose applied to ``footprint``; the
 goal is reached when the configuration's ``(x, y)`` lies in the half-open ``goal_box``; the
 footprint must stay inside ``region`` and off the ``static`` polygons at every checked pose.
+
+Bounds (refused with one line naming the field, so that no later float overflows or allocation
+blows up): every coordinate, pose component and goal-box bound within ``MAX_COORDINATE`` (1e6)
+in magnitude; ``forward_speed``, ``duration`` positive and at most ``MAX_SPEED`` / ``MAX_DURATION``
+(1e6); angular speeds within ``MAX_SPEED`` rad/s; ``step_cost`` in ``[0, MAX_COORDINATE]``;
+covariance entries within ``MAX_VARIANCE`` (1e12, a standard deviation of 1e6); polygons not
+thinner than ``MIN_THINNESS`` (area at least 1e-9 times the square of their extent).
 """
 
 from __future__ import annotations
@@ -26,44 +33,105 @@ from muexact.model import Map, Obstacle, Point, Pose, check_probability
 #: ``((x_min, x_max), (y_min, y_max))``, half-open: ``min <= v < max``.
 GoalBox = tuple[tuple[float, float], tuple[float, float]]
 
+#: Largest magnitude of a coordinate (m), a pose component (m or rad) and ``step_cost``.
+MAX_COORDINATE = 1e6
+#: Largest ``forward_speed`` (m/s) and magnitude of an angular speed (rad/s).
+MAX_SPEED = 1e6
+#: Largest primitive ``duration`` (s).
+MAX_DURATION = 1e6
+#: Largest magnitude of a covariance entry (m^2, rad^2, m rad).
+MAX_VARIANCE = 1e12
+#: Smallest ``area / extent^2`` of a polygon (``extent`` the larger side of its bounding box).
+MIN_THINNESS = 1e-9
 
-def _number(v: Any, where: str) -> float:
+
+def _show(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _power(limit: float) -> str:
+    """A bound as ``1e6`` rather than ``1e+06``."""
+    return f"{limit:.0e}".replace("e+0", "e").replace("e+", "e")
+
+
+def check_number(v: Any, where: str, limit: float = MAX_COORDINATE) -> float:
+    """``v`` as a finite float of magnitude at most ``limit`` (else InputError naming ``where``).
+
+    >>> check_number(2e6, "start/0")
+    Traceback (most recent call last):
+    muexact.errors.InputError: start/0: 2000000.0 is beyond the supported magnitude of 1e6
+    """
     if isinstance(v, bool) or not isinstance(v, (int, float, Fraction)):
-        raise InputError(where, f"expected a number, got {v!r}")
-    f = float(v)
+        raise InputError(where, f"expected a number, got {_show(v)}")
+    try:
+        f = float(v)
+    except OverflowError:
+        f = math.inf
     if not math.isfinite(f):
-        raise InputError(where, f"expected a finite number, got {v!r}")
+        raise InputError(where, f"expected a finite number, got {_show(v)}")
+    if abs(f) > limit:
+        raise InputError(where, f"{_show(v)} is beyond the supported magnitude of {_power(limit)}")
     return f
 
 
-def _numbers(vs: Any, n: int | None, where: str) -> tuple[float, ...]:
+def check_numbers(vs: Any, n: int | None, where: str,
+                  limit: float = MAX_COORDINATE) -> tuple[float, ...]:
+    """A list of ``n`` (any count if None) numbers, each checked by :func:`check_number`."""
     if not isinstance(vs, (tuple, list)):
-        raise InputError(where, f"expected a list of numbers, got {vs!r}")
+        raise InputError(where, f"expected a list of numbers, got {_show(vs)}")
     if n is not None and len(vs) != n:
         raise InputError(where, f"expected {n} numbers, got {len(vs)}")
-    return tuple(_number(v, f"{where}/{k}") for k, v in enumerate(vs))
+    return tuple(check_number(v, f"{where}/{k}", limit) for k, v in enumerate(vs))
+
+
+def check_pose(pose: Any, where: str) -> tuple[float, float, float]:
+    """A pose ``(x, y, theta)`` of finite numbers within ``MAX_COORDINATE`` (InputError if not).
+
+    >>> check_pose([1, 2, 0.5], "start")
+    (1.0, 2.0, 0.5)
+    """
+    x, y, t = check_numbers(pose, 3, where)
+    return (x, y, t)
+
+
+def check_covariance(cov: Any, where: str) -> None:
+    """Refuse a 3 x 3 covariance with an entry beyond ``MAX_VARIANCE`` (or not finite)."""
+    if not isinstance(cov, (tuple, list)) or len(cov) != 3:
+        raise InputError(where, "covariance must be 3 x 3")
+    for a, row in enumerate(cov):
+        check_numbers(row, 3, f"{where}/{a}", MAX_VARIANCE)
 
 
 def check_polygon(points: Any, where: str) -> tuple[Point, ...]:
     """Return ``points`` as a tuple of finite ``(x, y)`` after checking it is a simple polygon.
 
-    Degenerate (zero area, fewer than 3 vertices) and self-intersecting polygons are refused.
+    Degenerate (fewer than 3 vertices, zero area or a sliver thinner than ``MIN_THINNESS``)
+    and self-intersecting polygons are refused, as are coordinates beyond ``MAX_COORDINATE``.
 
     >>> check_polygon([[0, 0], [1, 0], [0, 1]], "footprint")
     ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0))
+    >>> check_polygon([[0, 0], [1, 0], [0.5, 1e-14]], "s")
+    Traceback (most recent call last):
+    muexact.errors.InputError: s: polygon is degenerate (a sliver: area 5e-15 for an extent of 1)
     """
     from shapely.geometry import Polygon
 
     if not isinstance(points, (tuple, list)) or len(points) < 3:
         raise InputError(where, "a polygon needs at least 3 vertices")
     poly = tuple(
-        tuple(_numbers(p, 2, f"{where}/{k}")) for k, p in enumerate(points)  # type: ignore[misc]
+        tuple(check_numbers(p, 2, f"{where}/{k}")) for k, p in enumerate(points)  # type: ignore[misc]
     )
     shape = Polygon(poly)
     if not shape.is_valid:
         raise InputError(where, "polygon is self-intersecting or otherwise not simple")
     if not shape.area > 0:
         raise InputError(where, "polygon is degenerate (zero area)")
+    x0, y0, x1, y1 = shape.bounds
+    extent = max(x1 - x0, y1 - y0)
+    if shape.area < MIN_THINNESS * extent * extent:
+        raise InputError(where, f"polygon is degenerate (a sliver: area {shape.area:.3g} for an "
+                                f"extent of {extent:.3g})")
     return poly  # type: ignore[return-value]
 
 
@@ -108,35 +176,35 @@ class Scene:
     description: str | None = None
 
     def __post_init__(self) -> None:
-        region = _numbers(self.region, 4, "region")
+        region = check_numbers(self.region, 4, "region")
         x0, y0, x1, y1 = region
         if not (x0 < x1 and y0 < y1):
             raise InputError("region", "needs x_min < x_max and y_min < y_max")
         object.__setattr__(self, "region", region)
         object.__setattr__(self, "footprint", check_polygon(self.footprint, "footprint"))
-        v = _number(self.forward_speed, "forward_speed")
+        v = check_number(self.forward_speed, "forward_speed", MAX_SPEED)
         if v <= 0:
             raise InputError("forward_speed", f"must be positive, got {v}")
         object.__setattr__(self, "forward_speed", v)
         if not isinstance(self.angular_speeds, (tuple, list)) or not self.angular_speeds:
             raise InputError("angular_speeds", "needs at least one angular speed")
         object.__setattr__(self, "angular_speeds",
-                           _numbers(self.angular_speeds, None, "angular_speeds"))
-        t = _number(self.duration, "duration")
+                           check_numbers(self.angular_speeds, None, "angular_speeds", MAX_SPEED))
+        t = check_number(self.duration, "duration", MAX_DURATION)
         if t <= 0:
             raise InputError("duration", f"must be positive, got {t}")
         object.__setattr__(self, "duration", t)
-        c = _number(self.step_cost, "step_cost")
+        c = check_number(self.step_cost, "step_cost")
         if c < 0:
             raise InputError("step_cost", f"must be non-negative, got {c}")
         object.__setattr__(self, "step_cost", c)
-        start = _numbers(self.start, 3, "start")
+        start = check_pose(self.start, "start")
         object.__setattr__(self, "start", start)
         gb = self.goal_box
         if not isinstance(gb, (tuple, list)) or len(gb) != 2:
             raise InputError("goal_box", "is ((x_min, x_max), (y_min, y_max))")
-        gx = _numbers(gb[0], 2, "goal_box/x")
-        gy = _numbers(gb[1], 2, "goal_box/y")
+        gx = check_numbers(gb[0], 2, "goal_box/x")
+        gy = check_numbers(gb[1], 2, "goal_box/y")
         if not (gx[0] < gx[1]):
             raise InputError("goal_box/x", f"empty: x_min {gx[0]} >= x_max {gx[1]}")
         if not (gy[0] < gy[1]):
@@ -153,7 +221,10 @@ class Scene:
                     if not isinstance(o, Obstacle):
                         raise InputError(f"maps/{i}/scenarios/{j}/obstacles/{k}",
                                          "expected a muexact.model.Obstacle")
-                    check_polygon(o.polygon, f"maps/{i}/scenarios/{j}/obstacles/{k}/polygon")
+                    at = f"maps/{i}/scenarios/{j}/obstacles/{k}"
+                    check_polygon(o.polygon, f"{at}/polygon")
+                    check_pose(o.mean, f"{at}/mean")
+                    check_covariance(o.cov, f"{at}/cov")
         object.__setattr__(self, "maps", maps)
         if self.p_max is not None:
             object.__setattr__(self, "p_max", check_probability(self.p_max, "p_max"))

@@ -28,7 +28,7 @@ from muexact.errors import FormatError, InputError
 from muexact.jsonio import expect_array as _list
 from muexact.jsonio import expect_object as _obj
 from muexact.model import Map, Obstacle, Scenario
-from muexact.planning.scene import Scene
+from muexact.planning.scene import MAX_VARIANCE, Scene, check_covariance, check_number, check_pose
 
 FORMAT = "muexact-scene/1"
 
@@ -42,10 +42,13 @@ def _num(value: Any, where: str) -> float:
         raise InputError(where, f"expected a number, got {jsonio._show(value)}")
     try:
         f = float(value)
-    except (ValueError, OverflowError):
-        raise InputError(where, f"{value} is not a usable number") from None
+    except OverflowError:  # an integer too long for a float
+        raise InputError(where, f"{jsonio._show(value)} is beyond the supported magnitude of "
+                                "1e6") from None
+    except ValueError:
+        raise InputError(where, f"expected a number, got {jsonio._show(value)}") from None
     if not math.isfinite(f):
-        raise InputError(where, f"expected a finite number, got {value}")
+        raise InputError(where, f"expected a finite number, got {jsonio._show(value)}")
     return f
 
 
@@ -91,6 +94,12 @@ def _obstacle(value: Any, where: str) -> Obstacle:
         cov = tuple(tuple(d[a] if a == b else 0.0 for b in range(3)) for a in range(3))
     if len(polygon) < 3:
         raise InputError(f"{where}/polygon", "a polygon needs at least 3 vertices")
+    check_pose(mean, f"{where}/mean")  # bounds first: the model's PSD check would overflow
+    if "cov" in o:
+        check_covariance(cov, f"{where}/cov")
+    else:
+        for a in range(3):
+            check_number(cov[a][a], f"{where}/cov_diag/{a}", MAX_VARIANCE)
     try:
         return Obstacle(tuple(polygon), (mean[0], mean[1], mean[2]), cov)  # type: ignore[arg-type]
     except InputError as exc:
@@ -175,10 +184,13 @@ def parse_scene(data: Any) -> Scene:
             description=description if isinstance(description, str) else None,
         )
     except InputError as exc:
+        speeds = "angular_speeds_deg" if "angular_speeds_deg" in robot else "angular_speeds"
         where = {"footprint": "robot/footprint", "forward_speed": "robot/forward_speed",
-                 "angular_speeds": "robot/angular_speeds", "duration": "robot/duration",
+                 "angular_speeds": f"robot/{speeds}", "duration": "robot/duration",
                  "step_cost": "robot/step_cost"}
         head, _, tail = exc.where.partition("/")
+        if head == "region" and tail in ("0", "1", "2", "3"):
+            tail = ("x_min", "y_min", "x_max", "y_max")[int(tail)]
         mapped = where.get(head, head) + (f"/{tail}" if tail else "")
         raise type(exc)(f"/{mapped}", exc.problem) from None
 
