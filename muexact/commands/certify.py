@@ -10,9 +10,11 @@ HELP = "certify a path's collision probability: [lower, upper] at a confidence, 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scene", help="a built-in problem (MG-HU, MG-SU, HG-HU, BL) or a scene file")
-    p.add_argument("poses", help='a JSON file {"poses": [[x, y, theta], ...]} (muexact plan -o)')
-    p.add_argument("--mode", choices=("swept", "endpoints"), default="swept",
-                   help="check the sweep between poses (default) or the given poses only")
+    p.add_argument("poses", help='a muexact-poses/1 file (muexact plan -o), or any JSON object '
+                                 '{"poses": [[x, y, theta], ...]}')
+    p.add_argument("--mode", choices=("swept", "endpoints"), default=None,
+                   help="check the sweep between poses or the given poses only (default: the "
+                        "mode the poses file records, else swept)")
     p.add_argument("--confidence", type=float, default=0.99,
                    help="joint confidence of [lower, upper] (default 0.99)")
     p.add_argument("--samples", type=int, default=None,
@@ -23,52 +25,66 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
-def read_poses(path: str) -> tuple[list[list[float]], object]:
-    """The poses of a POSES.json file and its optional ``scene`` entry (errors name the field)."""
-    import math
+#: library parameter -> the flag a user types
+FLAGS = {"confidence": "--confidence", "samples": "--samples", "mc_samples": "--mc-samples",
+         "seed": "--seed", "mode": "--mode"}
 
-    from muexact import jsonio
+
+def choose_mode(given: str | None, recorded: str | None) -> str:
+    """The mode to certify in: ``--mode`` if given, else the poses file's, else ``swept``.
+
+    A ``--mode`` that contradicts the file's recorded mode is refused (one line naming it).
+
+    >>> choose_mode(None, "endpoints"), choose_mode("swept", None), choose_mode(None, None)
+    ('endpoints', 'swept', 'swept')
+    """
     from muexact.errors import InputError
 
-    data = jsonio.read_json(path)
-    if not isinstance(data, dict):
-        raise InputError(f"{path}: /", "expected a JSON object with a \"poses\" array")
-    if "poses" not in data:
-        raise InputError(f"{path}: /poses", "missing required field")
-    raw = data["poses"]
-    if not isinstance(raw, list) or not raw:
-        raise InputError(f"{path}: /poses", "expected a non-empty array of [x, y, theta]")
-    poses = []
-    for k, p in enumerate(raw):
-        if not isinstance(p, list) or len(p) != 3:
-            raise InputError(f"{path}: /poses/{k}", "a pose is [x, y, theta]")
-        row = []
-        for a, v in enumerate(p):
-            if isinstance(v, bool) or not isinstance(v, (int, jsonio.JsonDecimal)):
-                raise InputError(f"{path}: /poses/{k}/{a}", f"expected a number, got {v!r}")
-            f = float(v)
-            if not math.isfinite(f):
-                raise InputError(f"{path}: /poses/{k}/{a}", f"expected a finite number, got {v}")
-            row.append(f)
-        poses.append(row)
-    return poses, data.get("scene")
+    if given is not None and recorded is not None and given != recorded:
+        raise InputError("--mode", f"{given} contradicts the poses file, whose path was planned "
+                                   f"in the {recorded} mode (its \"mode\"); leave --mode out to "
+                                   "certify in that mode")
+    return given or recorded or "swept"
 
 
 def run(args: argparse.Namespace) -> int:
+    """Certify inside :func:`muexact.interrupt.deferred`: a Ctrl-C stops at the next obstacle."""
+    from muexact import interrupt
+
+    interrupt.clear()
+    with interrupt.deferred():
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from muexact import jsonio
+    from muexact.commands.plan import named_flags
     from muexact.errors import InputError
+    from muexact.planning import jitcache
     from muexact.planning.certify import SAMPLES, certify_path
-    from muexact.planning.sceneio import load_scene
+    from muexact.planning.posesio import read_poses
+    from muexact.planning.sceneio import BUILTIN, load_scene
 
     scene = load_scene(args.scene)
-    poses, named = read_poses(args.poses)
-    if isinstance(named, str) and scene.name and named.upper() != scene.name.upper():
+    doc = read_poses(args.poses)
+    if not doc.poses:
+        why = ("empty: the run that wrote this file found no path" if doc.solved is False
+               else "expected a non-empty array of [x, y, theta]")
+        raise InputError(f"{args.poses}: /poses", why)
+    mode = choose_mode(args.mode, doc.mode)
+    named = doc.scene
+    # a note only when the file names another built-in problem (a scene file's path never
+    # matches a scene's name, so comparing it would be a false alarm)
+    if named is not None and named.upper() in BUILTIN \
+            and named.upper() != (scene.name or "").upper():
         sys.stderr.write(f"muexact certify: note: the poses name scene {named!r}, "
-                         f"certifying on {scene.name!r}\n")
+                         f"certifying on {scene.name or args.scene!r}\n")
+    jitcache.enable()
     try:
-        result = certify_path(scene, poses, mode=args.mode, confidence=args.confidence,
-                              rng=args.seed, mc_samples=args.mc_samples,
-                              samples=SAMPLES if args.samples is None else args.samples)
+        with named_flags(FLAGS):
+            result = certify_path(scene, list(doc.poses), mode=mode, confidence=args.confidence,
+                                  rng=args.seed, mc_samples=args.mc_samples,
+                                  samples=SAMPLES if args.samples is None else args.samples)
     except InputError as exc:
         if exc.where.startswith("poses"):
             raise InputError(f"{args.poses}: /{exc.where}", exc.problem) from None
