@@ -96,3 +96,41 @@ def test_bad_scene_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert main(["plan", "BL", "--p-max", "0.25", "-o", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 3
+
+
+@pytest.mark.parametrize(("argv", "flag"), [
+    (["plan", "BL", "--max-iterations", "50"], "--p-max"),  # BL has no p_max of its own
+    (["plan", "BL", "--p-max", "nan"], "--p-max"),
+    (["plan", "BL", "--p-max", "0.25", "--max-iterations", "0"], "--max-iterations"),
+    (["plan", "BL", "--p-max", "0.25", "--pool", "0"], "--pool"),
+    (["plan", "BL", "--p-max", "0.25", "--seed", "-1"], "--seed"),
+    (["plan", "BL", "--p-max", "0.25", "--half-width", "0"], "--half-width"),
+    (["plan", "BL", "--p-max", "0.25", "--max-samples", "100000000"], "--max-samples"),
+    (["certify", "BL", "{poses}", "--mc-samples", "0"], "--mc-samples"),
+    (["certify", "BL", "{poses}", "--samples", "0"], "--samples"),
+    (["certify", "BL", "{poses}", "--confidence", "1.5"], "--confidence"),
+    (["certify", "BL", "{poses}", "--seed", "-2"], "--seed"),
+])
+def test_errors_name_the_flag_the_user_typed(argv: list[str], flag: str, tmp_path: Path,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    poses = tmp_path / "p.json"
+    poses.write_text(json.dumps({"poses": [list(builtin_scene("BL").start)]}))
+    assert main([a.format(poses=poses) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"error: {flag}: " in err, err
+    assert "p_max:" not in err and "_" not in err.split("error: ")[1].split(":")[0]
+
+
+def test_output_and_plot_on_one_file_are_named_as_colliding_outputs(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    target = tmp_path / "x.png"
+    link = tmp_path / "y.png"
+    for a, b in ((target, target), (target, link)):
+        if a != b:
+            target.write_bytes(b"old")
+            link.symlink_to(target)
+        assert main(["plan", "BL", "--p-max", "0.25", "-o", str(a), "--plot", str(b)]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "--plot" in err and "-o" in err, err
+        assert "input file" not in err
+    assert target.read_bytes() == b"old"

@@ -58,6 +58,9 @@ def grid_section(out: Path, write) -> int:  # type: ignore[no-untyped-def]
 
 def run(args: argparse.Namespace) -> int:
     from muexact.errors import InputError
+    from muexact.planning import jitcache
+
+    jitcache.enable()  # one line on stderr if the planning section must compile its kernels
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():

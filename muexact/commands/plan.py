@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 HELP = "plan with RRT or Hybrid A* under a chance constraint (exit 0 solved, 1 not solved)"
 
@@ -36,32 +39,88 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="write a picture (PNG, SVG or PDF by extension) with the tree")
 
 
+#: library parameter -> the flag a user types (errors name the flag, not the parameter)
+FLAGS = {"p_max": "--p-max", "alpha": "--alpha", "beta": "--beta", "half_width": "--half-width",
+         "max_samples": "--max-samples", "seed": "--seed", "pool": "--pool",
+         "max_iterations": "--max-iterations", "mode": "--mode", "planner": "--planner",
+         "test": "--test"}
+
+
+@contextmanager
+def named_flags(flags: dict[str, str]) -> Iterator[None]:
+    """Re-raise a library error about parameter ``p_max`` as one about the flag ``--p-max``."""
+    from muexact.errors import InputError
+
+    try:
+        yield
+    except InputError as exc:
+        flag = flags.get(exc.where)
+        if flag is None:
+            raise
+        raise type(exc)(flag, exc.problem) from None
+
+
+def _same_target(a: str, b: str) -> bool:
+    """Whether two output names are one file (the same path, a symlink or a hard link)."""
+    if os.path.realpath(a) == os.path.realpath(b):
+        return True
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
 def run(args: argparse.Namespace) -> int:
+    """Plan, write ``-o`` / ``--plot``, print; Ctrl-C stops the search and still writes them.
+
+    The work runs inside :func:`muexact.interrupt.deferred`, so a Ctrl-C never lands inside a
+    compiled kernel or an import: the search stops at its next iteration, the outputs are
+    written (``interrupted: true``, the path only if one was found before) and the exit code is
+    130.
+    """
+    from muexact import interrupt
+
+    interrupt.clear()
+    with interrupt.deferred():
+        status = _run(args)
+    if interrupt.requested():
+        interrupt.clear()
+        return 130
+    return status
+
+
+def _run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from muexact import jsonio
+    from muexact import interrupt, jsonio
     from muexact.errors import InputError
+    from muexact.planning import jitcache
     from muexact.planning.planner_api import plan
+    from muexact.planning.posesio import poses_document
     from muexact.planning.sceneio import BUILTIN
 
     options = {"alpha": args.alpha, "beta": args.beta, "half_width": args.half_width,
                "max_samples": args.max_samples}
     options = {k: v for k, v in options.items() if v is not None}
-    inputs = [] if args.problem.upper() in BUILTIN else [args.problem]
+    builtin = args.problem.upper() in BUILTIN
+    inputs = [] if builtin else [args.problem]
+    if args.output is not None and args.plot is not None and _same_target(args.output,
+                                                                           args.plot):
+        raise InputError("--plot", f"names the same file as -o ({args.plot}): refusing to "
+                                   "overwrite one output with the other")
     if args.output is not None:
         jsonio.check_output(args.output, protect=inputs)
     if args.plot is not None:
-        jsonio.check_output(args.plot, protect=inputs + [args.output] if args.output else inputs)
+        jsonio.check_output(args.plot, protect=inputs)
     if args.plot is not None and Path(args.plot).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise InputError(args.plot, "the picture's name must end in .png, .svg or .pdf")
-    result = plan(args.problem, planner=args.planner, test=args.test, p_max=args.p_max,
-                  seed=args.seed, pool=args.pool, max_iterations=args.max_iterations,
-                  mode=args.mode, **options)
+    jitcache.enable()
+    with named_flags(FLAGS):
+        result = plan(args.problem, planner=args.planner, test=args.test, p_max=args.p_max,
+                      seed=args.seed, pool=args.pool, max_iterations=args.max_iterations,
+                      mode=args.mode, **options)
     if args.output is not None:
-        doc = {"format": "muexact-poses/1", "scene": args.problem,
-               "poses": [list(p) for p in result.poses], "solved": result.solved,
-               "planner": result.planner, "test": result.test, "p_max": str(result.p_max),
-               "seed": result.seed, "mode": result.mode, "cost": result.cost}
+        doc = poses_document(result, args.problem.upper() if builtin else args.problem)
         jsonio.write_text(args.output, jsonio.dumps_pretty(doc), protect=inputs)
     if args.plot is not None:
         from muexact.planning.plot_plan import write_plan_plot
@@ -72,16 +131,30 @@ def run(args: argparse.Namespace) -> int:
     else:
         head = (f"{result.problem}: {result.planner} with {result.test} at p_max = "
                 f"{result.p_max} ({result.mode}, seed {result.seed})")
+        stopped = " (interrupted)" if result.interrupted else ""
         if result.solved:
             pc = result.p_coll
             sys.stdout.write(
-                f"{head}: solved, {len(result.poses)} poses, cost {result.cost:.3f} m\n"
+                f"{head}: solved{stopped}, {len(result.poses)} poses, cost {result.cost:.3f} m\n"
                 f"   {result.iterations} iterations, {result.tests} tests, {result.checks} "
                 f"collision checks, search {result.time_s:.3f} s (set-up {result.setup_s:.3f} "
-                f"s)\n   p_coll: estimate {pc.estimate:.4g}, certified [{pc.lower:.4g}, "
-                f"{pc.upper:.4g}] at confidence {pc.confidence:g}, Monte Carlo {pc.mc:.4g}\n")
+                "s)\n")
+            if pc is None:
+                sys.stdout.write("   p_coll: not certified (interrupted)\n")
+            else:
+                sys.stdout.write(
+                    f"   p_coll: estimate {pc.estimate:.4g}, certified [{pc.lower:.4g}, "
+                    f"{pc.upper:.4g}] at confidence {pc.confidence:g}, Monte Carlo "
+                    f"{pc.mc:.4g}\n")
         else:
+            verb = "interrupted, NOT solved" if result.interrupted else "NOT solved"
             sys.stdout.write(
-                f"{head}: NOT solved after {result.iterations} iterations ({result.tests} "
+                f"{head}: {verb} after {result.iterations} iterations ({result.tests} "
                 f"tests, {result.checks} collision checks, search {result.time_s:.3f} s)\n")
+    sys.stdout.flush()
+    if result.interrupted or interrupt.requested():
+        wrote = [f for f in (args.output, args.plot) if f is not None]
+        sys.stderr.write("muexact plan: interrupted" + (f"; wrote {', '.join(wrote)}"
+                                                        if wrote else "") + "\n")
+        return 130
     return 0 if result.solved else 1

@@ -16,6 +16,9 @@ obstacles), so all ``K`` intervals hold together with probability at least ``con
 (exactly, in rationals, rounded outwards) gives ``[lower, upper]`` holding at ``confidence``.
 An obstacle with a zero covariance is placed once and counts exactly (0 or 1). Beside it, ``mc``
 is the paper's plain Monte Carlo estimate: the fraction of ``mc_samples`` fresh worlds hit.
+
+Inside :func:`muexact.interrupt.deferred`, a Ctrl-C makes :func:`certify_path` raise
+``KeyboardInterrupt`` at its next obstacle (between compiled calls, never inside one).
 """
 
 from __future__ import annotations
@@ -27,15 +30,20 @@ from typing import Any
 
 import numpy as np
 
+from muexact import interrupt
 from muexact.errors import InputError, ParameterError
 from muexact.interval import Interval
+from muexact.planning import jitcache
 from muexact.planning.primitives import SWEPT_RESOLUTION, arc_between
-from muexact.planning.scene import Scene
+from muexact.planning.scene import MAX_COORDINATE, Scene
 from muexact.planning.worlds import MAX_DRAWS, PreparedObstacle, WorldPool, as_generator
 from muexact.probability import collision_probability
 
 #: Default number of pose samples per obstacle for the interval.
 SAMPLES = 20000
+
+#: Most poses a path may check (its poses in endpoints mode, its whole sweep in swept mode).
+MAX_CHECKED_POSES = 1_000_000
 
 MODES = ("swept", "endpoints")
 
@@ -92,20 +100,32 @@ def checked_poses(scene: Scene, poses: Any, mode: str = "swept",
         raise InputError("poses", "expected a list of [x, y, theta] poses") from None
     if p.ndim != 2 or p.shape[1] != 3 or len(p) == 0:
         raise InputError("poses", "expected a non-empty list of [x, y, theta] poses")
+    if len(p) > MAX_CHECKED_POSES:
+        raise InputError("poses", f"{len(p)} poses, above the limit of {MAX_CHECKED_POSES}")
     if not np.all(np.isfinite(p)):
         k = int(np.flatnonzero(~np.all(np.isfinite(p), axis=1))[0])
         raise InputError(f"poses/{k}", "pose has a NaN or infinite number")
+    if not np.all(np.abs(p) <= MAX_COORDINATE):
+        k = int(np.flatnonzero(~np.all(np.abs(p) <= MAX_COORDINATE, axis=1))[0])
+        raise InputError(f"poses/{k}", f"a pose component is beyond the supported magnitude of "
+                                       f"{MAX_COORDINATE:.0f}")
     if mode == "endpoints" or len(p) == 1:
         out = np.ascontiguousarray(p)
         step = np.arange(len(p))
     else:
         parts = [p[:1]]
         steps = [np.zeros(1, dtype=np.int64)]
+        total = 1
         for k in range(1, len(p)):
             try:
                 arc = arc_between(p[k - 1], p[k], scene, resolution)
             except InputError as exc:
                 raise InputError(f"poses/{k}", exc.problem) from None
+            total += len(arc)
+            if total > MAX_CHECKED_POSES:
+                raise InputError(f"poses/{k}", f"the sweep up to this pose checks more than "
+                                               f"{MAX_CHECKED_POSES} poses; use the endpoints "
+                                               "mode or a shorter path")
             parts.append(arc)
             steps.append(np.full(len(arc), k, dtype=np.int64))
         out = np.ascontiguousarray(np.concatenate(parts))
@@ -183,8 +203,9 @@ def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: floa
             raise ParameterError(name, f"must be a positive integer, got {v!r}")
         if v > MAX_DRAWS:
             raise ParameterError(name, f"{v} exceeds the limit of {MAX_DRAWS}")
-    pts = checked_poses(scene, poses, mode, resolution)
     gen = as_generator(rng)
+    pts = checked_poses(scene, poses, mode, resolution)
+    jitcache.notice_if_cold(jitcache.certify_kernels(scene))
     g_obst, g_mc = gen.spawn(2)
     prepared = [(i, j, k, PreparedObstacle.of(o)) for i, j, k, o in scene.obstacles()]
     n_random = sum(1 for *_, ob in prepared if ob.random)
@@ -192,6 +213,8 @@ def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: floa
     point: dict[tuple[int, int, int], Fraction] = {}
     bounds: dict[tuple[int, int, int], Interval] = {}
     for i, j, k, ob in prepared:
+        if interrupt.requested():  # Ctrl-C inside a deferred region: stop between kernel calls
+            raise KeyboardInterrupt
         if ob.random:
             h = obstacle_hits(scene, pts, ob, int(samples), g_obst)
             lo, hi = clopper_pearson(h, int(samples), alpha)
@@ -212,6 +235,8 @@ def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: floa
     interval = collision_probability(int_terms, Interval(Fraction(1), Fraction(1)))
     if not isinstance(interval, Interval):  # no maps at all
         interval = Interval(Fraction(interval), Fraction(interval))
+    if interrupt.requested():
+        raise KeyboardInterrupt
     mc_pool = WorldPool(scene, int(mc_samples), g_mc)
     mc = float(np.count_nonzero(mc_pool.collides_all(pts))) / int(mc_samples)
     return CertifiedPCollision(

@@ -8,8 +8,9 @@ beats the best known for that cell, so no test is spent on a child the search wo
 of several children of one node in the same cell, the next is tested only if the earlier ones
 were refused (the children of one expansion go to the checker in one batch per round). An
 iteration is one expansion; the search stops when an expanded node lies in the goal box, when the
-queue is empty, or after ``max_iterations`` expansions. Ties break on ``h``, then on insertion
-order, so a run is a deterministic function of the checker's answers.
+queue is empty, after ``max_iterations`` expansions, or on a Ctrl-C inside
+:func:`muexact.interrupt.deferred` (marked ``interrupted``). Ties break on ``h``, then on
+insertion order, so a run is a deterministic function of the checker's answers.
 
 Example::
 
@@ -24,6 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
+from muexact import interrupt
 from muexact.errors import ParameterError
 from muexact.planning.rrt import SearchResult
 
@@ -85,7 +87,10 @@ def hybrid_astar(checker, max_iterations: int = 5000,  # type: ignore[no-untyped
     iterations = 0
     pop, push, hypot = heapq.heappop, heapq.heappush, math.hypot
     successors, extend_many, in_goal = checker.successors, checker.extend_many, checker.in_goal
+    requested = interrupt.requested
     while open_heap and iterations < max_iterations:
+        if requested():  # Ctrl-C inside a deferred region: stop between kernel calls
+            return SearchResult(False, None, iterations, interrupted=True)
         _, _, _, node, cell = pop(open_heap)
         if cell in closed:
             continue

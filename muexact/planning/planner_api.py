@@ -4,6 +4,11 @@ The seed fixes everything: it is split (``numpy.random.SeedSequence.spawn``) int
 streams for the world pool, the checker's world draws, the planner's own sampling and the
 certification, so the same call gives the same path, counts and ``p_coll``.
 
+Ctrl-C: inside :func:`muexact.interrupt.deferred` (as ``muexact plan`` runs it), a Ctrl-C stops
+the search at its next iteration and the result comes back with ``interrupted`` set: ``solved``
+only if the goal was reached before, ``p_coll`` ``None`` if certification had not finished.
+Outside such a region Ctrl-C raises ``KeyboardInterrupt`` as usual.
+
 Timing follows the paper: ``time_s`` is the search alone (the planner's loop with every test it
 asks for); ``setup_s`` is building the decision table and the pool and loading the compiled
 kernels; certification is timed apart in ``certify_s``.
@@ -17,6 +22,7 @@ Example::
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -24,7 +30,8 @@ from typing import Any
 
 import numpy as np
 
-from muexact.errors import ParameterError
+from muexact import interrupt
+from muexact.errors import InputError, ParameterError
 
 PLANNERS = ("rrt", "hybrid-astar")
 TESTS = ("sprt", "ztest", "designed", "all-real", "most-likely")
@@ -50,8 +57,9 @@ class PlanResult:
     world) results filled in (checks plus those settled by a colliding prefix), ``tests`` the
     sequential tests run and ``samples`` the world draws they made; ``p_coll`` is the certified
     collision probability of the returned path on the original scene (``None`` if not solved or
-    not asked for). ``tree``, ``scene`` and ``world_pool`` (the pool planned against; ``None``
-    for a baseline, whose pool belongs to the collapsed scene) are kept for pictures.
+    not asked for, or interrupted); ``interrupted`` says a Ctrl-C stopped the run. ``tree``,
+    ``scene`` and ``world_pool`` (the pool planned against; ``None`` for a baseline, whose pool
+    belongs to the collapsed scene) are kept for pictures.
     """
 
     problem: str
@@ -75,6 +83,7 @@ class PlanResult:
     setup_s: float
     certify_s: float
     p_coll: Any = None
+    interrupted: bool = False
     tree: Tree | None = field(default=None, repr=False, compare=False)
     scene: Any = field(default=None, repr=False, compare=False)
     world_pool: Any = field(default=None, repr=False, compare=False)
@@ -91,6 +100,7 @@ class PlanResult:
             "samples": self.samples, "nodes": self.nodes, "time_s": self.time_s,
             "setup_s": self.setup_s, "certify_s": self.certify_s,
             "p_coll": None if self.p_coll is None else self.p_coll.to_json(),
+            "interrupted": self.interrupted,
         }
 
 
@@ -118,11 +128,13 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     """
     from muexact.planning import checker as checker_mod
     from muexact.planning import hybrid_astar as hybrid_astar_mod
+    from muexact.planning import jitcache
     from muexact.planning import rrt as rrt_mod
     from muexact.planning.baselines import BASELINES, baseline_scene
     from muexact.planning.hybrid_astar import hybrid_astar
+    from muexact.planning.rrt import SearchResult
     from muexact.planning.scene import Scene
-    from muexact.planning.sceneio import load_scene
+    from muexact.planning.sceneio import BUILTIN, load_scene
     from muexact.planning.worlds import MAX_DRAWS, WorldPool
     from muexact.sequential import decision_table
     from muexact.sequential.config import as_fraction
@@ -145,7 +157,8 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     scene = problem if isinstance(problem, Scene) else load_scene(problem)
     if p_max is None:
         if scene.p_max is None:
-            raise ParameterError("p_max", "the scene has no p_max; give one")
+            raise ParameterError("p_max", "the scene has no p_max of its own, so one must be "
+                                          "given")
         p_max = scene.p_max
     pm = as_fraction(p_max, "p_max")
     if not 0 <= pm <= 1:
@@ -155,9 +168,16 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     plan_scene = baseline_scene(scene, test) if test in BASELINES else scene
     s_pool, s_check, s_plan, s_cert = np.random.SeedSequence(int(seed)).spawn(4)
     worlds = WorldPool(plan_scene, pool_size, np.random.default_rng(s_pool))
-    checker = checker_mod.ChanceConstraintChecker(plan_scene, worlds, table,
-                                                  rng=np.random.default_rng(s_check), mode=mode,
-                                                  engine=engine)
+    try:
+        checker = checker_mod.ChanceConstraintChecker(plan_scene, worlds, table,
+                                                      rng=np.random.default_rng(s_check),
+                                                      mode=mode, engine=engine)
+    except InputError as exc:  # e.g. a primitive sweeping too many poses: name the scene file
+        if isinstance(problem, (str, os.PathLike)) and str(problem).upper() not in BUILTIN:
+            raise type(exc)(f"{problem}: /{exc.where}", exc.problem) from None
+        raise
+    if engine == "compiled":
+        jitcache.notice_if_cold(jitcache.search_kernels(planner))
     checker.warm_up()
     if planner == "rrt":
         rrt_mod.warm_up()
@@ -166,7 +186,9 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     setup_s = time.perf_counter() - t0
 
     t1 = time.perf_counter()
-    if planner == "rrt":
+    if interrupt.requested():  # Ctrl-C during set-up (a first compilation, say)
+        found = SearchResult(False, None, 0, interrupted=True)
+    elif planner == "rrt":
         found = rrt_mod.rrt(checker, np.random.default_rng(s_plan), int(max_iterations))
     else:
         found = hybrid_astar(checker, int(max_iterations))
@@ -179,11 +201,16 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     if found.solved and found.goal is not None:
         poses = tuple(checker.path(found.goal))
         cost = float(found.goal.cost)
-        if certify:
+        if certify and not interrupt.requested():
             from muexact.planning.certify import certify_path
 
-            p_coll = certify_path(scene, np.asarray(poses), mode=mode, confidence=confidence,
-                                  rng=np.random.default_rng(s_cert), mc_samples=mc_samples)
+            try:
+                p_coll = certify_path(scene, np.asarray(poses), mode=mode,
+                                      confidence=confidence, rng=np.random.default_rng(s_cert),
+                                      mc_samples=mc_samples)
+            except KeyboardInterrupt:  # raised by certify_path between kernels on a request
+                if not interrupt.requested():
+                    raise
     certify_s = time.perf_counter() - t2
     nodes = checker.nodes
     tree = Tree(np.asarray([n.pose for n in nodes], dtype=float).reshape(-1, 3),
@@ -196,5 +223,6 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         iterations=int(found.iterations), checks=int(checker.checks),
         memo_misses=int(checker.memo_misses), tests=int(checker.tests),
         samples=int(checker.samples), nodes=len(nodes), time_s=time_s, setup_s=setup_s,
-        certify_s=certify_s, p_coll=p_coll, tree=tree, scene=scene,
+        certify_s=certify_s, p_coll=p_coll,
+        interrupted=bool(found.interrupted or interrupt.requested()), tree=tree, scene=scene,
         world_pool=None if test in BASELINES else worlds)

@@ -6,7 +6,9 @@ protocol's metric (``0.5 d_xy^2 / max d_xy^2 + 0.5 (1 - cos dtheta)^2 / max (1 -
 maxima taken over the tree), and asks the checker for that node's child by the primitive whose end
 pose is nearest to the target under the same metric (maxima over the candidates), among the
 primitives of that node not asked yet. The search stops when an accepted child's (x, y) lies in
-the goal box, or after ``max_iterations`` iterations. No probability appears here.
+the goal box, or after ``max_iterations`` iterations, or at the first iteration after a Ctrl-C
+inside :func:`muexact.interrupt.deferred` (the result is then marked ``interrupted``). No
+probability appears here.
 
 Example::
 
@@ -22,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from muexact import interrupt
 from muexact.errors import ParameterError
 from muexact.planning.checker import Node
 
@@ -32,11 +35,15 @@ METRIC_PICK = True
 
 @dataclass(frozen=True)
 class SearchResult:
-    """What a search returns: the goal node (``None`` if not solved) and iterations used."""
+    """What a search returns: the goal node (``None`` if not solved) and iterations used.
+
+    ``interrupted``: the search stopped early on a Ctrl-C (see :mod:`muexact.interrupt`).
+    """
 
     solved: bool
     goal: Node | None
     iterations: int
+    interrupted: bool = False
 
 
 def nearest_node(xs: np.ndarray, ys: np.ndarray, ts: np.ndarray, qx: float, qy: float,
@@ -178,7 +185,10 @@ def rrt(checker, rng: np.random.Generator, max_iterations: int = 5000,  # type: 
     u = rng.random((block, 4)).tolist()
     ui = 0
     two_pi = 2.0 * math.pi
+    requested = interrupt.requested
     for it in range(1, max_iterations + 1):
+        if requested():  # Ctrl-C inside a deferred region: stop between kernel calls
+            return SearchResult(False, None, it - 1, interrupted=True)
         if ui == block:
             u = rng.random((block, 4)).tolist()
             ui = 0

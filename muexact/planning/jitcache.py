@@ -1,0 +1,98 @@
+"""Whether numba still has to compile the planning kernels, and one line on stderr saying so.
+
+The kernels are compiled on first use and kept in numba's on-disk cache (``cache=True``), so
+the first ``muexact plan``, ``certify`` or ``demo`` after an install (or after an edit of a
+kernel's module) is silent for 10-25 s. :func:`notice_if_cold` looks for each kernel's cache
+index, valid for the current source (numba's own check: the module's modification time and
+size), and says so in one line on stderr, never on stdout, so ``--json`` output stays clean.
+The search (:func:`~muexact.planning.planner_api.plan`) and
+:func:`~muexact.planning.certify.certify_path` call it just before their first kernel; it
+writes only after :func:`enable` (the command line's ``plan``, ``certify`` and ``demo`` do).
+The small region-check kernels load silently before (a second or two when cold).
+
+A kernel counts as cold when its index is missing, stale or empty; when numba's cache cannot be
+inspected at all (a numba version without these internals), nothing is printed.
+
+Example::
+
+    enable()
+    notice_if_cold(search_kernels("rrt"))
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from collections.abc import Iterable
+from typing import TextIO
+
+#: the search's kernels (the checker's test and successors), compiled at the search's start
+SEARCH_KERNELS = (
+    "muexact.planning.checker:_compiled_batch",
+    "muexact.planning.checker:_successor_kernel",
+)
+#: the RRT's own kernels
+RRT_KERNELS = ("muexact.planning.rrt:_nearest", "muexact.planning.rrt:_pick")
+#: Hybrid A*'s own kernel
+HYBRID_ASTAR_KERNELS = ("muexact.planning.hybrid_astar:_cells",)
+#: the kernels of a certification: per-obstacle samples, Monte Carlo worlds
+CERTIFY_KERNELS = (
+    "muexact.planning.geometry:_sample_hits_kernel",
+    "muexact.planning.geometry:_collide_kernel",
+)
+
+MESSAGE = ("muexact: compiling the collision kernels once for this installation (about 20 s; "
+           "later runs load them from the cache)...\n")
+
+_enabled = False
+_told = False
+
+
+def enable(on: bool = True) -> None:
+    """Let :func:`notice_if_cold` write (the command line turns it on; the library is quiet)."""
+    global _enabled, _told
+    _enabled = on
+    _told = False
+
+
+def is_cold(spec: str) -> bool:
+    """Whether the kernel ``"module:function"`` has no valid entry in numba's on-disk cache.
+
+    False when it is compiled in this process already, or when the cache cannot be inspected.
+    """
+    modname, _, name = spec.partition(":")
+    try:
+        dispatcher = getattr(importlib.import_module(modname), name)
+        if dispatcher.signatures:  # compiled (or loaded) in this process already
+            return False
+        index = dispatcher._cache._cache_file._load_index()
+    except Exception:  # numba internals differ: better silent than a wrong message
+        return False
+    return not index
+
+
+def notice_if_cold(kernels: Iterable[str], stream: TextIO | None = None) -> bool:
+    """If enabled, write :data:`MESSAGE` once (default to stderr) when one of ``kernels`` is cold.
+
+    Called right before the kernels are first used, after the arguments are checked, so the
+    line never precedes a one-line error. Returns whether the line was written.
+    """
+    global _told
+    if not _enabled or _told or not any(is_cold(k) for k in kernels):
+        return False
+    out = sys.stderr if stream is None else stream
+    out.write(MESSAGE)
+    out.flush()
+    _told = True
+    return True
+
+
+def search_kernels(planner: str) -> tuple[str, ...]:
+    """The kernels a search with ``planner`` (``rrt`` or ``hybrid-astar``) loads."""
+    return SEARCH_KERNELS + (RRT_KERNELS if planner == "rrt" else HYBRID_ASTAR_KERNELS)
+
+
+def certify_kernels(scene: object) -> tuple[str, ...]:
+    """The kernels :func:`~muexact.planning.certify.certify_path` loads on ``scene``."""
+    has_obstacles = bool(scene.obstacles())  # type: ignore[attr-defined]
+    return CERTIFY_KERNELS if has_obstacles else CERTIFY_KERNELS[1:]
