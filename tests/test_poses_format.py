@@ -180,3 +180,16 @@ def test_too_many_checked_poses_are_refused(monkeypatch: pytest.MonkeyPatch) -> 
     with pytest.raises(InputError, match="more than 25 poses") as exc:
         certify.checked_poses(s, path)
     assert exc.value.where.startswith("poses/")
+
+
+def test_the_documented_example_passes_the_schema_and_the_reader() -> None:
+    import re
+
+    text = (Path(__file__).parents[1] / "docs/formats.md").read_text()
+    section = text[text.index("### `muexact-poses/1`"):]
+    block = re.search(r"```json\n(.*?)```", section, re.S)
+    assert block is not None
+    doc = json.loads(block.group(1))
+    jsonschema.validate(doc, SCHEMA)
+    read = parse_poses(jsonio.loads(block.group(1)))
+    assert read.mode == "endpoints" and len(read.poses) == 2

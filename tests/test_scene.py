@@ -216,3 +216,13 @@ def test_bounds_are_inclusive_and_thin_but_real_polygons_stay() -> None:
     d["robot"]["duration"] = 1e6
     d["robot"]["forward_speed"] = 1e6
     assert parse_scene(d).duration == 1e6  # at the bound: accepted (the sweep is checked later)
+
+
+def test_the_package_exports_the_documented_scene_calls(tmp_path: Path) -> None:
+    import muexact.planning as planning
+
+    for name in planning.__all__:  # every lazy export resolves
+        assert getattr(planning, name) is not None
+    path = tmp_path / "s.json"
+    text = planning.dump_scene(builtin_scene("BL"), path)  # as docs/formats.md names it
+    assert path.read_text() == text and planning.load_scene(path) == builtin_scene("BL")

@@ -4,6 +4,7 @@ Module map (each imports numpy/shapely/numba only when it is itself imported):
 
 - ``scene``: the frozen :class:`Scene` (region, footprint, kinematics, start, goal box, maps).
 - ``sceneio``: the ``muexact-scene/1`` format and the paper's four problems by name.
+- ``posesio``: the ``muexact-poses/1`` format (a path, as ``muexact plan -o`` writes it).
 - ``geometry``: convex separating-axis tests (numba) for footprints against obstacles.
 - ``primitives``: differential-drive (unicycle) motion primitives in closed form.
 - ``worlds``: :class:`WorldPool`, pre-drawn world samples and the planners' collision hot path.
@@ -22,6 +23,9 @@ _EXPORTS: dict[str, str] = {
     "load_scene": "muexact.planning.sceneio:load_scene",
     "parse_scene": "muexact.planning.sceneio:parse_scene",
     "scene_to_json": "muexact.planning.sceneio:scene_to_json",
+    "dump_scene": "muexact.planning.sceneio:dump_scene",
+    "read_poses": "muexact.planning.posesio:read_poses",
+    "parse_poses": "muexact.planning.posesio:parse_poses",
     "builtin_scene": "muexact.planning.sceneio:builtin_scene",
     "BUILTIN": "muexact.planning.sceneio:BUILTIN",
     "apply_primitives": "muexact.planning.primitives:apply_primitives",
