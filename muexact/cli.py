@@ -16,7 +16,7 @@ import sys
 from collections.abc import Sequence
 from typing import IO
 
-from muexact import __version__
+from muexact import __version__, interrupt
 from muexact.errors import MuexactError
 
 #: subcommand name -> module under muexact.commands (keep alphabetical within groups)
@@ -84,6 +84,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         try:
             return _dispatch(argv, command)
+        except KeyboardInterrupt:  # while the command modules were imported or arguments parsed
+            sys.stderr.write("muexact: interrupted\n")
+            return 130
         finally:
             sys.stdout.flush()
     except BrokenPipeError:  # the reader left (``| head``): exit 1, silently, as before
@@ -107,6 +110,7 @@ def _dispatch(argv: Sequence[str] | None, command: list[str]) -> int:
                          "muexact --help tells more)\n")
         return 2
     command[0] = f"muexact {args.command}"
+    interrupt.clear()  # a request left by an earlier in-process run must not stop this one
     try:
         return int(args._run(args))
     except MuexactError as exc:

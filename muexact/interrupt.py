@@ -72,9 +72,9 @@ def on_request(callback: Callable[[], Any]) -> Iterator[None]:
 def deferred() -> Iterator[None]:
     """A region in which SIGINT sets :func:`requested` instead of raising ``KeyboardInterrupt``.
 
-    Nested regions share one handler. On leaving the outermost region the previous handler is
-    restored; a request made inside stays recorded (the caller decides what it means) until
-    :func:`clear`.
+    Nested regions share one handler. Entering the outermost region forgets any earlier request;
+    on leaving it the previous handler is restored, and a request made inside stays recorded (the
+    caller decides what it means) until :func:`clear` or the next region.
     """
     global _depth
     if threading.current_thread() is not threading.main_thread():
@@ -82,6 +82,7 @@ def deferred() -> Iterator[None]:
         return
     previous = signal.getsignal(signal.SIGINT) if _depth == 0 else None
     if _depth == 0:
+        clear()  # a request from an earlier region must not stop this one at once
         signal.signal(signal.SIGINT, _handler)
     _depth += 1
     try:
