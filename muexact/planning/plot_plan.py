@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from muexact import files
 from muexact.errors import InputError
 
 
@@ -95,18 +96,11 @@ def write_plan_plot(path: str | os.PathLike[str], result: Any, tree: bool = True
     >>> write_plan_plot(out, r, samples=3); out.stat().st_size > 0
     True
     """
-    target = os.path.realpath(path)
-    for q in protect:
-        if os.path.realpath(q) == target:
-            raise InputError(str(path), "refusing to overwrite an input file")
     p = os.fspath(path)
-    if os.path.splitext(p)[1].lower() not in (".png", ".svg", ".pdf"):
+    suffix = os.path.splitext(p)[1].lower()
+    if suffix not in (".png", ".svg", ".pdf"):
         raise InputError(p, "the picture's name must end in .png, .svg or .pdf")
-    parent = os.path.dirname(p) or "."
-    if not os.path.isdir(parent):
-        raise InputError(p, f"directory {parent} does not exist")
+    files.check_output(p, protect)
     ax = plot_plan(result, tree=tree, samples=samples)
-    try:
-        ax.figure.savefig(p, dpi=130, bbox_inches="tight")
-    except OSError as exc:
-        raise InputError(p, exc.strerror or str(exc)) from None
+    with files.open_output(p, protect) as f:  # atomic; inputs and special files respected
+        ax.figure.savefig(f, format=suffix[1:], dpi=130, bbox_inches="tight")

@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from muexact import files
+from muexact.errors import InputError
 from muexact.planning.geometry import Footprint
 from muexact.planning.scene import Scene
 from muexact.planning.worlds import WorldPool
@@ -116,5 +118,11 @@ def write_plot(path: str | os.PathLike[str], scene: Scene, pool: WorldPool | Non
     >>> write_plot(out, builtin_scene("BL"), samples=3); out.stat().st_size > 0
     True
     """
+    p = os.fspath(path)
+    suffix = os.path.splitext(p)[1].lower()
+    if suffix not in (".png", ".svg", ".pdf"):
+        raise InputError(p, "the picture's name must end in .png, .svg or .pdf")
+    files.check_output(p)
     ax = plot_scene(scene, pool=pool, poses=poses, samples=samples, title=title)
-    ax.figure.savefig(os.fspath(path), dpi=120, bbox_inches="tight")
+    with files.open_output(p) as f:  # atomic; special files respected
+        ax.figure.savefig(f, format=suffix[1:], dpi=120, bbox_inches="tight")
