@@ -1,0 +1,49 @@
+"""The names users type, in one place: the library validates against them and the command line
+offers them as choices, so the two cannot drift apart.
+
+Only plain tuples of strings live here (no imports), so any module may import it.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "OBJECTIVES", "STATUSES", "METHODS", "BNB_SHAPES", "SAT_SOLVERS", "CERTIFICATE_CLAIMS",
+    "SEQUENTIAL_TESTS", "BASELINE_TESTS", "PLAN_TESTS", "MODES", "ENGINES", "BUILTIN_PROBLEMS",
+    "SPRT_OPTIONS", "ZTEST_OPTIONS", "DESIGNED_OPTIONS", "CONSERVATIVE", "REGIONS",
+]
+
+#: what an exact grid solve asks for
+OBJECTIVES = ("feasible", "min-cost", "min-risk")
+#: the verdict of a solution document
+STATUSES = ("feasible", "infeasible", "unknown")
+#: exact solver methods (``auto`` picks one)
+METHODS = ("auto", "sat", "bnb", "brute")
+#: the two shapes of branch-and-bound
+BNB_SHAPES = ("auto", "dfs", "labels")
+#: python-sat back ends of the sat method (``auto`` picks one)
+SAT_SOLVERS = ("auto", "cadical195", "glucose4")
+#: the claims a certificate can prove
+CERTIFICATE_CLAIMS = ("infeasible", "min-risk", "min-cost")
+
+#: sequential tests that compile to a decision table
+SEQUENTIAL_TESTS = ("sprt", "ztest", "designed")
+#: the paper's two baselines (the SPRT on a collapsed scene)
+BASELINE_TESTS = ("all-real", "most-likely")
+#: every ``--test`` of ``muexact plan``
+PLAN_TESTS = SEQUENTIAL_TESTS + BASELINE_TESTS
+#: how a path is checked: every primitive swept, or its end poses only
+MODES = ("swept", "endpoints")
+#: the checker's engines (compiled kernels, or the plain-Python reference)
+ENGINES = ("compiled", "python")
+#: the paper's four problems, shipped with the package
+BUILTIN_PROBLEMS = ("MG-HU", "MG-SU", "HG-HU", "BL")
+
+#: options of each sequential test (keyword arguments of ``decision_table``)
+SPRT_OPTIONS = ("half_width", "alpha", "beta", "max_samples", "step", "first_step",
+                "conservative")
+ZTEST_OPTIONS = ("alpha", "max_samples", "step", "initial_samples", "half_width", "beta", "z")
+DESIGNED_OPTIONS = ("half_width", "alpha", "max_samples", "step", "first_step", "region",
+                    "power_fraction")
+#: the SPRT's conservative variants, the designed test's indifference-region placements
+CONSERVATIVE = ("I", "II")
+REGIONS = ("around", "below")
