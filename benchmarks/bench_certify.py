@@ -1,11 +1,14 @@
 """Benchmark of certify_path: the certified interval plus the 10 000-world Monte Carlo.
 
-Run: python benchmarks/bench_certify.py [--repeats 7]
+Run: python benchmarks/bench_certify.py [--repeats 5] [--seeds 4]
 
 For each built-in problem, paths returned by the planners (``muexact.planning.plan``, RRT and
-Hybrid A*, seeds 0..SEEDS-1, SPRT at p_max 0.1, BL at 0.25, end-pose mode; certification
-switched off there) are certified in both modes with the defaults (20 000 pose samples per
-obstacle, confidence 0.99, 10 000 fresh worlds). Without the planners, greedy primitives towards
+Hybrid A*, seeds 0..SEEDS-1, SPRT at p_max 0.1, BL at 0.25; certification switched off there)
+are certified in both modes. The paths are planned in swept mode: a path planned on end poses may
+cut a corner of a static obstacle between them, which swept certification refuses (it is not a
+path in that mode), while a swept path is a path in both modes, so both rows certify the same
+paths. Defaults: 20 000 pose samples per
+obstacle, confidence 0.99, 10 000 fresh worlds. Without the planners, greedy primitives towards
 the goal stand in. Reported: median and worst seconds over paths and repeats, the Monte Carlo
 part alone (pool of 10 000 worlds + one query), and the first call in the process (numba cache
 load, scipy import). Target: under 0.2 s per path.
@@ -95,7 +98,7 @@ def planned_paths(name: str, seeds: int) -> tuple[list[np.ndarray], str]:
     for planner in ("rrt", "hybrid-astar"):
         for seed in range(seeds):
             r = plan(name, planner=planner, test="sprt", p_max=p_max, seed=seed,
-                     mode="endpoints", certify=False)
+                     mode="swept", certify=False)
             if r.solved:
                 paths.append(np.asarray(r.poses))
     if not paths:

@@ -1,6 +1,7 @@
 """Benchmark of the exact solvers against the speed targets of issue 4 (figures in docs/solvers.md).
 
-Run: ``python benchmarks/bench_solvers.py [--parts uf20,uf50,scaling,grids]``.
+Run: ``python benchmarks/bench_solvers.py [--parts uf20,uf50,scaling,grids] [--out FILE.json]
+[--plot FILE.png]``.
 
 - ``uf20``: the 100 SATLIB uf20-91 formulas reduced; ``bnb`` and ``sat`` in-process (solve only,
   and reduce + solve), every verdict and every answer checked.
@@ -10,11 +11,14 @@ Run: ``python benchmarks/bench_solvers.py [--parts uf20,uf50,scaling,grids]``.
 - ``scaling``: random 3-SAT at ratio 4.26 (seeded), 100 / 150 / 200 variables x 20 formulas:
   cadical195 on the formula (read the DIMACS file, build, solve) against ``sat`` on the reduced
   instance (read the instance file, build, solve), both in-process in the same run; ``bnb`` too,
-  with a per-instance time limit. Writes ``docs/solvers_scaling.png``.
+  with a per-instance time limit. Draws ``solvers_scaling.png`` beside ``--out`` (or ``--plot``).
 - ``grids``: 20 seeded 64 x 64 grids (``benchmarks/random_grids.py``), ``min-cost``: ``bnb``
   (labels, exact) and ``auto`` (labels, then a ``sat`` certificate of optimality).
 
-Raw numbers go to ``benchmarks/results/solvers.json``.
+Raw numbers go to ``--out`` (default ``solvers-out/solvers.json`` in the current directory, so a
+quick check never touches the committed results; the committed run is ``--out
+benchmarks/results/solvers.json --plot docs/solvers_scaling.png``). Parts not run keep the figures
+already in that file.
 """
 
 from __future__ import annotations
@@ -252,8 +256,12 @@ def main() -> int:
     ap.add_argument("--count", type=int, default=20)
     ap.add_argument("--seed", type=int, default=4)
     ap.add_argument("--bnb-limit", type=float, default=10.0)
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "solvers.json")
+    ap.add_argument("--out", type=Path, default=Path("solvers-out") / "solvers.json",
+                    help="JSON results file (default solvers-out/solvers.json)")
+    ap.add_argument("--plot", type=Path, default=None,
+                    help="picture of the scaling part (default: solvers_scaling.png beside --out)")
     args = ap.parse_args()
+    plot_path: Path = args.plot or args.out.parent / "solvers_scaling.png"
     parts = args.parts.split(",")
     results: dict[str, Any] = {}
     if args.out.exists():
@@ -267,7 +275,8 @@ def main() -> int:
     if "scaling" in parts:
         sizes = [int(s) for s in args.sizes.split(",")]
         results["scaling"] = part_scaling(sizes, args.count, args.seed, args.bnb_limit)
-        plot_scaling(results["scaling"], ROOT / "docs" / "solvers_scaling.png")
+        plot_path.parent.mkdir(parents=True, exist_ok=True)
+        plot_scaling(results["scaling"], plot_path)
         for n, r in results["scaling"]["sizes"].items():
             print(f"n={n}: direct {r['median_direct_s']:.4f} s, sat {r['median_sat_s']:.4f} s "
                   f"(reading {r['median_load_s']:.4f} s, in the SAT solver "
@@ -281,6 +290,8 @@ def main() -> int:
         print("grids:", {k: v for k, v in g.items() if k != "rows"})
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=1) + "\n")
+    print(f"results in {args.out}" + (f", picture {plot_path}" if "scaling" in parts else ""),
+          file=sys.stderr)
     return 0
 
 

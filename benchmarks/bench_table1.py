@@ -1,12 +1,15 @@
 """Benchmark: the paper's Table I rerun with muexact's checker, RRT and Hybrid A*.
 
 Run: ``python benchmarks/bench_table1.py [--seeds 20] [--baselines 10]
-[--swept 10] [--profile]``. Protocol as the paper (``shared/scenarios/paper_scenarios.json``):
+[--swept 10] [--profile] [--out DIR]``. Protocol as the paper (its settings in
+``benchmarks/data/paper_scenarios.json``):
 end-pose mode, a fresh pool of 1000 worlds per instance, the paper's SPRT and z-test settings
 per ``p_max``, 5000 iterations, one plan at a time. Per instance: search time (``time_s``),
 set-up, checks, and the certified ``p_coll`` of the returned path (interval at 0.99 and Monte
-Carlo over 10 000 fresh worlds, end poses). Writes ``benchmarks/results/table1_runs.csv`` (one
-row per plan), ``table1_cells.csv`` and ``table1.md`` (one row per cell), ``baselines.md``,
+Carlo over 10 000 fresh worlds, end poses). Writes into ``--out`` (default ``table1-out/`` in the
+current directory, so a quick check never touches the committed ``benchmarks/results/``; give
+``--out benchmarks/results`` to replace them): ``table1_runs.csv`` (one row per plan),
+``table1_cells.csv`` and ``table1.md`` (one row per cell), ``baselines.md``,
 ``swept.md`` (the default swept mode with the SPRT on the four problems), and with
 ``--profile`` a per-cell split of the search time and a cProfile summary
 ``table1_profile.txt``.
@@ -33,7 +36,7 @@ from tqdm import tqdm
 from muexact.planning.planner_api import plan
 
 ROOT = Path(__file__).resolve().parent
-RESULTS = ROOT / "results"
+DEFAULT_OUT = Path("table1-out")
 ANCHORS = ROOT / "data" / "anchors" / "table1_paper.csv"
 
 #: the paper's code timed on this kind of machine (median search seconds), from issue 6
@@ -45,6 +48,20 @@ MEASURED_HERE = {
 }
 PLANNER = {"RRT": "rrt", "HA*": "hybrid-astar"}
 TEST = {"SPRT": "sprt", "MC": "ztest"}
+
+
+def mean_sd(values: list[float]) -> str:
+    """``mean ± sd`` of a cell's values; the single value for one, ``-`` for none (never nan)."""
+    if not values:
+        return "-"
+    if len(values) == 1:
+        return f"{values[0]:.3f}"
+    return f"{statistics.fmean(values):.3f} ± {statistics.pstdev(values):.3f}"
+
+
+def mean_or_blank(values: list[float]) -> float | str:
+    """The mean, or an empty CSV field when there is nothing to average."""
+    return statistics.fmean(values) if values else ""
 
 
 def anchors(path: Path) -> list[dict[str, str]]:
@@ -100,10 +117,11 @@ def summarise(row: dict[str, str], runs: list[dict[str, object]]) -> dict[str, o
         "misses_mean": statistics.fmean(misses),
         "paper_checks": float(row["checks_1e6_mean"]) * 1e6,
         "checks_per_s": sum(checks) / max(sum(times), 1e-12),
-        "p_estimate_mean": statistics.fmean(est) if est else float("nan"),
-        "p_estimate_std": statistics.pstdev(est) if len(est) > 1 else float("nan"),
-        "p_upper_mean": statistics.fmean(upper) if upper else float("nan"),
-        "p_mc_mean": statistics.fmean(mc) if mc else float("nan"),
+        "p_estimate_mean": mean_or_blank(est),
+        "p_estimate_std": statistics.pstdev(est) if len(est) > 1 else "",
+        "p_estimate_cell": mean_sd(est),
+        "p_upper_mean": mean_or_blank(upper),
+        "p_mc_mean": mean_or_blank(mc),
         "paper_p_coll": f"{row['p_coll_mean']} ± {row['p_coll_std']}",
         "paper_time_s": ref, "paper_time_kind": "median here" if key in MEASURED_HERE else "mean",
         "speedup": ref / med if med > 0 else float("inf"),
@@ -124,8 +142,9 @@ def markdown(cells: list[dict[str, object]]) -> str:
             f"{c['median_s']:.3f} | {c['worst_s']:.3f} | {c['setup_median_s']:.3f} | "
             f"{c['checks_mean'] / 1e6:.2f}M / {c['misses_mean'] / 1e6:.2f}M "
             f"({c['paper_checks'] / 1e6:.2f}M) | "
-            f"{c['checks_per_s'] / 1e6:.1f}M | {c['p_estimate_mean']:.3f} ± "
-            f"{c['p_estimate_std']:.3f} [{c['p_upper_mean']:.3f}] ({c['paper_p_coll']}) | "
+            f"{c['checks_per_s'] / 1e6:.1f}M | {c['p_estimate_cell']}"
+            + ("" if c["p_upper_mean"] == "" else f" [{c['p_upper_mean']:.3f}]")
+            + f" ({c['paper_p_coll']}) | "
             f"{c['paper_time_s']:.1f}{'*' if c['paper_time_kind'] == 'median here' else ''} | "
             f"{c['speedup']:.0f}x |")
     return head + "\n".join(lines) + "\n"
@@ -177,7 +196,7 @@ def swept(seeds: int, bar: tqdm) -> str:
     return "\n".join(out) + "\n"
 
 
-def profile(rows: list[dict[str, str]]) -> None:
+def profile(rows: list[dict[str, str]], out: Path) -> None:
     """Where the search time goes: compiled tests vs Python, per cell; and a cProfile summary."""
     from muexact.planning import checker as checker_mod
 
@@ -219,7 +238,7 @@ def profile(rows: list[dict[str, str]]) -> None:
     st = pstats.Stats(prof, stream=buf)
     st.sort_stats("tottime").print_stats(25)
     text = "\n".join(lines) + "\n\n" + buf.getvalue()
-    (RESULTS / "table1_profile.txt").write_text(text)
+    (out / "table1_profile.txt").write_text(text)
     sys.stdout.write(text[:6000])
 
 
@@ -232,8 +251,12 @@ def main(argv: list[str] | None = None) -> int:
                     help="instances per row of the swept-mode table (0: skip)")
     ap.add_argument("--profile", action="store_true", help="also profile one seed per cell")
     ap.add_argument("--cells", default="", help="only cells whose 'p_max,problem' contains this")
+    ap.add_argument("--out", type=Path, default=DEFAULT_OUT,
+                    help="folder for the results (default table1-out/; the committed ones are "
+                         "rewritten only with --out benchmarks/results)")
     args = ap.parse_args(argv)
-    RESULTS.mkdir(parents=True, exist_ok=True)
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
     rows = [r for r in anchors(ANCHORS)
             if args.cells in f"{r['p_max']},{r['problem']},{r['planner']},{r['test']}"]
     plan("MG-SU", planner="rrt", p_max="0.1", seed=0, max_iterations=10, mode="endpoints")
@@ -250,11 +273,11 @@ def main(argv: list[str] | None = None) -> int:
         cells.append(summarise(row, mine))
     bar.close()
     wall = time.perf_counter() - t0
-    with open(RESULTS / "table1_runs.csv", "w", newline="") as fh:
+    with open(out / "table1_runs.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(runs[0]))
         w.writeheader()
         w.writerows(runs)
-    with open(RESULTS / "table1_cells.csv", "w", newline="") as fh:
+    with open(out / "table1_cells.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(cells[0]))
         w.writeheader()
         w.writerows(cells)
@@ -265,22 +288,23 @@ def main(argv: list[str] | None = None) -> int:
                f"{sum(t > 1 for t in times)}; smallest speedup "
                f"{min(float(c['speedup']) for c in cells):.0f}x; cells with |z| > 2 on solved %: "
                f"{sum(abs(float(c['solved_z'])) > 2 for c in cells)} of {len(cells)}\n")
-    (RESULTS / "table1.md").write_text(md + summary)
+    (out / "table1.md").write_text(md + summary)
     sys.stdout.write(md + summary)
     if args.baselines:
         bar = tqdm(total=4 * 2 * 3 * args.baselines, desc="baselines", unit="plan")
         text = baselines(args.baselines, bar)
         bar.close()
-        (RESULTS / "baselines.md").write_text(text)
+        (out / "baselines.md").write_text(text)
         sys.stdout.write("\n" + text)
     if args.swept:
         bar = tqdm(total=8 * args.swept, desc="swept", unit="plan")
         text = swept(args.swept, bar)
         bar.close()
-        (RESULTS / "swept.md").write_text(text)
+        (out / "swept.md").write_text(text)
         sys.stdout.write("\n" + text)
     if args.profile:
-        profile(rows)
+        profile(rows, out)
+    print(f"results in {out}/", file=sys.stderr)
     return 0
 
 
