@@ -154,7 +154,11 @@ def test_page_runs(page: Path) -> None:
     examples = list(document)
     old = Path.cwd()
     with tempfile.TemporaryDirectory(prefix="muexact-docs-") as tmp:
-        (Path(tmp) / "docs").mkdir()  # the pages' picture commands write under docs/
+        # the pages' commands run from the repository root: pictures go under docs/ (an empty
+        # folder here), scripts and data come from benchmarks/ (linked; they write only into
+        # their --out folders, and the commands that would name the committed ones are not run)
+        (Path(tmp) / "docs").mkdir()
+        (Path(tmp) / "benchmarks").symlink_to(ROOT / "benchmarks")
         document.namespace["__docs_tmp__"] = tmp
         os.chdir(tmp)  # python blocks see the same files as the commands
         try:
