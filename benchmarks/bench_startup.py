@@ -24,10 +24,16 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=21)
     args = ap.parse_args()
     exe = shutil.which("muexact", path=str(Path(sys.executable).parent)) or "muexact"
+
+    with tempfile.TemporaryDirectory(prefix="muexact-startup-") as folder:
+        _run(exe, Path(folder), args.repeat)
+
+
+def _run(exe: str, tmp: Path, repeat: int) -> None:
+    """Time the commands on the demo instance written into ``tmp``."""
     from muexact.examples import demo_grid, demo_path
     from muexact.gridio import dump_grid
 
-    tmp = Path(tempfile.mkdtemp())
     inst, sol = tmp / "inst.json", tmp / "sol.json"
     dump_grid(demo_grid(), inst)
     sol.write_text(json.dumps({"status": "feasible", "path": [list(a) for a in demo_path()]}))
@@ -36,13 +42,13 @@ def main() -> None:
     for name, cmd in cases.items():
         subprocess.run(cmd, capture_output=True, check=False)  # warm the caches
         times = []
-        for _ in tqdm(range(args.repeat), desc=name, leave=False):
+        for _ in tqdm(range(repeat), desc=name, leave=False):
             t0 = time.perf_counter()
             subprocess.run(cmd, capture_output=True, check=False)
             times.append(time.perf_counter() - t0)
         print(f"{name}: median {statistics.median(times) * 1000:.0f} ms, "
               f"min {min(times) * 1000:.0f} ms, max {max(times) * 1000:.0f} ms "
-              f"over {args.repeat} runs")
+              f"over {repeat} runs")
 
 
 if __name__ == "__main__":
