@@ -53,6 +53,7 @@ def main(argv: list[str] | None = None) -> int:
     by_command: Counter[str] = Counter()
     by_exit: Counter[str] = Counter()
     by_kind_exit: dict[str, Counter[str]] = defaultdict(Counter)
+    false_claims: dict[str, Counter[str]] = defaultdict(Counter)
     failures: dict[str, dict[str, Any]] = {}
     seconds: list[float] = []
     with tempfile.TemporaryDirectory(prefix="muexact-fuzz-") as tmp:
@@ -68,6 +69,8 @@ def main(argv: list[str] | None = None) -> int:
                 else str(out.code)
             by_exit[code] += 1
             by_kind_exit[kind][code] += 1
+            if case.false:
+                false_claims[case.false][code] += 1
             problems = fuzzing.judge(case, out)
             if problems:
                 key = fuzzing.signature(case, out, problems)
@@ -91,6 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         "max_case_s": round(max(seconds), 2),
         "by_kind": dict(by_kind), "by_command": dict(by_command), "by_exit": dict(by_exit),
         "by_kind_and_exit": {k: dict(v) for k, v in by_kind_exit.items()},
+        "false_claims_by_exit": {k: dict(v) for k, v in sorted(false_claims.items())},
         "failed_cases": failed_cases, "distinct_failures": len(failures),
         "failures": dict(sorted(failures.items(), key=lambda kv: -kv[1]["count"])),
     }
@@ -100,6 +104,7 @@ def main(argv: list[str] | None = None) -> int:
     print("by kind:", dict(by_kind))
     print("by command:", dict(by_command))
     print("by exit code:", dict(by_exit))
+    print("false claims by exit code:", {k: dict(v) for k, v in sorted(false_claims.items())})
     print(f"{failed_cases} failing cases, {len(failures)} distinct failures:")
     for key, f in summary["failures"].items():
         print(f"  {f['count']:5d} x {key}")
