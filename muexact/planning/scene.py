@@ -5,8 +5,8 @@ Interface (stable; other modules rely on it)::
     Scene(region, footprint, forward_speed, angular_speeds, duration, step_cost, start, goal_box,
           maps=(), p_max=None, static=(), name=None, description=None)
 
-Pose convention (``shared/scenarios/README.md``): a polygon given in local coordinates is placed
-at a pose ``(x, y, theta)`` by rotating it by ``theta`` about its own (area) centroid, then
+Pose convention (``docs/planning_model.md``): a polygon given in local coordinates is placed at
+a pose ``(x, y, theta)`` by rotating it by ``theta`` about its own (area) centroid, then
 translating it by ``(x, y)``. The robot's configuration is the pose applied to ``footprint``; the
 goal is reached when the configuration's ``(x, y)`` lies in the half-open ``goal_box``; the
 footprint must stay inside ``region`` and off the ``static`` polygons at every checked pose.

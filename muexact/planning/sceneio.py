@@ -8,8 +8,8 @@ Interface (stable)::
     scene_to_json(scene) -> dict                 # the document (round-trips through parse_scene)
     dump_scene(scene, path=None) -> str
 
-The built-in problems are rebuilt from a copy of ``shared/scenarios/paper_scenarios.json``
-shipped in ``muexact/planning/data/``; the format is documented in ``docs/formats.md``.
+The built-in problems are rebuilt from the paper's published settings (``paper_scenarios.json``,
+shipped in ``muexact/planning/data/``); the format is documented in ``docs/formats.md``.
 """
 
 from __future__ import annotations
