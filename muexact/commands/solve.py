@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import Any
 
 HELP = ("solve a grid instance exactly (exit 0 feasible/infeasible, 1 unknown, 2 bad input, "
         "130 interrupted)")
@@ -17,44 +18,66 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="solver (default: auto)")
     p.add_argument("--time-limit", type=float, default=None, metavar="S",
                    help="stop after S seconds with status unknown and the best path so far")
+    p.add_argument("--sat-solver", default="auto", choices=("auto", "cadical195", "glucose4"),
+                   help="the python-sat solver of the sat method (default: auto = cadical195)")
     p.add_argument("--json", action="store_true", help="print the solution document as JSON")
     p.add_argument("-o", "--output", metavar="SOLUTION.json",
                    help="write the solution document (certificate included) to this file")
 
 
+def solution_document(sol: Any) -> dict[str, Any]:
+    """``sol.to_json()`` with ``p_coll`` kept a Fraction, so that the JSON writer spells it at any
+    length (``str`` of a Fraction stops at 4 300 digits; a 9 100-map corridor has more)."""
+    import dataclasses
+
+    doc: dict[str, Any] = dataclasses.replace(sol, p_coll=None).to_json()
+    doc["p_coll"] = sol.p_coll
+    return doc
+
+
 def run(args: argparse.Namespace) -> int:
-    from muexact import jsonio
+    from muexact import interrupt, jsonio
     from muexact.errors import ParameterError
     from muexact.gridio import load_grid
+    from muexact.rationals import fraction_to_str
     from muexact.solvers import solve
     from muexact.solvers.clauses import describe_proof
 
     if args.time_limit is not None and not args.time_limit > 0:
         raise ParameterError("--time-limit", f"must be positive seconds, got {args.time_limit}")
-    problem = load_grid(args.instance)
-    sol = solve(problem, objective=args.objective, method=args.method, time_limit=args.time_limit)
-    doc = sol.to_json()
     if args.output:
-        jsonio.write_text(args.output, jsonio.dumps(doc), protect=[args.instance])
-    if args.json:
-        sys.stdout.write(jsonio.dumps(doc))
-    else:
-        sys.stdout.write(f"status: {sol.status} ({sol.objective}, method {sol.method})\n")
-        if sol.path is not None:
-            sys.stdout.write(f"path: {sol.cost} moves, p_coll = {sol.p_coll}"
-                             f"{' (optimal)' if sol.optimal else ''}\n")
-        if sol.certificate is not None:
-            cert = sol.certificate
-            sys.stdout.write(f"certificate: {cert['claim']}, {len(cert['clauses'])} clauses, "
-                             f"{describe_proof(cert)} (verify with muexact check)\n")
-        elif sol.optimal or sol.status == "infeasible":
-            sys.stdout.write("certificate: none (this answer is not certified)\n")
-        if sol.status == "unknown":
-            sys.stdout.write(f"stopped: {sol.stats.get('stopped')}; bounds "
-                             f"{sol.stats.get('bounds')}\n")
+        jsonio.check_output(args.output, protect=[args.instance])
+    interrupt.clear()
+    # Ctrl-C from here on is a request: the solver stops at its next look, its best answer is
+    # written whole (jsonio.write_text renames a complete file into place) and we exit 130.
+    with interrupt.deferred():
+        problem = load_grid(args.instance)
+        sol = solve(problem, objective=args.objective, method=args.method,
+                    time_limit=args.time_limit, sat_solver=args.sat_solver)
+        text = jsonio.dumps(solution_document(sol))
         if args.output:
-            sys.stdout.write(f"wrote {args.output}\n")
-    if sol.stats.get("stopped") == "interrupted":
+            jsonio.write_text(args.output, text, protect=[args.instance])
+        if args.json:
+            sys.stdout.write(text)
+        else:
+            sys.stdout.write(f"status: {sol.status} ({sol.objective}, method {sol.method})\n")
+            if sol.path is not None:
+                p_text = "None" if sol.p_coll is None else fraction_to_str(sol.p_coll)
+                sys.stdout.write(f"path: {sol.cost} moves, p_coll = {p_text}"
+                                 f"{' (optimal)' if sol.optimal else ''}\n")
+            if sol.certificate is not None:
+                cert = sol.certificate
+                sys.stdout.write(f"certificate: {cert['claim']}, {len(cert['clauses'])} clauses, "
+                                 f"{describe_proof(cert)} (verify with muexact check)\n")
+            elif sol.optimal or sol.status == "infeasible":
+                sys.stdout.write("certificate: none (this answer is not certified)\n")
+            if sol.status == "unknown":
+                sys.stdout.write(f"stopped: {sol.stats.get('stopped')}; bounds "
+                                 f"{sol.stats.get('bounds')}\n")
+            if args.output:
+                sys.stdout.write(f"wrote {args.output}\n")
+        sys.stdout.flush()
+    if sol.stats.get("stopped") == "interrupted" or interrupt.requested():
         sys.stderr.write("muexact solve: interrupted; best answer so far reported\n")
         return 130
     return 0 if sol.status in ("feasible", "infeasible") else 1

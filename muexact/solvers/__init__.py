@@ -12,8 +12,10 @@ from __future__ import annotations
 
 from typing import Any
 
+from muexact import interrupt
 from muexact.errors import ParameterError
 from muexact.grid import GridProblem, evaluate_path
+from muexact.rationals import fraction_to_str
 from muexact.solution import OBJECTIVES, Solution
 from muexact.solvers.common import Budget, Incumbent, Stop
 from muexact.solvers.result import Answer
@@ -37,9 +39,9 @@ def solve(
 
     ``certify`` asks for certificates (DRUP proofs) where the method can give them;
     ``bnb_shape`` picks the ``bnb`` search (``dfs`` or ``labels``); ``sat_solver`` names the
-    python-sat solver: ``cadical195`` (fastest; one call cannot be interrupted), ``glucose4``
-    (interruptible at the deadline or by Ctrl-C) or ``auto`` (cadical195, or glucose4 when a
-    ``time_limit`` is given).
+    python-sat solver: ``cadical195`` (fastest; run in slices of a conflict budget so that the
+    deadline and Ctrl-C are seen between slices), ``glucose4`` (interrupted in the middle of a
+    call) or ``auto`` (cadical195). Ctrl-C inside ``solve`` (main thread) is a stop request.
 
     >>> from muexact.examples import demo_grid
     >>> sol = solve(demo_grid(), objective="min-cost")
@@ -58,18 +60,19 @@ def solve(
         raise ParameterError("sat_solver", f"must be auto, cadical195 or glucose4; "
                                            f"got {sat_solver!r}")
     if sat_solver == "auto":
-        sat_solver = "cadical195" if time_limit is None else "glucose4"
+        sat_solver = "cadical195"  # sliced, so it honours the deadline and Ctrl-C too
     budget = Budget(time_limit, node_limit)
     inc = Incumbent()
     used = method
     stopped: str | None = None
     ans: Answer | None = None
     try:
-        ans, used = _dispatch(problem, objective, method, budget, inc, certify, bnb_shape,
-                              sat_solver)
+        with interrupt.deferred():  # Ctrl-C becomes a polled request: see muexact.interrupt
+            ans, used = _dispatch(problem, objective, method, budget, inc, certify, bnb_shape,
+                                  sat_solver)
     except Stop as exc:
         stopped = exc.reason
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # outside the main thread, or a caller's own interrupt
         stopped = "interrupted"
     stats: dict[str, Any] = {"requested": method, "time_s": round(budget.elapsed(), 6)}
     if ans is None:
@@ -102,8 +105,8 @@ def solve(
 def _bounds(problem: GridProblem, objective: str, inc: Incumbent) -> dict[str, Any]:
     """Bounds on the objective known at a stop: the incumbent above, a proven value below."""
     if objective == "min-risk":
-        return {"p_coll_upper": None if inc.p_coll is None else str(inc.p_coll),
-                "p_coll_lower": str(inc.lower) if inc.lower is not None else "0"}
+        return {"p_coll_upper": None if inc.p_coll is None else fraction_to_str(inc.p_coll),
+                "p_coll_lower": fraction_to_str(inc.lower) if inc.lower is not None else "0"}
     if objective == "min-cost":
         return {"cost_upper": inc.cost, "cost_lower": inc.lower}
     return {}
