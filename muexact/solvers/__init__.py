@@ -121,7 +121,7 @@ def _dispatch(problem: GridProblem, objective: str, method: str, budget: Budget,
         from muexact.solvers.brute import solve_brute
 
         return solve_brute(problem, objective, budget, inc), "brute"
-    cg = CellGraph(problem)
+    cg = CellGraph(problem, check=budget.check)
     inc.lower = _static_lower(cg, objective)
     if method == "bnb":
         shape = bnb_shape

@@ -116,7 +116,7 @@ def solve_bnb(problem: GridProblem, objective: str, budget: Budget, inc: Incumbe
     >>> a.status, a.p_coll, a.optimal, a.certificate["claim"]
     ('feasible', Fraction(1, 10), True, 'min-risk')
     """
-    cg = cells if cells is not None else CellGraph(problem)
+    cg = cells if cells is not None else CellGraph(problem, check=budget.check)
     ng = NodeGraph(cg)
     scen = cg.scen
     limit = sys.getrecursionlimit()

@@ -29,7 +29,7 @@ def solve_brute(problem: GridProblem, objective: str, budget: Budget, inc: Incum
     >>> a.status, a.cost, a.p_coll
     ('feasible', 10, Fraction(1, 10))
     """
-    cg = CellGraph(problem)
+    cg = CellGraph(problem, check=budget.check)
     scen = cg.scen
     if scen.n > MAX_SCENARIOS:
         raise ParameterError("method", f"brute handles at most {MAX_SCENARIOS} scenarios, "

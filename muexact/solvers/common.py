@@ -94,9 +94,9 @@ class Incumbent:
 #: seconds between two looks at the clock and at Ctrl-C while a SAT call runs
 POLL_S = 0.05
 #: CaDiCaL conflicts per slice: the first, and the bounds of the adaptive slice size
-SLICE_FIRST, SLICE_MIN, SLICE_MAX = 2_000, 200, 5_000_000
+SLICE_FIRST, SLICE_MIN, SLICE_MAX = 5_000, 200, 50_000_000
 #: the wall time one CaDiCaL slice aims at (the latency of Ctrl-C and of the deadline)
-SLICE_TARGET_S = 0.1
+SLICE_TARGET_S = 0.25
 
 
 def _run_beside(call: Callable[[], Any], budget: Budget, stop: Callable[[], None] | None) -> Any:
@@ -165,5 +165,5 @@ def sat_solve(solver: Any, budget: Budget, interruptible: bool) -> bool:
         took = time.perf_counter() - t0
         if took < SLICE_TARGET_S / 2:
             conflicts = min(SLICE_MAX, conflicts * 2)
-        elif took > SLICE_TARGET_S * 2:
+        elif took > SLICE_TARGET_S * 1.5:
             conflicts = max(SLICE_MIN, conflicts // 2)

@@ -28,7 +28,7 @@ def solve_labels(problem: GridProblem, objective: str, budget: Budget, inc: Incu
     >>> a.status, a.cost, a.p_coll
     ('feasible', 10, Fraction(1, 10))
     """
-    cg = cells if cells is not None else CellGraph(problem)
+    cg = cells if cells is not None else CellGraph(problem, check=budget.check)
     scen = cg.scen
     p_max = problem.p_max
     risk_order = objective == "min-risk"

@@ -140,7 +140,7 @@ def solve_sat(
     >>> a.status, a.p_coll
     ('feasible', Fraction(1, 10))
     """
-    cg = cells if cells is not None else CellGraph(problem)
+    cg = cells if cells is not None else CellGraph(problem, check=budget.check)
     ng = NodeGraph(cg)
     sat = _Sat(cg.scen, solver, proof)
     try:
