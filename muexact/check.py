@@ -12,6 +12,7 @@ from fractions import Fraction
 from typing import Any
 
 from muexact.grid import GridProblem, evaluate_path
+from muexact.rationals import fraction_to_str
 from muexact.solution import Solution
 
 
@@ -38,7 +39,7 @@ class CheckReport:
         """``{"valid", "p_coll", "cost", "claims": [{"claim", "holds"}...], "notes"}``."""
         return {
             "valid": self.valid,
-            "p_coll": None if self.p_coll is None else str(self.p_coll),
+            "p_coll": None if self.p_coll is None else fraction_to_str(self.p_coll),
             "cost": self.cost,
             "claims": [
                 {"claim": c.claim, "holds": c.holds, **({"detail": c.detail} if c.detail else {})}
@@ -59,8 +60,37 @@ def _certificate_claims(problem: GridProblem, solution: Solution) -> tuple[list[
     return verified
 
 
-def check_solution(problem: GridProblem, solution: Solution) -> CheckReport:
-    """Check every claim of ``solution`` against ``problem``; see ``docs/formats.md``."""
+#: default seconds ``check_solution`` spends recomputing an uncertified optimum
+DEFAULT_BUDGET = 10.0
+
+
+def _recomputed_optimum(problem: GridProblem, solution: Solution, p_coll: Fraction, cost: int,
+                        budget: float) -> Claim | None:
+    """Decide an uncertified ``optimal: true`` by solving the instance again (exactly, within
+    ``budget`` seconds); None when the budget runs out first."""
+    if budget <= 0 or solution.objective not in ("min-cost", "min-risk"):
+        return None
+    from muexact.solvers import solve
+
+    ref = solve(problem, solution.objective, "auto", time_limit=budget, certify=False)
+    if ref.status != "feasible" or not ref.optimal:
+        return None  # unknown within the budget (the answer's own path rules out infeasible)
+    name = f"optimality ({solution.objective}) holds (optimum recomputed)"
+    if solution.objective == "min-cost":
+        ok = cost == ref.cost
+        return Claim(name, ok, "" if ok else f"the path has {cost} moves, the optimum {ref.cost}")
+    ok = p_coll == ref.p_coll
+    return Claim(name, ok, "" if ok else f"the path has p_coll {fraction_to_str(p_coll)}, the "
+                                         f"optimum {fraction_to_str(ref.p_coll or 0)}")
+
+
+def check_solution(problem: GridProblem, solution: Solution, *,
+                   budget: float = DEFAULT_BUDGET) -> CheckReport:
+    """Check every claim of ``solution`` against ``problem``; see ``docs/formats.md``.
+
+    An ``optimal: true`` without a certificate is decided by recomputing the optimum with an
+    exact solver for at most ``budget`` seconds; only when that runs out is it left as a note.
+    """
     claims: list[Claim] = []
     notes: list[str] = []
     p_coll = None
@@ -98,6 +128,12 @@ def check_solution(problem: GridProblem, solution: Solution) -> CheckReport:
         notes.extend(cert_notes)
     elif solution.status == "infeasible":
         claims.append(Claim("infeasibility is certified", False, "no certificate given"))
+    if (solution.optimal and p_coll is not None and cost is not None
+            and solution.status == "feasible"
+            and not any(c.claim.startswith("optimality") for c in claims)):
+        decided = _recomputed_optimum(problem, solution, p_coll, cost, budget)
+        if decided is not None:
+            claims.append(decided)
     if solution.optimal and not any(c.claim.startswith("optimality") for c in claims):
         notes.append(f"optimality ({solution.objective}) is claimed but not certified")
     valid = all(c.holds for c in claims)

@@ -19,6 +19,7 @@ from muexact.examples import demo_grid
 from muexact.grid import GridObstacle, GridProblem
 from muexact.gridio import dump_grid
 from muexact.model import Map, Scenario
+from muexact.rationals import int_from_digits
 from reductions import load_dimacs, reduce_cnf
 
 MUEXACT = [sys.executable, "-m", "muexact"]
@@ -112,3 +113,27 @@ def test_ctrl_c_exit_130_writes_best_so_far(tmp_path: Path) -> None:
     assert doc["path"] is not None  # the best path found before the interrupt
     check = subprocess.run([*MUEXACT, "check", str(inst), str(out)], capture_output=True)
     assert check.returncode == 0
+
+
+def test_p_coll_longer_than_4300_digits_is_printed_and_written(tmp_path: Path) -> None:
+    # a corridor through 9 100 maps, each blocking its cell with probability 1/10: the exact
+    # p_coll = 1 - (9/10)^9100 has 9 100 digits below the bar (Python's str() stops at 4 300)
+    n = 9100
+    maps = tuple(Map((Scenario(F(1, 10), (GridObstacle({(k + 1, 0)}),)), Scenario(F(9, 10))))
+                 for k in range(n))
+    prob = GridProblem(width=n + 2, height=1, start=(0, 0), goal=((n + 1, 0),), maps=maps,
+                       p_max=F(1))
+    inst, out = tmp_path / "corridor.json", tmp_path / "sol.json"
+    dump_grid(prob, inst)
+    res = subprocess.run([*MUEXACT, "solve", str(inst), "-o", str(out)], capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    expected = 1 - F(9, 10) ** n
+    doc = json.loads(out.read_text())
+    num, den = doc["p_coll"].split("/")
+    assert len(den) == n + 1 and den == "1" + "0" * n
+    assert int_from_digits(num) == expected * 10 ** n
+    assert f"p_coll = {doc['p_coll']}" in res.stdout
+    check = subprocess.run([*MUEXACT, "check", str(inst), str(out)], capture_output=True,
+                           text=True, timeout=300)
+    assert check.returncode == 0, check.stdout + check.stderr

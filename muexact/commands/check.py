@@ -11,18 +11,28 @@ HELP = "verify a solution's claims against a grid instance (exit 0 valid, 1 a cl
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("instance", help="a muexact-grid/1 file")
     p.add_argument("solution", help="a solution file (as muexact solve --json writes)")
+    p.add_argument("--budget", type=float, default=None, metavar="S",
+                   help="seconds to recompute an uncertified optimum (default 10; 0: never, "
+                        "leave a note)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
+    import math
+
     from muexact import jsonio
-    from muexact.check import check_solution
+    from muexact.check import DEFAULT_BUDGET, check_solution
+    from muexact.errors import ParameterError
     from muexact.gridio import load_grid
+    from muexact.rationals import fraction_to_str
     from muexact.solution import load_solution
 
+    budget = DEFAULT_BUDGET if args.budget is None else args.budget
+    if not (budget >= 0 and math.isfinite(budget)):
+        raise ParameterError("--budget", f"must be non-negative seconds, got {args.budget}")
     problem = load_grid(args.instance)
     solution = load_solution(args.solution)
-    report = check_solution(problem, solution)
+    report = check_solution(problem, solution, budget=budget)
     if args.json:
         sys.stdout.write(jsonio.dumps_pretty(report.to_json()))
     else:
@@ -32,6 +42,6 @@ def run(args: argparse.Namespace) -> int:
         for n in report.notes:
             sys.stdout.write(f"note {n}\n")
         if report.p_coll is not None:
-            sys.stdout.write(f"p_coll = {report.p_coll}, cost = {report.cost}\n")
+            sys.stdout.write(f"p_coll = {fraction_to_str(report.p_coll)}, cost = {report.cost}\n")
         sys.stdout.write("valid\n" if report.valid else "INVALID\n")
     return 0 if report.valid else 1

@@ -1,0 +1,79 @@
+"""``check`` decides an uncertified ``optimal: true`` by recomputing the optimum within a budget."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from fractions import Fraction as F
+from pathlib import Path
+
+import pytest
+
+from muexact import check_solution
+from muexact.cli import main
+from muexact.examples import demo_grid
+from muexact.grid import GridObstacle, GridProblem, evaluate_path
+from muexact.gridio import dump_grid
+from muexact.model import Map, Scenario
+from muexact.solution import Solution
+from muexact.solvers import solve
+
+
+def _uncertified(objective: str, detour: bool):  # type: ignore[no-untyped-def]
+    prob = demo_grid()
+    sol = solve(prob, objective)
+    path = list(sol.path or ())
+    if detour:  # one step back and forth: the same hit set, two moves more
+        path = [path[0], path[1], path[0], *path[1:]]
+    ev = evaluate_path(prob, path)
+    assert ev.legal
+    return prob, dataclasses.replace(sol, path=tuple(path), cost=ev.cost, p_coll=ev.p_coll,
+                                     certificate=None, optimal=True)
+
+
+def test_false_min_cost_claim_fails() -> None:
+    prob, sol = _uncertified("min-cost", detour=True)
+    report = check_solution(prob, sol)
+    assert not report.valid
+    bad = [c for c in report.claims if not c.holds]
+    assert bad and bad[0].claim.startswith("optimality (min-cost)")
+    assert "optimum 10" in bad[0].detail
+
+
+def test_true_claims_hold_without_a_certificate() -> None:
+    for objective in ("min-cost", "min-risk"):
+        prob, sol = _uncertified(objective, detour=False)
+        report = check_solution(prob, sol)
+        assert report.valid and not report.notes
+        assert any(c.claim.startswith(f"optimality ({objective})") and c.holds
+                   for c in report.claims)
+
+
+def test_false_min_risk_claim_fails() -> None:
+    # the short way crosses a door blocked with probability 1/2, the long way is safe
+    door = Map((Scenario(F(1, 2), (GridObstacle({(1, 0)}),)), Scenario(F(1, 2))))
+    prob = GridProblem(width=3, height=2, start=(0, 0), goal=((2, 0),), maps=(door,),
+                       p_max=F(1))
+    short = Solution(status="feasible", objective="min-risk", path=((0, 0), (1, 0), (2, 0)),
+                     p_coll=F(1, 2), cost=2, optimal=True)
+    report = check_solution(prob, short)
+    assert not report.valid
+    assert any(c.claim.startswith("optimality (min-risk)") and not c.holds and "optimum 0"
+               in c.detail for c in report.claims)
+    safe = dataclasses.replace(short, path=((0, 0), (0, 1), (1, 1), (2, 1), (2, 0)),
+                               p_coll=F(0), cost=4)
+    assert check_solution(prob, safe).valid
+
+
+def test_budget_zero_leaves_the_note(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    prob, sol = _uncertified("min-cost", detour=True)
+    report = check_solution(prob, sol, budget=0)
+    assert report.valid and any("claimed but not certified" in n for n in report.notes)
+    inst, out = tmp_path / "g.json", tmp_path / "s.json"
+    dump_grid(prob, inst)
+    out.write_text(json.dumps(sol.to_json()))
+    assert main(["check", str(inst), str(out), "--budget", "0"]) == 0
+    assert "claimed but not certified" in capsys.readouterr().out
+    assert main(["check", str(inst), str(out)]) == 1
+    assert "FAIL optimality (min-cost)" in capsys.readouterr().out
+    assert main(["check", str(inst), str(out), "--budget", "-1"]) == 2
