@@ -134,6 +134,9 @@ def check_solution(problem: GridProblem, solution: Solution, *,
         decided = _recomputed_optimum(problem, solution, p_coll, cost, budget)
         if decided is not None:
             claims.append(decided)
+            if decided.holds:
+                notes.append(f"optimality ({solution.objective}) is not certified by the "
+                             "solution; the optimum recomputed by check agrees")
     if solution.optimal and not any(c.claim.startswith("optimality") for c in claims):
         notes.append(f"optimality ({solution.objective}) is claimed but not certified")
     valid = all(c.holds for c in claims)

@@ -44,7 +44,7 @@ def test_true_claims_hold_without_a_certificate() -> None:
     for objective in ("min-cost", "min-risk"):
         prob, sol = _uncertified(objective, detour=False)
         report = check_solution(prob, sol)
-        assert report.valid and not report.notes
+        assert report.valid and len(report.notes) == 1 and "recomputed" in report.notes[0]
         assert any(c.claim.startswith(f"optimality ({objective})") and c.holds
                    for c in report.claims)
 
