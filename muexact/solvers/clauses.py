@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from muexact.rationals import fraction_to_str
 from muexact.solvers.reach import Scenarios, bits
 
 FORMAT = "muexact-certificate/1"
@@ -47,7 +48,7 @@ class ClauseLog:
 
     def risk(self, mask: int) -> list[int] | None:
         """Log "not all of ``mask``", with the exact ``p_coll`` of hitting all of it."""
-        return self._add("risk", mask, -1, {"p_coll": str(self.scen.p_coll(mask))})
+        return self._add("risk", mask, -1, {"p_coll": fraction_to_str(self.scen.p_coll(mask))})
 
     def cost(self, mask: int) -> list[int] | None:
         """Log "every path cheaper than the answer hits one of ``mask``"."""
