@@ -6,7 +6,7 @@ import copy
 import os
 from typing import Any
 
-from muexact import jsonio
+from muexact import jsonio, rationals
 from muexact.errors import FormatError, InputError
 from muexact.grid import MAX_CELLS, MAX_SIDE, Cell, GridObstacle, GridProblem
 from muexact.jsonio import expect_array as _list
@@ -30,9 +30,10 @@ def _cells(value: Any, where: str, w: int, h: int, inside: bool = True) -> list[
     for k, item in enumerate(_list(value, where)):
         c = _cell(item, f"{where}/{k}")
         if inside and not (0 <= c[0] < w and 0 <= c[1] < h):
-            raise InputError(f"{where}/{k}", f"cell {list(c)} is outside the {w} x {h} grid")
+            raise InputError(f"{where}/{k}",
+                             f"cell {jsonio._show(list(c))} is outside the {w} x {h} grid")
         if c in seen:
-            raise InputError(f"{where}/{k}", f"cell {list(c)} appears twice")
+            raise InputError(f"{where}/{k}", f"cell {jsonio._show(list(c))} appears twice")
         seen.add(c)
         out.append(c)
     return out
@@ -54,9 +55,9 @@ def parse_grid(data: Any) -> GridProblem:
     h = jsonio.integer(doc["height"], "/height")
     for name, v in (("width", w), ("height", h)):
         if v < 1:
-            raise InputError(f"/{name}", f"must be at least 1, got {v}")
+            raise InputError(f"/{name}", f"must be at least 1, got {jsonio.brief(v)}")
         if v > MAX_SIDE:
-            raise InputError(f"/{name}", f"{v} exceeds the limit of {MAX_SIDE}")
+            raise InputError(f"/{name}", f"{jsonio.brief(v)} exceeds the limit of {MAX_SIDE}")
     if w * h > MAX_CELLS:
         raise InputError("/width", f"{w} x {h} cells exceed the limit of {MAX_CELLS}")
     static = frozenset(_cells(doc.get("static", []), "/static", w, h))
@@ -92,7 +93,8 @@ def parse_grid(data: Any) -> GridProblem:
             raise InputError(f"{mp}/scenarios", "a map needs at least one scenario")
         total = sum(s.p for s in scenarios)
         if total != 1:
-            raise InputError(f"{mp}/scenarios", f"probabilities sum to {total}, not exactly 1")
+            raise InputError(f"{mp}/scenarios",
+                             f"probabilities sum to {jsonio.brief(total)}, not exactly 1")
         name = mo.get("name")
         maps.append(Map(tuple(scenarios), name if isinstance(name, str) else None))
     p_max = jsonio.probability(doc["p_max"], "/p_max") if "p_max" in doc else None
@@ -129,7 +131,7 @@ def grid_to_json(problem: GridProblem) -> dict[str, Any]:
     for m in problem.maps:
         scen = []
         for s in m.scenarios:
-            d: dict[str, Any] = {"p": str(s.p),
+            d: dict[str, Any] = {"p": rationals.fraction_to_str(s.p),
                                  "obstacles": [_sorted_cells(o.cells) for o in s.obstacles]}
             if s.name is not None:
                 d["name"] = s.name
@@ -147,7 +149,7 @@ def grid_to_json(problem: GridProblem) -> dict[str, Any]:
         "start": list(problem.start),
         "goal": [list(g) for g in problem.goal],
         "maps": maps,
-        "p_max": str(problem.p_max),
+        "p_max": rationals.fraction_to_str(problem.p_max),
     }
     for k, v in problem.extra.items():
         doc.setdefault(k, copy.deepcopy(v))

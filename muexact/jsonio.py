@@ -43,17 +43,44 @@ def _reject_constant(name: str) -> Any:
     raise ValueError(f"{name} is not a number JSON allows")
 
 
+class _TooLong(ValueError):
+    """A JSON integer literal longer than :data:`MAX_INT_DIGITS`."""
+
+
+#: Longest JSON integer literal read (every integer of our formats is a size, a cell or a count;
+#: long exact numbers are written as strings, ``"1/1000..."``, and read by ``rationals``).
+MAX_INT_DIGITS = 4_300
+
+
+def _parse_int(text: str) -> int:
+    """A JSON integer literal, refused in one line when it has more than MAX_INT_DIGITS digits."""
+    digits = len(text) - text.startswith("-")
+    if digits > MAX_INT_DIGITS:
+        raise _TooLong(f"an integer literal of {digits} digits, above the limit of "
+                       f"{MAX_INT_DIGITS}; write a long exact number as a string such as "
+                       '"3/10"')
+    return int(text)
+
+
 def loads(text: str, what: str = "input") -> Any:
-    """Parse JSON text, keeping non-integer numbers exact; raise FormatError on malformed JSON."""
+    """Parse JSON text, keeping non-integer numbers exact; raise FormatError on malformed JSON.
+
+    Decimal literals keep their text (read later by ``rationals`` with its digit and exponent
+    limits); integer literals longer than MAX_INT_DIGITS digits are refused in one line.
+
+    >>> loads('[1, 0.5]')
+    [1, '0.5']
+    """
     try:
-        return json.loads(text, parse_float=JsonDecimal, parse_constant=_reject_constant)
+        return json.loads(text, parse_float=JsonDecimal, parse_int=_parse_int,
+                          parse_constant=_reject_constant)
     except json.JSONDecodeError as exc:
         raise FormatError("", f"{what} is not valid JSON ({exc.msg} at line {exc.lineno}, "
                               f"column {exc.colno})") from None
     except RecursionError:
         raise FormatError("", f"{what} is nested too deeply") from None
-    except ValueError as exc:  # NaN/Infinity, or an integer beyond Python's digit limit
-        raise FormatError("", f"{what} is not valid JSON ({exc})") from None
+    except ValueError as exc:  # NaN/Infinity, or an integer literal beyond MAX_INT_DIGITS
+        raise FormatError("", f"{what} is not valid JSON here ({exc})") from None
 
 
 def read_text(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES) -> str:
@@ -106,24 +133,72 @@ def fraction(value: Any, where: str) -> Fraction:
         # a Python float given directly (not parsed from JSON text): the decimal its repr spells
         if value != value or value in (float("inf"), float("-inf")):
             raise InputError(where, f"{value!r} is not a finite number")
-        return Fraction(repr(value))
+        return rationals.parse_rational(repr(value))
     if isinstance(value, str):
         try:
             return rational(value)
-        except (ValueError, ZeroDivisionError):
+        except ZeroDivisionError:
+            raise InputError(where, f"{brief(value)} has a zero denominator") from None
+        except ValueError as exc:
             hint = 'use e.g. "3/10" or "0.15"'
-            raise InputError(where, f"{value!r} is not a number ({hint})") from None
+            why = str(exc) if _is_number_like(value) else hint
+            raise InputError(where, f"{brief(value)} is not a number ({why})") from None
     raise InputError(where, f"expected a number, got {type(value).__name__}")
+
+
+def _is_number_like(text: str) -> bool:
+    """Whether ``text`` is spelt like a number (so the reader's own reason is the useful one)."""
+    t = text.strip().lstrip("+-")
+    return bool(t) and t[0] in "0123456789." and len(t) < 10 * rationals.MAX_DIGITS
 
 
 def probability(value: Any, where: str) -> Fraction:
     """An exact probability in [0, 1]."""
     p = fraction(value, where)
     if p < 0:
-        raise InputError(where, f"probability {p} is negative")
+        raise InputError(where, f"probability {brief(p)} is negative")
     if p > 1:
-        raise InputError(where, f"probability {p} is above 1")
+        raise InputError(where, f"probability {brief(p)} is above 1")
     return p
+
+
+def brief(value: Any) -> str:
+    """A number (or the text of one) for an error line: whole when short, else cut.
+
+    Long numbers show their first 20 characters, ``...`` and their size, so a message never
+    echoes a 100 000-digit input (nor trips Python's 4 300-digit limit on ``str(int)``).
+
+    >>> print(brief(Fraction(3, 10)), brief("abc"), brief("1" * 50))
+    3/10 'abc' '11111111111111111111'... (50 characters)
+    >>> print(brief(Fraction(1, 10**5000)))
+    1/100000000000000000... (5001 digits below the bar)
+    >>> print(brief(-(10**90000)))
+    a negative number of about 90001 digits
+    """
+    if isinstance(value, str):
+        text = value
+        if len(text) <= 40:
+            return repr(str(text))
+        return f"{text[:20]!r}... ({len(text)} characters)"
+    if isinstance(value, bool) or not isinstance(value, (int, Fraction)):
+        return _show(value)
+    x = Fraction(value)
+    num, den = abs(x.numerator), x.denominator
+    if num.bit_length() <= 70_000 and den.bit_length() <= 70_000:  # to text in milliseconds
+        text = rationals.fraction_to_str(x)
+        if len(text) <= 40:
+            return text
+        if den == 1:
+            return f"{text[:20]}... ({len(text.lstrip('-'))} digits)"
+        below = len(rationals.int_to_str(den))
+        return f"{text[:20]}... ({below} digits below the bar)"
+    return (f"a {'negative ' if x < 0 else ''}number of about {_digits(num)} digits"
+            + ("" if den == 1 else f" over about {_digits(den)}"))
+
+
+def _digits(n: int) -> int:
+    """Decimal digits of a positive int, to within one, without converting it to text."""
+    return max(1, int(n.bit_length() * 0.30102999566398120) + 1)
 
 
 def integer(value: Any, where: str) -> int:
@@ -134,8 +209,11 @@ def integer(value: Any, where: str) -> int:
 
 
 def _show(value: Any) -> str:
+    """A JSON value for an error line, cut to about 40 characters (numbers by :func:`brief`)."""
     if isinstance(value, JsonDecimal):
-        return str(value)
+        return brief(str(value)).strip("'")
+    if isinstance(value, (int, Fraction)) and not isinstance(value, bool):
+        return brief(value)
     try:
         text = json.dumps(value)
     except (TypeError, ValueError):

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, Generic, TypeVar
 
+from muexact import jsonio
 from muexact.errors import InputError
 
 Obs = TypeVar("Obs")
@@ -24,19 +25,23 @@ Pose = tuple[float, float, float]
 
 def _finite(values: Sequence[float], where: str) -> None:
     for k, v in enumerate(values):
-        if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
-            raise InputError(f"{where}/{k}", f"expected a finite number, got {v!r}")
+        try:
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+        except OverflowError:  # an int beyond the float range
+            ok = False
+        if not ok:
+            raise InputError(f"{where}/{k}", f"expected a finite number, got {jsonio._show(v)}")
 
 
 def check_probability(p: Any, where: str) -> Fraction:
     """Return ``p`` as a Fraction in [0, 1], or raise :class:`InputError` naming ``where``."""
     if isinstance(p, bool) or not isinstance(p, (int, Fraction)):
-        raise InputError(where, f"probability must be an exact rational, got {p!r}")
+        raise InputError(where, f"probability must be an exact rational, got {jsonio._show(p)}")
     p = Fraction(p)
     if p < 0:
-        raise InputError(where, f"probability {p} is negative")
+        raise InputError(where, f"probability {jsonio.brief(p)} is negative")
     if p > 1:
-        raise InputError(where, f"probability {p} is above 1")
+        raise InputError(where, f"probability {jsonio.brief(p)} is above 1")
     return p
 
 
@@ -67,7 +72,8 @@ class Map(Generic[Obs]):
             raise InputError("scenarios", "a map needs at least one scenario")
         total = sum((s.p for s in scenarios), Fraction(0))
         if total != 1:
-            raise InputError("scenarios", f"scenario probabilities sum to {total}, not exactly 1")
+            raise InputError("scenarios", f"scenario probabilities sum to {jsonio.brief(total)}, "
+                                          "not exactly 1")
 
 
 @dataclass(frozen=True)

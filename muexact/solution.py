@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
-from muexact import jsonio
+from muexact import jsonio, rationals
 from muexact.errors import InputError
 
 STATUSES = ("feasible", "infeasible", "unknown")
@@ -46,7 +46,7 @@ class Solution:
         if self.p_coll is not None:  # the claim is exact: a float here would leak into the file
             if isinstance(self.p_coll, bool) or not isinstance(self.p_coll, (int, Fraction)):
                 raise InputError("/p_coll", f"must be an exact rational (Fraction), got "
-                                            f"{self.p_coll!r}")
+                                            f"{jsonio._show(self.p_coll)}")
             object.__setattr__(self, "p_coll", Fraction(self.p_coll))
 
     def to_json(self) -> dict[str, Any]:
@@ -57,7 +57,7 @@ class Solution:
             "objective": self.objective,
             "method": self.method,
             "path": None if self.path is None else [list(a) for a in self.path],
-            "p_coll": None if self.p_coll is None else str(self.p_coll),
+            "p_coll": None if self.p_coll is None else rationals.fraction_to_str(self.p_coll),
             "cost": self.cost,
             "optimal": self.optimal,
         })

@@ -41,15 +41,17 @@ class CNF:
     def __post_init__(self) -> None:
         n = self.num_vars
         if isinstance(n, bool) or not isinstance(n, int) or n < 0:
-            raise InputError("num_vars", f"must be a non-negative integer, got {n!r}")
+            raise InputError("num_vars", f"must be a non-negative integer, got {jsonio._show(n)}")
         clauses = tuple(tuple(c) for c in self.clauses)
         for k, c in enumerate(clauses):
             for lit in c:
                 if isinstance(lit, bool) or not isinstance(lit, int) or lit == 0:
-                    raise InputError(f"clauses/{k}", f"literal {lit!r} is not a nonzero integer")
+                    raise InputError(f"clauses/{k}",
+                                     f"literal {jsonio._show(lit)} is not a nonzero integer")
                 if abs(lit) > n:
                     raise InputError(
-                        f"clauses/{k}", f"literal {lit} is beyond the {n} declared variables"
+                        f"clauses/{k}", f"literal {jsonio.brief(lit)} is beyond the "
+                        f"{jsonio.brief(n)} declared variables"
                     )
         object.__setattr__(self, "clauses", clauses)
         object.__setattr__(self, "warnings", tuple(self.warnings))
@@ -98,7 +100,7 @@ def _int_token(tok: str, where: str, what: str) -> int:
     try:
         return int(tok, 10)
     except ValueError:
-        raise InputError(where, f"{what} {tok!r} is not an integer") from None
+        raise InputError(where, f"{what} {jsonio.brief(tok)} is not an integer") from None
 
 
 def parse_dimacs(text: str, source: str = "") -> CNF:
@@ -127,11 +129,13 @@ def parse_dimacs(text: str, source: str = "") -> CNF:
             if header is not None:
                 raise InputError(where, f"a second header (the first is on line {header_line})")
             if len(parts) != 4 or parts[0] != "p" or parts[1] != "cnf":
-                raise InputError(where, f"bad header {line!r}: expected 'p cnf VARIABLES CLAUSES'")
+                raise InputError(where, f"bad header {jsonio.brief(line)}: expected "
+                                        "'p cnf VARIABLES CLAUSES'")
             nv = _int_token(parts[2], where, "header variable count")
             nc = _int_token(parts[3], where, "header clause count")
             if nv < 0 or nc < 0:
-                raise InputError(where, f"bad header {line!r}: counts must be non-negative")
+                raise InputError(where, f"bad header {jsonio.brief(line)}: counts must be "
+                                        "non-negative")
             header = (nv, nc)
             header_line = lineno
             continue
@@ -145,7 +149,8 @@ def parse_dimacs(text: str, source: str = "") -> CNF:
                 current = []
                 continue
             if abs(lit) > nv:
-                raise InputError(where, f"literal {lit} is beyond the {nv} declared variables")
+                raise InputError(where, f"literal {jsonio.brief(lit)} is beyond the "
+                                        f"{jsonio.brief(nv)} declared variables")
             if not current:
                 current_line = lineno
             current.append(lit)
@@ -158,7 +163,8 @@ def parse_dimacs(text: str, source: str = "") -> CNF:
         clauses.append(tuple(current))
     if len(clauses) != header[1]:  # the contract: a warning, never an error
         hint = " (truncated?)" if len(clauses) < header[1] else ""
-        warnings.append(f"{prefix}line {header_line}: the header declares {header[1]} clauses, "
+        warnings.append(f"{prefix}line {header_line}: the header declares "
+                        f"{jsonio.brief(header[1])} clauses, "
                         f"the file holds {len(clauses)}{hint}")
     return CNF(header[0], tuple(clauses), tuple(warnings))
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
+from muexact import jsonio
 from muexact.errors import InputError, ParameterError, PathError
 from muexact.grid import MAX_CELLS, MAX_SIDE, Cell, GridObstacle, GridProblem, evaluate_path
 from muexact.model import Map, Scenario
@@ -214,7 +215,8 @@ def reduce_cnf(cnf: CNF, name: str | None = None) -> GridProblem:
         raise ParameterError("cnf", f"expected a reductions.CNF, got {type(cnf).__name__}")
     w, h = predicted_size(cnf)
     if w > MAX_SIDE or w * h > MAX_CELLS:
-        raise InputError("formula", f"the instance would be {w} x {h} cells, above the grid "
+        raise InputError("formula", f"the instance would be {jsonio.brief(w)} x {h} cells, "
+                                    "above the grid "
                                     f"limits ({MAX_SIDE} per side, {MAX_CELLS} cells)")
     lay = layout(cnf)
     n = cnf.num_vars
@@ -260,7 +262,7 @@ def reduction_record(cnf: CNF, lay: Layout) -> dict[str, Any]:
 # ---------------------------------------------------------------------------- reading it back
 def _int(value: Any, where: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
-        raise InputError(where, f"expected an integer, got {value!r}")
+        raise InputError(where, f"expected an integer, got {jsonio._show(value)}")
     return value
 
 
@@ -303,11 +305,12 @@ def reduction_info(problem: GridProblem) -> ReductionInfo:
         row = tuple(_int(x, where) for x in sc)
         for x in row:
             if x == 0 or abs(x) > n:
-                raise InputError(where, f"literal {x} is not one of the {n} variables")
+                raise InputError(where, f"literal {jsonio.brief(x)} is not one of the "
+                                        f"{jsonio.brief(n)} variables")
         lits.append(row)
     width, height = predicted_size(cnf)  # before layout(): the record may claim 10**30 variables
     if (width, height) != (problem.width, problem.height):
-        raise InputError("/width", f"a reduced instance of this formula is {width} x "
+        raise InputError("/width", f"a reduced instance of this formula is {jsonio.brief(width)} x "
                                    f"{height}, not {problem.width} x {problem.height}")
     return ReductionInfo(cnf, tuple(lits), layout(cnf))
 
@@ -394,7 +397,8 @@ def decode_path(problem: GridProblem, path: Sequence[Sequence[int]]) -> Decoding
     if not ev.legal or ev.p_coll is None:
         return Decoding(False, f"the path is illegal: {ev.reason}", None, None)
     if ev.p_coll > problem.p_max:
-        return Decoding(False, f"p_coll {ev.p_coll} > p_max {problem.p_max}", None, ev.p_coll)
+        return Decoding(False, f"p_coll {jsonio.brief(ev.p_coll)} > p_max "
+                        f"{jsonio.brief(problem.p_max)}", None, ev.p_coll)
     values: list[bool | None] = [None] * info.cnf.num_vars
     for i, j in sorted(ev.hit_scenarios):
         lit = info.scenario_literals[i][j]

@@ -34,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
     jsonio.write_text(args.output, jsonio.dumps(grid_to_json(problem)), protect=[args.formula])
     sys.stdout.write(
         f"wrote {args.output}: {problem.width} x {problem.height} grid, {len(problem.maps)} maps, "
-        f"{cnf.num_clauses} clause barriers, p_max = {problem.p_max}\n"
+        f"{cnf.num_clauses} clause barriers, p_max = {jsonio.brief(problem.p_max)}\n"
     )
     if args.render:
         from muexact.render import render_grid
