@@ -19,6 +19,7 @@ from collections.abc import Callable
 from fractions import Fraction
 from typing import Any
 
+from muexact import jsonio, rationals
 from muexact.check import Claim
 from muexact.grid import Cell, GridProblem, evaluate_path
 from muexact.rup import check_refutation, parse_binary_drup
@@ -120,10 +121,12 @@ def _parse(problem: GridProblem, cert: Any) -> _Parsed:
     if not isinstance(cert, dict):
         raise _Bad("the certificate is not a JSON object")
     if cert.get("format") != FORMAT:
-        raise _Bad(f"/certificate/format: expected {FORMAT!r}, got {cert.get('format')!r}")
+        raise _Bad(f"/certificate/format: expected {FORMAT!r}, got "
+                   f"{jsonio._show(cert.get('format'))}")
     claim = cert.get("claim")
     if claim not in CLAIMS:
-        raise _Bad(f"/certificate/claim: expected one of {', '.join(CLAIMS)}, got {claim!r}")
+        raise _Bad(f"/certificate/claim: expected one of {', '.join(CLAIMS)}, got "
+                   f"{jsonio._show(claim)}")
     raw_vars = cert.get("variables")
     if not isinstance(raw_vars, list):
         raise _Bad("/certificate/variables: expected an array of [map, scenario] pairs")
@@ -135,7 +138,8 @@ def _parse(problem: GridProblem, cert: Any) -> _Parsed:
             i, j = v
             ok = 0 <= i < len(problem.maps) and 0 <= j < len(problem.maps[i].scenarios)
         if not ok:
-            raise _Bad(f"/certificate/variables/{k}: {v!r} is not a scenario of the problem")
+            raise _Bad(f"/certificate/variables/{k}: {jsonio._show(v)} is not a scenario of the "
+                       "problem")
         variables.append((v[0], v[1]))
     if len(set(variables)) != len(variables):
         raise _Bad("/certificate/variables: a scenario is listed twice")
@@ -226,11 +230,11 @@ def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[
 
         def too_risky(p: Fraction) -> bool:
             return p >= limit
-        risk_rule = f"p_coll >= {limit} (the answer's)"
+        risk_rule = f"p_coll >= {jsonio.brief(limit)} (the answer's)"
     else:
         def too_risky(p: Fraction) -> bool:
             return p > problem.p_max
-        risk_rule = f"p_coll > p_max = {problem.p_max}"
+        risk_rule = f"p_coll > p_max = {jsonio.brief(problem.p_max)}"
     allowed_risk = not (claim == "infeasible" and solution.objective == "min-risk")
 
     graph = _Placements(problem)
@@ -253,9 +257,11 @@ def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[
         p = problem.p_coll_of_hits(scen)
         stated = c.get("p_coll")
         if stated is not None and (not isinstance(stated, str) or _frac(stated) != p):
-            fail("risk", k, f"stated p_coll {stated!r}, recomputed {p}")
+            fail("risk", k, f"stated p_coll {jsonio._show(stated)}, recomputed "
+                            f"{jsonio.brief(p)}")
         elif not too_risky(p):
-            fail("risk", k, f"hitting {sorted(scen)} has p_coll {p}, which is not {risk_rule}")
+            fail("risk", k, f"hitting {sorted(scen)} has p_coll {jsonio.brief(p)}, which is not "
+                            f"{risk_rule}")
 
     def check_cost(k: int, scen: frozenset[tuple[int, int]], c: dict[str, Any]) -> None:
         if claim != "min-cost" or bound_cost is None:
@@ -280,7 +286,7 @@ def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[
             claims.append(Claim(f"{counts[kind]} {name}", kind not in failures,
                                 failures.get(kind, "")))
     try:
-        rup = check_refutation(cnf, steps, len(variables))
+        rup = check_refutation(cnf, steps, max_var=len(variables))
         detail = rup.reason
     except (TypeError, ValueError) as exc:
         rup = None
@@ -295,7 +301,8 @@ def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[
 
 
 def _frac(text: str) -> Fraction | None:
+    """The exact value of a stated ``p_coll`` (the limits of ``muexact.rationals``), or None."""
     try:
-        return Fraction(text.strip())
+        return rationals.parse_rational(text)
     except (ValueError, ZeroDivisionError):
         return None

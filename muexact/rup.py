@@ -9,6 +9,7 @@ honouring them can never make a wrong proof pass. Propagation uses two watched l
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -26,31 +27,80 @@ class RupResult:
     reason: str = ""
 
 
-def _parse_step(step: Step) -> tuple[bool, list[int]]:
-    """``(is_deletion, literals)`` of one proof step (text or a list of ints)."""
+class _Beyond(ValueError):
+    """A proof literal naming a variable above the bound the check was given."""
+
+
+_LITERAL = re.compile(r"-?[0-9]+")
+
+
+def _show_step(step: Step) -> str:
+    text = repr(step) if not isinstance(step, str) or len(step) <= 60 else repr(step[:57]) + "..."
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _literal(token: str, step: Step, max_var: int | None) -> int:
+    """One text literal, ASCII digits only; beyond ``max_var`` is _Beyond before any int()."""
+    if not _LITERAL.fullmatch(token):
+        raise ValueError(f"proof step {_show_step(step)} has a token that is not an integer")
+    if max_var is not None and len(token.lstrip("-")) > len(str(max_var)):
+        shown = token if len(token) <= 24 else f"{token[:20]}... ({len(token)} characters)"
+        raise _Beyond(f"literal {shown} names a variable beyond the {max_var} variables")
+    return int(token)
+
+
+def _parse_step(step: Step, max_var: int | None = None) -> tuple[bool, list[int]]:
+    """``(is_deletion, literals)`` of one proof step (text or a list of ints).
+
+    With ``max_var``, a literal whose variable exceeds it raises _Beyond (a ValueError).
+    """
     if isinstance(step, str):
         toks = step.split()
         dele = bool(toks) and toks[0] == "d"
         if dele:
             toks = toks[1:]
         if not toks or toks[-1] != "0":
-            raise ValueError(f"proof step {step!r} does not end with 0")
-        lits = [int(t) for t in toks[:-1]]
+            raise ValueError(f"proof step {_show_step(step)} does not end with 0")
+        lits = [_literal(t, step, max_var) for t in toks[:-1]]
     elif isinstance(step, tuple) and len(step) == 2 and isinstance(step[0], bool):
         dele = step[0]
-        lits = [int(t) for t in step[1]]
+        lits = [_int_literal(t) for t in step[1]]
     else:
         dele = False
-        lits = [int(t) for t in step]
+        lits = [_int_literal(t) for t in step]
     if any(v == 0 for v in lits):
-        raise ValueError(f"proof step {step!r} has a 0 inside")
+        raise ValueError(f"proof step {_show_step(step)} has a 0 inside")
+    if max_var is not None:
+        for v in lits:
+            if abs(v) > max_var:
+                raise _Beyond(f"literal {_brief_int(v)} names a variable beyond the {max_var} "
+                              "variables")
     return dele, lits
+
+
+def _int_literal(value: object) -> int:
+    """A literal given as a Python int (bools and other types are not literals)."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"proof literal {value!r:.40} is not an integer")
+    return int(value)
+
+
+def _brief_int(v: int) -> str:
+    if abs(v).bit_length() <= 200:
+        return str(v)
+    return f"of about {int(abs(v).bit_length() * 0.30103) + 1} digits"
+
+
+#: Continuation bits of the longest accepted binary literal code (9 bytes, 63 bits).
+_MAX_SHIFT = 56
 
 
 def parse_binary_drup(data: bytes) -> list[tuple[bool, list[int]]]:
     """Decode a binary DRUP/DRAT proof (``a``/``d``, varint literals ``2v + sign``, ``0`` ends).
 
-    This is the format CaDiCaL writes; only a clause's terminator is a zero byte.
+    This is the format CaDiCaL writes; only a clause's terminator is a zero byte. A literal code
+    longer than 9 bytes (a variable above 2^62) is refused: no solver writes one, and decoding
+    ever longer runs of continuation bytes would cost time quadratic in their length.
 
     >>> parse_binary_drup(bytes([97, 2, 5, 0, 100, 2, 0]))
     [(False, [1, -2]), (True, [1])]
@@ -68,6 +118,8 @@ def parse_binary_drup(data: bytes) -> list[tuple[bool, list[int]]]:
             value |= (byte & 0x7F) << shift
             if byte & 0x80:
                 shift += 7
+                if shift > _MAX_SHIFT:
+                    raise ValueError("binary proof literal code longer than 9 bytes")
                 continue
             if value < 2:
                 raise ValueError(f"binary proof literal code {value} is not a literal")
@@ -231,24 +283,39 @@ class _Db:
 
 
 def check_refutation(
-    clauses: Sequence[Sequence[int]], proof: Iterable[Step], num_vars: int = 0
+    clauses: Sequence[Sequence[int]], proof: Iterable[Step], num_vars: int = 0,
+    *, max_var: int | None = None,
 ) -> RupResult:
     """Check that ``proof`` (DRUP steps) refutes ``clauses`` by reverse unit propagation.
+
+    With ``max_var`` (a certificate's variable count), a clause or proof literal whose variable
+    exceeds it makes the proof invalid at once, before anything is allocated for it; without
+    it the variable table grows to the largest literal seen.
 
     >>> cnf = [[1, 2], [-1, 2], [1, -2], [-1, -2]]
     >>> check_refutation(cnf, ["1 0", "0"]).valid
     True
     >>> check_refutation([[1, 2], [-1, 2]], ["0"]).valid
     False
+    >>> check_refutation(cnf, ["300000000 0", "0"], max_var=2).reason
+    'step 0: literal 300000000 names a variable beyond the 2 variables'
     """
+    if max_var is not None:
+        if isinstance(max_var, bool) or not isinstance(max_var, int) or max_var < 0:
+            raise ValueError(f"max_var must be a non-negative int, got {max_var!r:.40}")
+        num_vars = max(num_vars, max_var)
     db = _Db(num_vars)
-    for c in clauses:
-        db.add([int(v) for v in c])
+    for k, c in enumerate(clauses):
+        lits = [int(v) for v in c]
+        if max_var is not None and any(abs(v) > max_var for v in lits):
+            return RupResult(False, 0, 0, f"clause {k} names a variable beyond the {max_var} "
+                                          "variables")
+        db.add(lits)
     checked = 0
     deletions = 0
     for k, step in enumerate(proof):
         try:
-            dele, lits = _parse_step(step)
+            dele, lits = _parse_step(step, max_var)
         except ValueError as exc:
             return RupResult(False, checked, deletions, f"step {k}: {exc}")
         if dele:

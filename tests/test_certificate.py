@@ -179,3 +179,161 @@ def test_tampering_random_infeasible_certificates(problem: GridProblem) -> None:
             bad = copy.deepcopy(cert)
             bad["clauses"][k]["p_coll"] = str(F(c["p_coll"]) / 2)
             assert not _valid(problem, _with_cert(sol, bad))
+
+
+# ----------------------------------------------------------- tiny tampered certificates (issue 9)
+def _text_steps(cert: dict[str, Any]) -> list[str]:
+    """The certificate's binary proof written as DRUP text steps (decoded independently)."""
+    raw = base64.b64decode(cert["proof"]["base64"])
+    steps = []
+    for chunk in raw.split(b"\x00")[:-1]:
+        lits, value, shift = [], 0, 0
+        for byte in chunk[1:]:
+            value |= (byte & 0x7F) << shift
+            shift += 7
+            if not byte & 0x80:
+                lits.append(-(value >> 1) if value & 1 else value >> 1)
+                value = shift = 0
+        steps.append(("d " if chunk[:1] == b"d" else "") + " ".join(map(str, [*lits, 0])))
+    return steps
+
+
+def _varint(n: int) -> bytes:
+    out = bytearray()
+    while True:
+        low, n = n & 0x7F, n >> 7
+        out.append(low | (0x80 if n else 0))
+        if not n:
+            return bytes(out)
+
+
+def test_text_proof_decoded_from_the_binary_one_is_valid(unsat: tuple[GridProblem, Solution]) -> None:
+    prob, sol = unsat
+    assert sol.certificate is not None
+    good = copy.deepcopy(sol.certificate)
+    good["proof"] = {"format": "drup", "steps": _text_steps(sol.certificate)}
+    assert _valid(prob, _with_cert(sol, good))
+
+
+@pytest.mark.parametrize("first", [
+    "300000000 0",                     # the issue's 7 GB step
+    "-300000000 1 0",
+    "9" * 5000 + " 0",                 # longer than Python's int() accepts
+    "NEXT 0",                          # one above the certificate's variables
+])
+def test_a_literal_beyond_the_certificate_variables_makes_the_proof_invalid(
+    unsat: tuple[GridProblem, Solution], first: str
+) -> None:
+    prob, sol = unsat
+    assert sol.certificate is not None
+    nv = len(sol.certificate["variables"])
+    assert nv == 4  # two maps of two scenarios
+    bad = copy.deepcopy(sol.certificate)
+    first = first.replace("NEXT", str(nv + 1))
+    bad["proof"] = {"format": "drup", "steps": [first, *_text_steps(sol.certificate)]}
+    report = check_solution(prob, _with_cert(sol, bad))
+    assert not report.valid
+    rup = next(c for c in report.claims if c.claim.startswith("the DRUP proof"))
+    assert not rup.holds and f"beyond the {nv} variables" in rup.detail
+    assert len(rup.detail) < 200  # a 5000-digit literal is not echoed
+
+
+@pytest.mark.parametrize("lit", [5, 300_000_000, 2**61])
+def test_a_binary_literal_beyond_the_variables_makes_the_proof_invalid(
+    unsat: tuple[GridProblem, Solution], lit: int
+) -> None:
+    prob, sol = unsat
+    cert = sol.certificate
+    assert cert is not None
+    raw = base64.b64decode(cert["proof"]["base64"])
+    bad = copy.deepcopy(cert)
+    bad["proof"]["base64"] = base64.b64encode(b"a" + _varint(2 * lit) + b"\x00" + raw).decode()
+    report = check_solution(prob, _with_cert(sol, bad))
+    assert not report.valid
+    assert any("beyond the 4 variables" in c.detail for c in report.claims if not c.holds)
+
+
+def test_an_endless_binary_literal_is_refused(unsat: tuple[GridProblem, Solution]) -> None:
+    prob, sol = unsat
+    bad = copy.deepcopy(sol.certificate)
+    assert bad is not None
+    bad["proof"]["base64"] = base64.b64encode(b"a" + b"\xff" * 200_000 + b"\x01\x00").decode()
+    report = check_solution(prob, _with_cert(sol, bad))
+    assert not report.valid and not report.claims[0].holds  # not a binary DRUP proof
+
+
+@pytest.mark.parametrize("steps", [
+    ["-0 0", "0"], ["0 0"], ["d 0", "0"], ["1_0 0", "0"], ["+1 0", "0"], ["1e3 0", "0"],
+    [[True, 2]], [[1.5]], [{"a": 1}], [[[1]]], [None], ["\u0661 0", "0"],
+])
+def test_weird_proof_steps_fail_without_crashing(
+    unsat: tuple[GridProblem, Solution], steps: list[Any]
+) -> None:
+    prob, sol = unsat
+    bad = copy.deepcopy(sol.certificate)
+    assert bad is not None
+    bad["proof"] = {"format": "drup", "steps": steps}
+    assert not _valid(prob, _with_cert(sol, bad))
+
+
+@pytest.mark.parametrize("stated", ["1e999999999", "1e-999999999", "1/0", "9" * 300_000, "-1",
+                                    "0", "1e10000"])
+def test_absurd_stated_risk_is_refused_quickly(
+    unsat: tuple[GridProblem, Solution], stated: str
+) -> None:
+    prob, sol = unsat
+    bad = copy.deepcopy(sol.certificate)
+    assert bad is not None
+    risk = next(c for c in bad["clauses"] if c["kind"] == "risk")
+    risk["p_coll"] = stated
+    report = check_solution(prob, _with_cert(sol, bad))
+    assert not report.valid
+    failed = [c for c in report.claims if not c.holds]
+    assert any("recomputed" in c.detail for c in failed)
+    assert all(len(c.detail) < 300 for c in failed)
+
+
+def _cli_check(tmp_path: Any, prob: GridProblem, sol_doc: dict[str, Any] | str,
+               capsys: Any) -> tuple[int, str, str]:
+    from muexact import jsonio
+    from muexact.cli import main
+    from muexact.gridio import dump_grid
+
+    inst, out = tmp_path / "inst.json", tmp_path / "sol.json"
+    dump_grid(prob, inst)
+    out.write_text(sol_doc if isinstance(sol_doc, str) else jsonio.dumps(sol_doc))
+    code = main(["check", str(inst), str(out)])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_check_command_on_tampered_certificates(
+    unsat: tuple[GridProblem, Solution], tmp_path: Any, capsys: Any
+) -> None:
+    prob, sol = unsat
+    doc = sol.to_json()
+    code, out, err = _cli_check(tmp_path, prob, doc, capsys)
+    assert (code, err) == (0, "") and out.endswith("valid\n")
+    for edit in (
+        lambda d: next(c for c in d["certificate"]["clauses"] if c["kind"] == "risk").update(
+            p_coll="1e999999999"),
+        lambda d: d["certificate"].update(proof={"format": "drup", "steps": ["300000000 0"]}),
+        lambda d: d["certificate"].update(proof={"format": "drup", "steps": ["-1" * 3000 + " 0"]}),
+    ):
+        bad = copy.deepcopy(doc)
+        edit(bad)
+        code, out, err = _cli_check(tmp_path, prob, bad, capsys)
+        assert (code, err) == (1, "") and out.endswith("INVALID\n")
+    # unreadable, not a false claim: a JSON integer literal beyond the limit is exit 2, one line
+    text = jsonio_dumps_with_long_literal(doc)
+    code, out, err = _cli_check(tmp_path, prob, text, capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1 and "digits" in err
+
+
+def jsonio_dumps_with_long_literal(doc: dict[str, Any]) -> str:
+    """``doc`` as JSON with a 5000-digit integer literal as a proof literal."""
+    from muexact import jsonio
+
+    bad = copy.deepcopy(doc)
+    bad["certificate"]["proof"] = {"format": "drup", "steps": [["@"], "0"]}
+    return jsonio.dumps(bad).replace('["@"]', "[" + "7" * 5000 + "]")

@@ -93,3 +93,38 @@ def test_soundness_on_random_formulas(clauses: list[list[int]], lemmas: list[lis
         assert not _satisfiable(clauses)
     if not _satisfiable(clauses):
         assert check_refutation(clauses, _proof("cadical195", clauses)).valid
+
+
+def test_literals_beyond_max_var_make_the_proof_invalid() -> None:
+    cnf = [[1, 2], [-1, 2], [1, -2], [-1, -2]]
+    assert check_refutation(cnf, ["1 0", "0"], max_var=2).valid
+    for bad in (["3 0", "1 0", "0"], ["300000000 0"], ["d -3 0", "1 0", "0"], [[10**30], "0"],
+                ["9" * 10_000 + " 0"]):
+        res = check_refutation(cnf, bad, max_var=2)
+        assert not res.valid and "beyond the 2 variables" in res.reason, bad
+        assert len(res.reason) < 120
+    res = check_refutation([[1, 2], [3]], ["0"], max_var=2)
+    assert not res.valid and "clause 1" in res.reason
+    # without a bound the table grows as before
+    assert check_refutation([[3], [-3]], ["0"]).valid
+
+
+def test_non_integer_tokens_are_unreadable_steps() -> None:
+    cnf = [[1], [-1]]
+    assert check_refutation(cnf, ["0"]).valid
+    for tok in ("1_0", "+1", "1e3", "0x1", "\u0661", "1.0"):
+        res = check_refutation(cnf, [f"{tok} 0", "0"])
+        assert not res.valid and "not an integer" in res.reason, tok
+    for step in ([True], [1.0], ["1"]):
+        assert not check_refutation(cnf, [step, "0"]).valid
+
+
+def test_binary_literal_codes_are_bounded() -> None:
+    from muexact.rup import parse_binary_drup
+
+    nine = bytes([0xFF] * 8 + [0x7F])  # 63 bits: accepted
+    assert parse_binary_drup(b"a" + nine + b"\x00")[0][1][0] == -(2**62 - 1)
+    with pytest.raises(ValueError, match="longer than 9 bytes"):
+        parse_binary_drup(b"a" + b"\xff" * 9 + b"\x01\x00")
+    with pytest.raises(ValueError, match="longer than 9 bytes"):
+        parse_binary_drup(b"a" + b"\x80" * 1_000_000 + b"\x02\x00")
