@@ -207,7 +207,9 @@ def _varint(n: int) -> bytes:
             return bytes(out)
 
 
-def test_text_proof_decoded_from_the_binary_one_is_valid(unsat: tuple[GridProblem, Solution]) -> None:
+def test_text_proof_decoded_from_the_binary_one_is_valid(
+    unsat: tuple[GridProblem, Solution],
+) -> None:
     prob, sol = unsat
     assert sol.certificate is not None
     good = copy.deepcopy(sol.certificate)
