@@ -55,14 +55,39 @@ def _options(args: argparse.Namespace) -> dict[str, Any]:
     return given
 
 
+#: parameter names of the library -> the flags a user of ``muexact oc`` typed
+_FLAGS = {
+    "p_max": "--p-max", "true_p": "--true-p", "half_width": "--half-width", "alpha": "--alpha",
+    "beta": "--beta", "max_samples": "--max-samples", "step": "--step",
+    "first_step": "--first-step", "initial_samples": "--initial-samples",
+    "conservative": "--conservative", "region": "--region", "power_fraction": "--power-fraction",
+    "p0 = p_max + half_width": "--half-width (p0 = p_max + half_width)",
+    "p1 = p_max - half_width": "--half-width (p1 = p_max - half_width)",
+    "p0": "--half-width (p0)", "p1": "--half-width (p1)",
+}
+
+
 def run(args: argparse.Namespace) -> int:
+    """Run ``muexact oc``; a bad parameter is reported under the flag that gave it."""
+    from muexact.errors import ParameterError
+
+    try:
+        return _run(args)
+    except ParameterError as exc:
+        flag = _FLAGS.get(exc.where)
+        if flag is None:
+            raise
+        raise ParameterError(flag, exc.problem) from None
+
+
+def _run(args: argparse.Namespace) -> int:
     from muexact import jsonio
-    from muexact.sequential.config import as_fraction
+    from muexact.sequential.config import as_fraction, check_exact_size
     from muexact.sequential.oc import operating_characteristic
     from muexact.sequential.table import decision_table
 
     options = _options(args)
-    true_p = as_fraction(args.true_p, "--true-p")
+    true_p = check_exact_size(as_fraction(args.true_p, "true_p"), "true_p")  # before any work
     extra: dict[str, Any] = {}
     if args.test == "designed":
         from muexact.sequential.designed import design
@@ -108,13 +133,15 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(jsonio.dumps_pretty(result))
         return 0
     out = sys.stdout
-    out.write(f"test {args.test}, p_max = {cfg.p_max}, true p = {true_p}\n")
+    brief = jsonio.brief
+    out.write(f"test {args.test}, p_max = {brief(cfg.p_max)}, true p = {brief(true_p)}\n")
     if hasattr(cfg, "p0"):
-        out.write(f"  p0 = {cfg.p0}, p1 = {cfg.p1}, alpha = {cfg.alpha}, N_max = "
+        out.write(f"  p0 = {brief(cfg.p0)}, p1 = {brief(cfg.p1)}, alpha = {brief(cfg.alpha)}, "
+                  f"N_max = "
                   f"{cfg.max_samples}, step = {cfg.step}, check points {table.checkpoints[0]}"
                   f"..{table.checkpoints[-1]}\n")
     else:
-        out.write(f"  alpha = {cfg.alpha}, z = {cfg.z}, N_max = {cfg.max_samples}, step = "
+        out.write(f"  alpha = {brief(cfg.alpha)}, z = {cfg.z}, N_max = {cfg.max_samples}, step = "
                   f"{cfg.step}, first batch {cfg.initial_samples}\n")
     out.write(f"P(safe)          = {float(oc.p_safe):.12g}\n")
     out.write(f"E[samples]       = {float(oc.expected_samples):.10g}\n")

@@ -61,12 +61,13 @@ def _as_int(value: Any, name: str) -> int:
 
 def _open_unit(value: Fraction, name: str) -> None:
     if not 0 < value < 1:
-        raise ParameterError(name, f"must lie strictly between 0 and 1, got {value}")
+        raise ParameterError(name, f"must lie strictly between 0 and 1, got {jsonio.brief(value)}")
 
 
 def _error_rate(value: Fraction, name: str) -> None:
     if not 0 < value < Fraction(1, 2):
-        raise ParameterError(name, f"must lie strictly between 0 and 1/2, got {value}")
+        raise ParameterError(name, f"must lie strictly between 0 and 1/2, got "
+                                   f"{jsonio.brief(value)}")
 
 
 #: Largest N_max accepted: a decision table holds about N_max^2 / (2 step) verdicts, and the
@@ -84,31 +85,128 @@ def _positive_int(value: int, name: str) -> None:
         raise ParameterError(name, f"must be a positive integer, got {value}")
 
 
-def ceil_log_ratio(num: Fraction, den: Fraction) -> int:
-    """``ceil(log(num) / log(den))`` decided exactly (ties resolved by exact integer powers).
+#: Most decimal digits in the numerator or denominator of an exact probability or rate of a
+#: sequential test (``p_max``, ``half_width``, ``alpha``, ``beta``, the true ``p`` of an exact
+#: OC). The exact OC and the exact verdicts raise such numbers to powers up to ``N_max``, so a
+#: 1 000-digit ``p`` means 300 000-digit integers; 200 digits keep every command within seconds
+#: and still allow ``p_max = 1e-199`` (see docs/sprt.md, "Limits").
+MAX_EXACT_DIGITS = 200
 
-    >>> ceil_log_ratio(Fraction(1, 8), Fraction(1, 2))
-    3
+
+def check_exact_size(value: Fraction, name: str) -> Fraction:
+    """``value`` if its numerator and denominator have at most MAX_EXACT_DIGITS digits.
+
+    >>> try:
+    ...     check_exact_size(Fraction(1, 10**300), "p_max")
+    ... except ParameterError as exc:
+    ...     print(exc.problem[-65:])
+    has more digits than the 200 exact tests allow; give fewer digits
     """
-    if num <= 0 or den <= 0 or den == 1:
-        raise ParameterError("log ratio", f"undefined for {num} and {den}")
-    with localcontext() as ctx:
-        ctx.prec = 60
-        x = (Decimal(num.numerator).ln() - Decimal(num.denominator).ln()) / (
-            Decimal(den.numerator).ln() - Decimal(den.denominator).ln()
-        )
-        r = int(x.to_integral_value())
-        if abs(x - r) < Decimal(10) ** -40:
-            if r >= 0 and den**r == num or r < 0 and (1 / den) ** (-r) == num:
-                return r
-        return math.ceil(x)
+    limit = 10**MAX_EXACT_DIGITS
+    if abs(value.numerator) >= limit or value.denominator >= limit:
+        raise ParameterError(name, f"{jsonio.brief(value)} has more digits than the "
+                                   f"{MAX_EXACT_DIGITS} exact tests allow; give fewer digits")
+    return value
+
+
+#: Digits beyond the wanted ones carried by the logarithm helpers below.
+_GUARD = 20
+
+#: Most digits a logarithm helper works with before it gives up on a near tie.
+_MAX_PREC = 40_000
 
 
 def ln_decimal(x: Fraction, prec: int = 60) -> Decimal:
-    """``ln(x)`` to ``prec`` significant digits (correctly rounded pieces, ``decimal`` module)."""
+    """``ln(x)`` for rational ``x > 0`` to ``prec`` significant digits, even when ``x`` is near 1.
+
+    ``ln(num) - ln(den)`` would cancel to nothing for ``x = 1 - 10^-100`` at 60 digits; close to
+    1 the series of ``2 atanh((x-1)/(x+1))`` is used instead (its terms shrink by ``10^-6`` or
+    faster there).
+
+    >>> float(ln_decimal(1 - Fraction(1, 10**100)) * 10**100)
+    -1.0
+    """
+    if x <= 0:
+        raise ParameterError("log", f"undefined for {jsonio.brief(x)}")
+    num, den = x.numerator, x.denominator
+    with localcontext() as ctx:
+        ctx.prec = prec + _GUARD
+        if abs(num - den) * 1000 >= den:  # |x - 1| >= 1/1000: at most 3 digits cancel
+            return +(Decimal(num) / Decimal(den)).ln()
+        t = Decimal(num - den) / Decimal(num + den)
+        t2 = t * t
+        term, total, k = t, t, 1
+        tiny = abs(t).scaleb(-(prec + _GUARD))
+        while abs(term) > tiny:
+            term *= t2
+            k += 2
+            total += term / k
+        result = 2 * total
     with localcontext() as ctx:
         ctx.prec = prec
-        return Decimal(x.numerator).ln() - Decimal(x.denominator).ln()
+        return +result
+
+
+def _ceil_exact(value: Callable[[int], Decimal], is_integer: Callable[[int], bool]) -> int:
+    """``ceil(v)`` of a real ``v`` given by ``value(prec)`` (``prec`` correct digits, relative).
+
+    ``is_integer(r)`` says exactly whether ``v == r``; precision grows until ``v`` is clear of
+    the nearest integer or proved equal to it.
+    """
+    prec = 60
+    while True:
+        x = value(prec)
+        mag = max(x.adjusted(), 0)  # digits before the point, less one
+        if mag + 30 > prec:  # not even the integer part is known yet
+            prec = mag + 60
+            continue
+        r = int(x.to_integral_value())
+        err = Decimal(10) ** (mag - prec + 5)  # generous bound on the error of x
+        if abs(x - r) > err:
+            return math.ceil(x)
+        if is_integer(r):
+            return r
+        if prec > _MAX_PREC:
+            raise ParameterError("log ratio", "too close to an integer to decide; give other "
+                                              "settings")
+        prec *= 2
+
+
+def _height_bits(x: Fraction) -> int:
+    return max(abs(x.numerator), x.denominator).bit_length()
+
+
+def ceil_log_ratio(num: Fraction, den: Fraction) -> int:
+    """``ceil(log(num) / log(den))`` decided exactly (ties resolved by exact integer powers).
+
+    Precision grows with the size of the answer (``log(1/2)/log(1 - 10^-100)`` is about
+    ``7e99``); a tie ``num == den**r`` is tested only when the sizes of ``num`` and ``den`` allow
+    it, so no huge power is ever built.
+
+    >>> ceil_log_ratio(Fraction(1, 8), Fraction(1, 2))
+    3
+    >>> r0 = (1 - Fraction(1, 2 * 10**100)) / (1 - Fraction(3, 2 * 10**100))
+    >>> str(ceil_log_ratio(Fraction(16), r0))[:30], len(str(ceil_log_ratio(Fraction(16), r0)))
+    ('277258872223978123766892848583', 101)
+    """
+    if num <= 0 or den <= 0 or den == 1:
+        raise ParameterError("log ratio", f"undefined for {jsonio.brief(num)} and "
+                                          f"{jsonio.brief(den)}")
+
+    def value(prec: int) -> Decimal:
+        with localcontext() as ctx:
+            ctx.prec = prec + _GUARD
+            return ln_decimal(num, prec + _GUARD) / ln_decimal(den, prec + _GUARD)
+
+    def tie(r: int) -> bool:
+        if r == 0:
+            return num == 1
+        # |numerator| and denominator of den**r are those of den to the |r| (coprime powers)
+        if abs(r) * (_height_bits(den) - 1) > _height_bits(num):
+            return False
+        return den**r == num if r > 0 else (1 / den) ** (-r) == num
+
+    return _ceil_exact(value, tie)
 
 
 def ceil_ln_over(x: Fraction, p: Fraction) -> int:
@@ -118,10 +216,15 @@ def ceil_ln_over(x: Fraction, p: Fraction) -> int:
     300
     """
     if x <= 0 or x == 1 or p <= 0:
-        raise ParameterError("log bound", f"undefined for {x} and {p}")
-    with localcontext() as ctx:
-        ctx.prec = 60
-        return math.ceil(ln_decimal(x) * p.denominator / p.numerator)
+        raise ParameterError("log bound", f"undefined for {jsonio.brief(x)} and "
+                                          f"{jsonio.brief(p)}")
+
+    def value(prec: int) -> Decimal:
+        with localcontext() as ctx:
+            ctx.prec = prec + _GUARD
+            return ln_decimal(x, prec + _GUARD) * p.denominator / p.numerator
+
+    return _ceil_exact(value, lambda r: False)
 
 
 @dataclass(frozen=True)
@@ -144,6 +247,7 @@ def defaults(p_max: Number) -> PaperSettings:
     """
     p = as_fraction(p_max, "p_max")
     _open_unit(p, "p_max")
+    check_exact_size(p, "p_max")
     if p <= Fraction(1, 100):
         return PaperSettings(p, p / 2, PAPER_ALPHA, PAPER_BETA, 300, PAPER_STEP)
     return PaperSettings(p, Fraction(1, 100), PAPER_ALPHA, PAPER_BETA, 250, PAPER_STEP)
@@ -238,7 +342,10 @@ def sprt_config(
     n_max = d.max_samples if max_samples is None else _as_int(max_samples, "max_samples")
     st = d.step if step is None else _as_int(step, "step")
     if hw <= 0:
-        raise ParameterError("half_width", f"must be positive, got {hw}")
+        raise ParameterError("half_width", f"must be positive, got {jsonio.brief(hw)}")
+    check_exact_size(hw, "half_width")
+    check_exact_size(a, "alpha")
+    check_exact_size(b, "beta")
     _open_unit(d.p_max + hw, "p0 = p_max + half_width")
     _open_unit(d.p_max - hw, "p1 = p_max - half_width")
     _error_rate(a, "alpha")
@@ -259,7 +366,8 @@ def sprt_config(
         _positive_int(fs, "first_step")
     if n_max < fs:
         raise ParameterError(
-            "max_samples", f"N_max = {n_max} is below the first step ({fs} samples)"
+            "max_samples", f"N_max = {n_max} is below the first step ({jsonio.brief(fs)} "
+                           "samples)"
         )
     return SPRTConfig(d.p_max, hw, a, b, n_max, st, fs, conservative)
 
@@ -308,6 +416,7 @@ def ztest_config(
     d = defaults(p_max)
     a = d.alpha if alpha is None else as_fraction(alpha, "alpha")
     _error_rate(a, "alpha")
+    check_exact_size(a, "alpha")
     n_max = d.max_samples if max_samples is None else _as_int(max_samples, "max_samples")
     st = d.step if step is None else _as_int(step, "step")
     _positive_int(st, "step")
@@ -331,7 +440,8 @@ def ztest_config(
         _positive_int(init, "initial_samples")
     if n_max < init:
         raise ParameterError(
-            "max_samples", f"N_max = {n_max} is below the first step ({init} samples)"
+            "max_samples", f"N_max = {n_max} is below the first step ({jsonio.brief(init)} "
+                           "samples)"
         )
     return ZTestConfig(d.p_max, a, n_max, st, init, zq)
 

@@ -36,7 +36,7 @@ from muexact.sequential.config import (
     checkpoints_from,
     defaults,
 )
-from muexact.sequential.oc import operating_characteristic
+from muexact.sequential.oc import operating_characteristic, over_power
 from muexact.sequential.table import SAFE, UNSAFE, DecisionTable
 
 
@@ -153,11 +153,10 @@ def most_powerful_fixed(n: int, p0: Fraction, p1: Fraction, alpha: Fraction) -> 
 
 def _binom_cdf_exact(n: int, p: Fraction) -> list[Fraction]:
     a, b = p.numerator, p.denominator
-    den = b**n
     acc, out = 0, []
     for j in range(n + 1):
         acc += math.comb(n, j) * a**j * (b - a) ** (n - j)
-        out.append(Fraction(acc, den))
+        out.append(over_power(acc, b, n))
     return out
 
 
@@ -481,7 +480,10 @@ def _design(p_max: Any, **options: Any) -> DesignedTest:
     order.append(fixed)
     for acc_raw, rej in order:
         acc = _canonical(acc_raw)
-        table = table_from_boundaries(cfg.checkpoints, acc, rej, cfg)
+        try:
+            table = table_from_boundaries(cfg.checkpoints, acc, rej, cfg)
+        except ParameterError:  # float search near underflow (p_max < 1e-16) can cross s and u
+            continue
         t1 = operating_characteristic(table, cfg.p0).p_safe
         pw = operating_characteristic(table, cfg.p1).p_safe
         if t1 <= cfg.alpha and pw >= target:

@@ -17,6 +17,7 @@ import numpy as np
 
 from muexact import jsonio
 from muexact.errors import ParameterError
+from muexact.sequential.config import check_exact_size
 from muexact.sequential.table import SAFE, UNSAFE, DecisionTable
 
 
@@ -54,12 +55,52 @@ def _true_p(p: Any) -> Fraction | float:
         try:
             value = jsonio.rational(p)
         except (ValueError, ZeroDivisionError):
-            raise ParameterError("true_p", f"{p!r} is not a number") from None
+            raise ParameterError("true_p", f"{jsonio.brief(p)} is not a number") from None
     else:
         raise ParameterError("true_p", f"expected a probability, got {type(p).__name__}")
     if not 0 <= value <= 1:
-        raise ParameterError("true_p", f"must lie in [0, 1], got {value}")
+        raise ParameterError("true_p", f"must lie in [0, 1], got {jsonio.brief(value)}")
+    check_exact_size(value, "true_p")
     return value
+
+
+def over_power(num: int, base: int, exponent: int) -> Fraction:
+    """``Fraction(num, base**exponent)``, reduced without a gcd of two huge integers.
+
+    The exact OC's probabilities all have the denominator ``b^n`` of ``p = a/b``; their common
+    factors with it are found by gcds with ``b`` alone (cheap), and the reduced pair is coprime
+    by construction, so it is not normalised again.
+
+    >>> over_power(12, 10, 3), over_power(0, 7, 5), over_power(2**40, 2, 20)
+    (Fraction(3, 250), Fraction(0, 1), Fraction(1048576, 1))
+    """
+    if num == 0:
+        return Fraction(0)
+    if base == 1 or exponent == 0:
+        return Fraction(num)
+    taken = 1  # the part of base**exponent divided out of num so far
+    rounds = 0
+    while rounds < exponent:
+        g = math.gcd(num, base)  # each round takes at most one base's worth of each prime
+        if g == 1:
+            break
+        num //= g
+        taken *= g
+        rounds += 1
+    # per prime q of base, taken holds min(v_q(num), exponent * v_q(base)) factors of q: the gcd
+    return _coprime(num, base**exponent // taken)
+
+
+def _coprime(num: int, den: int) -> Fraction:
+    """A Fraction from a coprime pair with ``den > 0``, skipping the (costly) normalisation."""
+    make = getattr(Fraction, "_from_coprime_ints", None)  # Python 3.12+
+    if make is not None:
+        result: Fraction = make(num, den)
+        return result
+    try:
+        return Fraction(num, den, _normalize=False)  # type: ignore[call-arg]  # Python <= 3.11
+    except TypeError:  # pragma: no cover - neither private constructor: normalise
+        return Fraction(num, den)
 
 
 def operating_characteristic(table: DecisionTable, p: Any) -> OperatingCharacteristic:
@@ -118,45 +159,80 @@ def _oc_float(table: DecisionTable, p: float) -> OperatingCharacteristic:
 
 
 def _oc_exact(table: DecisionTable, p: Fraction) -> OperatingCharacteristic:
+    """The exact OC by counting: which (n, k) a run reaches does not depend on ``p``.
+
+    ``count[k]`` is the number of sample sequences of length ``n`` with ``k`` collisions and no
+    stop before ``n`` (small integers); each has probability ``a^k (b-a)^(n-k) / b^n``, so the
+    probabilities are polynomials in ``a`` and ``b - a`` evaluated once per check point.
+    """
     a, b = p.numerator, p.denominator
-    # live[k] * b**(-n) is the probability of k collisions in n samples with no stop so far
-    live: dict[int, int] = {0: 1}
+    c = b - a
+    count: dict[int, int] = {0: 1}
     prev = 0
-    weights: dict[int, list[int]] = {}
-    stops: list[Fraction] = []
-    safes: list[Fraction] = []
+    combs: dict[int, list[int]] = {}
+    stop_nums: list[int] = []
+    safe_nums: list[int] = []
     for n, row in zip(table.checkpoints, table.verdict, strict=True):
         m = n - prev
-        w = weights.get(m)
+        w = combs.get(m)
         if w is None:
-            w = weights[m] = [math.comb(m, j) * a**j * (b - a) ** (m - j) for j in range(m + 1)]
+            w = combs[m] = [math.comb(m, j) for j in range(m + 1)]
         nxt: dict[int, int] = {}
-        for k, x in live.items():
+        for k, x in count.items():
             for j, wj in enumerate(w):
-                if wj:
-                    nxt[k + j] = nxt.get(k + j, 0) + x * wj
+                nxt[k + j] = nxt.get(k + j, 0) + x * wj
         codes = row.tolist()
-        safe_num = unsafe_num = 0
-        live = {}
+        safe: dict[int, int] = {}
+        unsafe: dict[int, int] = {}
+        count = {}
         for k, x in nxt.items():
             v = codes[k]
             if v == SAFE:
-                safe_num += x
+                safe[k] = x
             elif v == UNSAFE:
-                unsafe_num += x
-            elif x:
-                live[k] = x
-        den = b**n
-        stops.append(Fraction(safe_num + unsafe_num, den))
-        safes.append(Fraction(safe_num, den))
+                unsafe[k] = x
+            else:
+                count[k] = x
+        safe_num = _homogeneous(safe, n, a, c)
+        stop_nums.append(safe_num + _homogeneous(unsafe, n, a, c))  # over b**n
+        safe_nums.append(safe_num)
         prev = n
-    p_safe = sum(safes, Fraction(0))
-    total = sum(stops, Fraction(0))
+    cps = table.checkpoints
+    stop_total = _over_common(stop_nums, cps, b)
+    safe_total = _over_common(safe_nums, cps, b)
     return OperatingCharacteristic(
-        p, p_safe, total - p_safe,
-        sum((c * s for c, s in zip(table.checkpoints, stops, strict=True)), Fraction(0)),
-        table.checkpoints, tuple(stops), tuple(safes),
+        p, safe_total, stop_total - safe_total,
+        _over_common([cp * x for cp, x in zip(cps, stop_nums, strict=True)], cps, b),
+        cps, tuple(over_power(x, b, n) for x, n in zip(stop_nums, cps, strict=True)),
+        tuple(over_power(x, b, n) for x, n in zip(safe_nums, cps, strict=True)),
     )
+
+
+def _over_common(nums: list[int], cps: tuple[int, ...], b: int) -> Fraction:
+    """``sum(nums[i] / b**cps[i])`` as one reduced Fraction (one sum of integers, one reduction)."""
+    last = max((i for i, x in enumerate(nums) if x), default=-1)
+    if last < 0:
+        return Fraction(0)
+    top = cps[last]
+    total = sum(x * b ** (top - n) for x, n in zip(nums[: last + 1], cps, strict=False))
+    return over_power(total, b, top)
+
+
+def _homogeneous(coeffs: dict[int, int], n: int, a: int, c: int) -> int:
+    """``sum(coeffs[k] * a**k * c**(n - k))`` by Horner's rule over the range of ``k``.
+
+    Each step multiplies by ``a`` or a power of ``c`` of one factor, never two large numbers,
+    so a 200-digit ``p`` costs little more than a short one.
+    """
+    if not coeffs:
+        return 0
+    lo, hi = min(coeffs), max(coeffs)
+    total = 0
+    c_pow = 1  # c ** (hi - k)
+    for k in range(hi, lo - 1, -1):
+        total = total * a + coeffs.get(k, 0) * c_pow
+        c_pow *= c
+    return total * a**lo * c ** (n - hi)
 
 
 def p_safe(table: DecisionTable, p: Any) -> Any:
