@@ -133,3 +133,11 @@ def test_running_the_designed_table_matches_its_oc() -> None:
         lo = beta_dist.ppf(level / 2, k, runs - k + 1) if k else 0.0
         hi = beta_dist.ppf(1 - level / 2, k + 1, runs - k) if k < runs else 1.0
         assert lo <= operating_characteristic(d.table, p).p_safe <= hi
+
+
+@pytest.mark.parametrize("p_max", ["1e-17", "1e-100"])
+def test_tiny_p_max_designs_without_crashing(p_max: str) -> None:
+    """Below float resolution the float search may cross boundaries; the exact check decides."""
+    t = design(p_max)
+    assert t.type_one <= t.config.alpha and t.power >= t.config.power_fraction * t.ceiling.power
+    assert t.table.is_threshold_shaped()

@@ -214,3 +214,69 @@ def test_cli_bad_parameters_exit_2(argv: list[str], capsys: pytest.CaptureFixtur
     assert main(["oc", *argv]) == 2
     err = capsys.readouterr().err
     assert err.startswith("muexact oc: error:") and err.count("\n") == 1
+
+
+# ------------------------------------------------------------ tiny probabilities (issue 9, item 8)
+@pytest.mark.parametrize(("argv", "flag"), [
+    (["--p-max", "1e-400", "--true-p", "0"], "--p-max"),
+    (["--p-max", "1e-9999", "--true-p", "0"], "--p-max"),
+    (["--p-max", "1e5000", "--true-p", "0"], "--p-max"),
+    (["--p-max", "0.1", "--true-p", "1e-1000"], "--true-p"),
+    (["--p-max", "0.1", "--true-p", "1e-9999"], "--true-p"),
+    (["--p-max", "0.1", "--true-p", "1e5000"], "--true-p"),
+    (["--test", "designed", "--p-max", "0.1", "--true-p", "1e-9999"], "--true-p"),
+    (["--p-max", "0.1", "--true-p", "0.1", "--half-width", "1e-300"], "--half-width"),
+    (["--p-max", "0.1", "--true-p", "0.1", "--alpha", "1e-300"], "--alpha"),
+    (["--p-max", "abc", "--true-p", "0.1"], "--p-max"),
+    (["--p-max", "0.1", "--true-p", "0.1", "--max-samples", "5"], "--max-samples"),
+])
+def test_cli_refuses_oversized_exact_numbers_naming_the_flag(
+    argv: list[str], flag: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["oc", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"muexact oc: error: {flag}") and err.count("\n") == 1
+    assert len(err) < 250
+
+
+def _p_safe_plain(table: DecisionTable, p: Fraction) -> Fraction:
+    """P(safe) by a plain Fraction DP over (n, k) (a reference written apart from the module)."""
+    dist = {0: Fraction(1)}
+    prev, safe = 0, Fraction(0)
+    for n, row in zip(table.checkpoints, table.verdict, strict=True):
+        for _ in range(n - prev):
+            step: dict[int, Fraction] = {}
+            for k, x in dist.items():
+                step[k] = step.get(k, Fraction(0)) + x * (1 - p)
+                step[k + 1] = step.get(k + 1, Fraction(0)) + x * p
+            dist = step
+        safe += sum((x for k, x in dist.items() if row[k] == 1), Fraction(0))
+        dist = {k: x for k, x in dist.items() if row[k] == 0}
+        prev = n
+    return safe
+
+
+@pytest.mark.parametrize("p", [Fraction(3, 7 * 10**49), Fraction(1, 3), Fraction(0), Fraction(1),
+                               Fraction(10**60 - 1, 10**61)])
+def test_exact_oc_with_long_p_matches_a_plain_dp(p: Fraction) -> None:
+    table = decision_table("sprt", "0.1", max_samples=60, step=7)
+    oc = operating_characteristic(table, p)
+    assert oc.p_safe == _p_safe_plain(table, p)
+    assert oc.p_safe + oc.p_unsafe == 1
+    assert sum(oc.stop_probability) == 1
+
+
+def test_tiny_p_max_works_exactly() -> None:
+    table = decision_table("sprt", "1e-100")
+    cfg = table.config
+    assert (cfg.p0, cfg.p1) == (Fraction(3, 2 * 10**100), Fraction(1, 2 * 10**100))
+    # one collision among the first samples is decisive (log(p1/p0) = log(1/3) per collision):
+    # A / log(1/3) = log(0.2/0.95) / log(1/3) = 1.418..., so 2 samples
+    assert cfg.first_step == 2
+    # all clean: the LLR gains about 1e-100 a sample and never reaches B within 300 samples
+    assert cfg.first_safe_checkpoint() is None
+    # so conservative I declares unsafe at the first check point: B is out of reach
+    oc = operating_characteristic(table, Fraction(0))
+    assert (oc.p_safe, oc.expected_samples) == (0, 2)
+    at = operating_characteristic(table, Fraction(1, 10**150))
+    assert (at.p_safe, at.p_unsafe, at.stop_probability[0]) == (0, 1, 1)

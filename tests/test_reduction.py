@@ -459,3 +459,20 @@ def test_demo_section(tmp_path: Path) -> None:
     assert path_to_assignment(problem, assignment_to_path(problem, [1, -2, 3])).dimacs() == \
         "v 1 -2 3 0"
     assert (tmp_path / "reduction-example.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_reduce_of_15000_variables_round_trips(tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    """p_max = 1 - (1/2)^15000 has 4516 digits below the bar (beyond Python's str() of ints)."""
+    from muexact.cli import main
+
+    n = 15_000
+    lines = [f"p cnf {n} {n}"] + [f"{v if v % 3 else -v} 0" for v in range(1, n + 1)]
+    (tmp_path / "f.cnf").write_text("\n".join(lines) + "\n")
+    assert main(["reduce", str(tmp_path / "f.cnf"), "-o", str(tmp_path / "f.json")]) == 0
+    out = capsys.readouterr().out
+    assert out.count("\n") == 1 and len(out) < 300 and "(4516 digits below the bar)" in out
+    prob = load_grid(tmp_path / "f.json")
+    assert prob.p_max == 1 - Fraction(1, 2**n)
+    assert (prob.width, prob.height, len(prob.maps)) == (1 + 6 * n + 2 * n + 2 * n, 3, n)
+    assert all(s.p == Fraction(1, 2) for m in prob.maps[:50] for s in m.scenarios)

@@ -8,7 +8,9 @@ DP's probability, with a Bonferroni-corrected level so the suite does not fail b
 
 from __future__ import annotations
 
+import math
 import zlib
+from decimal import Decimal, localcontext
 from fractions import Fraction
 
 import numpy as np
@@ -28,6 +30,7 @@ from muexact.sequential import (
     ztest,
     ztest_config,
 )
+from muexact.sequential.config import ceil_ln_over, ceil_log_ratio, ln_decimal
 
 # --- settings ------------------------------------------------------------------------------
 
@@ -229,3 +232,54 @@ def test_run_table_matches_the_sampler_run_by_run(test: str, p_max: str, options
         a = run(Bernoulli(p), np.random.default_rng(seed), p_max, **options)
         b = run_table(table, Bernoulli(p), np.random.default_rng(seed))
         assert (a.safe, a.samples, a.collisions) == (b.safe, b.samples, b.collisions)
+
+
+# ------------------------------------------------------ exact logarithms near 1 (issue 9, item 8)
+def _naive_ratio(num: Fraction, den: Fraction, prec: int = 3000) -> Decimal:
+    """log(num)/log(den) by the plain formula at a precision far beyond any test's need."""
+    with localcontext() as ctx:
+        ctx.prec = prec
+        ln = lambda x: Decimal(x.numerator).ln() - Decimal(x.denominator).ln()  # noqa: E731
+        return ln(num) / ln(den)
+
+
+@pytest.mark.parametrize("e", [1, 20, 100, 199])
+def test_ceil_log_ratio_near_one(e: int) -> None:
+    p1, p0 = Fraction(1, 2 * 10**e), Fraction(3, 2 * 10**e)
+    r0 = (1 - p1) / (1 - p0)
+    for num in (Fraction(16), Fraction(4, 19)):
+        assert ceil_log_ratio(num, r0) == math.ceil(_naive_ratio(num, r0))
+
+
+def test_ceil_log_ratio_ties_and_huge_exponents() -> None:
+    assert ceil_log_ratio(Fraction(1, 2**300), Fraction(1, 2)) == 300
+    assert ceil_log_ratio(Fraction(3**200, 7**200), Fraction(3, 7)) == 200
+    assert ceil_log_ratio(Fraction(7**200, 3**200), Fraction(3, 7)) == -200
+    assert ceil_log_ratio(Fraction(1), Fraction(3, 7)) == 0
+    # no huge power is built for a far-off tie candidate: 2 vs (1 + 10^-150)^r, r ~ 6.9e149
+    r = ceil_log_ratio(Fraction(2), 1 + Fraction(1, 10**150))
+    assert r == math.ceil(_naive_ratio(Fraction(2), 1 + Fraction(1, 10**150)))
+
+
+def test_ln_decimal_close_to_one() -> None:
+    x = 1 - Fraction(1, 10**100)
+    with localcontext() as ctx:
+        ctx.prec = 400
+        want = (Decimal(x.numerator).ln() - Decimal(x.denominator).ln())
+    got = ln_decimal(x, 60)
+    assert abs(got - want) <= abs(want) * Decimal(10) ** -58
+    with localcontext() as ctx:
+        ctx.prec = 300
+        assert ceil_ln_over(Fraction(20), Fraction(1, 10**100)) == math.ceil(
+            Decimal(20).ln() * 10**100)
+
+
+def test_tiny_p_max_configurations() -> None:
+    cfg = sprt_config("1e-150")
+    assert cfg.first_step == 2 and cfg.first_safe_checkpoint() is None
+    with pytest.raises(ParameterError, match="first step"):  # ceil(log 20 / 1e-150) samples
+        ztest_config("1e-150")
+    with pytest.raises(ParameterError, match="^p_max: .*give fewer digits"):
+        sprt_config("1e-200")
+    with pytest.raises(ParameterError, match="^beta: .*give fewer digits"):
+        sprt_config("0.1", beta=Fraction(1, 3**500))
