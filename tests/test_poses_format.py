@@ -147,7 +147,8 @@ def test_reader_names_the_file_and_the_pointer(tmp_path: Path) -> None:
     with pytest.raises(FormatError, match=r"p\.json: /format"):
         read_poses(f)
     f.write_text('{"poses": [[0, 0, ' + "9" * 400 + "]]}")
-    with pytest.raises(InputError, match=r"p\.json: /poses/0/2: 9+\.\.\.( \(400 digits\))? is beyond"):
+    with pytest.raises(InputError,
+                       match=r"p\.json: /poses/0/2: 9+\.\.\.( \(400 digits\))? is beyond"):
         read_poses(f)
 
 
