@@ -79,8 +79,10 @@ def loads(text: str, what: str = "input") -> Any:
                               f"column {exc.colno})") from None
     except RecursionError:
         raise FormatError("", f"{what} is nested too deeply") from None
-    except ValueError as exc:  # NaN/Infinity, or an integer literal beyond MAX_INT_DIGITS
-        raise FormatError("", f"{what} is not valid JSON here ({exc})") from None
+    except _TooLong as exc:
+        raise FormatError("", f"{what} is not valid JSON for muexact ({exc})") from None
+    except ValueError as exc:  # NaN/Infinity
+        raise FormatError("", f"{what} is not valid JSON ({exc})") from None
 
 
 def read_text(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES) -> str:

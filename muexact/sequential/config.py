@@ -42,13 +42,13 @@ def as_fraction(value: Any, name: str) -> Fraction:
     if isinstance(value, float):
         if not math.isfinite(value):
             raise ParameterError(name, f"{value!r} is not a finite number")
-        return Fraction(repr(value))
+        return jsonio.rational(repr(value))
     if isinstance(value, str):
         try:
             return jsonio.rational(value)
         except (ValueError, ZeroDivisionError):
             raise ParameterError(
-                name, f"{value!r} is not a number (use e.g. \"11/100\" or \"0.11\")"
+                name, f"{jsonio.brief(value)} is not a number (use e.g. \"11/100\" or \"0.11\")"
             ) from None
     raise ParameterError(name, f"expected a number, got {type(value).__name__}")
 

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from muexact import jsonio
 from muexact.errors import ParameterError
 from muexact.sequential.config import (
     MAX_SAMPLES,
@@ -104,7 +105,7 @@ def design_config(
     if region not in ("around", "below"):
         raise ParameterError("region", f"must be 'around' or 'below', got {region!r}")
     if hw <= 0:
-        raise ParameterError("half_width", f"must be positive, got {hw}")
+        raise ParameterError("half_width", f"must be positive, got {jsonio.brief(hw)}")
     frac = as_fraction(power_fraction, "power_fraction")
     if not 0 <= frac <= 1:
         raise ParameterError("power_fraction", f"must lie in [0, 1], got {frac}")
