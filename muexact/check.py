@@ -12,6 +12,7 @@ from fractions import Fraction
 from typing import Any
 
 from muexact.grid import GridProblem, evaluate_path
+from muexact.jsonio import brief
 from muexact.rationals import fraction_to_str
 from muexact.solution import Solution
 
@@ -104,7 +105,7 @@ def check_solution(problem: GridProblem, solution: Solution, *,
                 same = solution.p_coll == p_coll
                 claims.append(Claim(
                     "stated p_coll equals the recomputed one", same,
-                    "" if same else f"stated {solution.p_coll}, recomputed {p_coll}",
+                    "" if same else f"stated {brief(solution.p_coll)}, recomputed {brief(p_coll)}",
                 ))
             if solution.cost is not None:
                 claims.append(Claim(
@@ -116,9 +117,8 @@ def check_solution(problem: GridProblem, solution: Solution, *,
             claims.append(Claim("a feasible answer carries a path", False, "path is null"))
         elif p_coll is not None and solution.objective in ("feasible", "min-cost"):
             ok = p_coll <= problem.p_max
-            claims.append(Claim(
-                "p_coll <= p_max", ok, "" if ok else f"p_coll {p_coll} > p_max {problem.p_max}"
-            ))
+            why = "" if ok else f"p_coll {brief(p_coll)} > p_max {brief(problem.p_max)}"
+            claims.append(Claim("p_coll <= p_max", ok, why))
     elif solution.status == "infeasible":
         if solution.path is not None:
             claims.append(Claim("an infeasible answer carries no path", False, "a path is given"))

@@ -156,7 +156,7 @@ def _ceil_exact(value: Callable[[int], Decimal], is_integer: Callable[[int], boo
     prec = 60
     while True:
         x = value(prec)
-        mag = max(x.adjusted(), 0)  # digits before the point, less one
+        mag = 0 if x.is_zero() else max(x.adjusted(), 0)  # digits before the point, less one
         if mag + 30 > prec:  # not even the integer part is known yet
             prec = mag + 60
             continue
