@@ -28,8 +28,6 @@ def run(args: argparse.Namespace) -> int:
         if os.path.splitext(args.render)[1].lower() not in (".svg", ".png"):
             raise InputError(args.render, "the picture must be a .svg or .png file")
     cnf = load_dimacs(args.formula)
-    for w in cnf.warnings:
-        sys.stderr.write(f"muexact reduce: warning: {w}\n")
     problem = reduce_cnf(cnf, name=f"{os.path.basename(args.formula)} reduced to MUFPP-S")
     jsonio.write_text(args.output, jsonio.dumps(grid_to_json(problem)), protect=[args.formula])
     sys.stdout.write(
@@ -41,4 +39,6 @@ def run(args: argparse.Namespace) -> int:
 
         render_grid(problem, args.render)
         sys.stdout.write(f"wrote {args.render}\n")
+    for w in cnf.warnings:  # after the work: a failed run says one line, its error, and no more
+        sys.stderr.write(f"muexact reduce: warning: {w}\n")
     return 0
