@@ -13,9 +13,12 @@ HELP = "plan with RRT or Hybrid A* under a chance constraint (exit 0 solved, 1 n
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("problem", help="a built-in problem (MG-HU, MG-SU, HG-HU, BL) or a scene file")
-    p.add_argument("--planner", choices=("rrt", "hybrid-astar"), default="rrt",
-                   help="the search algorithm (default rrt)")
-    p.add_argument("--test", choices=("sprt", "ztest", "designed", "all-real", "most-likely"),
+    from muexact.names import MODES, PLAN_TESTS
+    from muexact.planning.registry import PLANNERS  # plain names: no numpy, no numba
+
+    p.add_argument("--planner", choices=PLANNERS, default="rrt",
+                   help="the search algorithm (default rrt; greedy is the docs' example)")
+    p.add_argument("--test", choices=PLAN_TESTS,
                    default="sprt", help="the chance-constraint test or a baseline (default sprt)")
     p.add_argument("--p-max", default=None,
                    help="the collision probability bound, e.g. 0.1 or 1/10 (default: the "
@@ -30,7 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--pool", type=int, default=1000, help="world samples in the pool (1000)")
     p.add_argument("--max-iterations", type=int, default=5000,
                    help="iteration cap of the planner (default 5000)")
-    p.add_argument("--mode", choices=("swept", "endpoints"), default="swept",
+    p.add_argument("--mode", choices=MODES, default="swept",
                    help="check the swept footprint (default) or end poses only (as the paper)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("-o", "--output", default=None, metavar="POSES.json",

@@ -10,7 +10,12 @@ Module map (each imports numpy/shapely/numba only when it is itself imported):
 - ``worlds``: :class:`WorldPool`, pre-drawn world samples and the planners' collision hot path.
 - ``certify``: the certified collision probability of a path.
 - ``plot_scene``: matplotlib pictures of a scene, its obstacle samples and a path.
-- ``planner_api``: :func:`plan` (planners, checker; another module).
+- ``contract``: the planner contract: :class:`PlannerChecker` (what a planner may use of the
+  checker), :class:`Node`, :class:`SearchResult`, the :class:`Planner` shape.
+- ``registry``: planners by name; :func:`register_planner` adds one in a line.
+- ``checker``: the chance-constraint checker; ``rrt``, ``hybrid_astar``, ``examples_greedy``:
+  the planners.
+- ``planner_api``: :func:`plan` (scene, pool, test, checker, a registered planner, certification).
 """
 
 from __future__ import annotations
@@ -36,6 +41,12 @@ _EXPORTS: dict[str, str] = {
     "CertifiedPCollision": "muexact.planning.certify:CertifiedPCollision",
     "plot_scene": "muexact.planning.plot_scene:plot_scene",
     "plan": "muexact.planning.planner_api:plan",
+    "register_planner": "muexact.planning.registry:register_planner",
+    "planner_names": "muexact.planning.registry:planner_names",
+    "PlannerChecker": "muexact.planning.contract:PlannerChecker",
+    "Planner": "muexact.planning.contract:Planner",
+    "Node": "muexact.planning.contract:Node",
+    "SearchResult": "muexact.planning.contract:SearchResult",
 }
 
 __all__ = list(_EXPORTS)

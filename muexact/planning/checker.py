@@ -42,6 +42,7 @@ import numpy as np
 from numba import njit
 
 from muexact.errors import ParameterError
+from muexact.planning.contract import Node
 from muexact.planning.geometry import _convex_hit, _in_region_kernel, _place_kernel
 
 #: the two collision-checking modes: end poses of the primitives only (as the paper), or swept
@@ -55,22 +56,6 @@ ENGINES = ("compiled", "python")
 
 #: world indices drawn from the generator at a time (one block of draws, consumed in order)
 DRAW_BLOCK = 1 << 16
-
-
-@dataclass(frozen=True, slots=True)
-class Node:
-    """One configuration of a search tree: the end of the path start -> ... -> this node.
-
-    ``index`` is the checker's id of the node, ``parent`` the parent's id (-1 for the root),
-    ``primitive`` the primitive that produced it (-1 for the root), ``cost`` the travelled length.
-    """
-
-    index: int
-    pose: tuple[float, float, float]
-    parent: int
-    primitive: int
-    depth: int
-    cost: float
 
 
 @dataclass(frozen=True)

@@ -13,11 +13,12 @@ from __future__ import annotations
 
 import heapq
 import math
+from typing import Any
 
-from muexact.planning.rrt import SearchResult
+from muexact.planning.contract import PlannerChecker, SearchResult
 
 
-def greedy_best_first(checker, max_iterations: int = 5000,  # type: ignore[no-untyped-def]
+def greedy_best_first(checker: PlannerChecker, max_iterations: int = 5000,
                       cell: float = 0.25) -> SearchResult:
     """Always expand the open node nearest to the goal centre; one visit per (x, y) cell.
 
@@ -52,3 +53,13 @@ def greedy_best_first(checker, max_iterations: int = 5000,  # type: ignore[no-un
                 count += 1
                 heapq.heappush(heap, (math.hypot(x - gx, y - gy), count, child))
     return SearchResult(False, None, max_iterations)
+
+
+def search(checker: PlannerChecker, rng: Any, max_iterations: int) -> SearchResult:
+    """:func:`greedy_best_first` in the registry's shape (``plan(..., planner="greedy")``).
+
+    The one line that made it a planner of ``plan()``; a user's own planner joins the same way::
+
+        register_planner("greedy", lambda checker, rng, n: greedy_best_first(checker, n))
+    """
+    return greedy_best_first(checker, max_iterations)

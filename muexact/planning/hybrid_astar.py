@@ -27,7 +27,7 @@ from numba import njit
 
 from muexact import interrupt
 from muexact.errors import ParameterError
-from muexact.planning.rrt import SearchResult
+from muexact.planning.contract import PlannerChecker, SearchResult
 
 XY_CELL = 0.25
 THETA_CELL = math.pi / 2
@@ -58,7 +58,7 @@ def warm_up() -> None:
     _cells(np.zeros((1, 3)), XY_CELL, THETA_CELL, 4)
 
 
-def hybrid_astar(checker, max_iterations: int = 5000,  # type: ignore[no-untyped-def]
+def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
                  xy_cell: float = XY_CELL, theta_cell: float = THETA_CELL) -> SearchResult:
     """Best-first search on (cell, heading) bins from ``checker.root`` to the goal box.
 
@@ -127,3 +127,8 @@ def hybrid_astar(checker, max_iterations: int = 5000,  # type: ignore[no-untyped
                 push(open_heap, (g + h, h, counter, child, c))
             waiting = [kc for kc in rest if kc[1] not in won] if rest else rest
     return SearchResult(False, None, iterations)
+
+
+def search(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int) -> SearchResult:
+    """:func:`hybrid_astar` in the registry's shape (deterministic: ``rng`` is not used)."""
+    return hybrid_astar(checker, max_iterations)

@@ -35,6 +35,8 @@ SEARCH_KERNELS = (
 RRT_KERNELS = ("muexact.planning.rrt:_nearest", "muexact.planning.rrt:_pick")
 #: Hybrid A*'s own kernel
 HYBRID_ASTAR_KERNELS = ("muexact.planning.hybrid_astar:_cells",)
+#: each built-in planner's own kernels (a planner not listed has none)
+PLANNER_KERNELS = {"rrt": RRT_KERNELS, "hybrid-astar": HYBRID_ASTAR_KERNELS}
 #: the kernels of a certification: per-obstacle samples, Monte Carlo worlds
 CERTIFY_KERNELS = (
     "muexact.planning.geometry:_sample_hits_kernel",
@@ -88,8 +90,8 @@ def notice_if_cold(kernels: Iterable[str], stream: TextIO | None = None) -> bool
 
 
 def search_kernels(planner: str) -> tuple[str, ...]:
-    """The kernels a search with ``planner`` (``rrt`` or ``hybrid-astar``) loads."""
-    return SEARCH_KERNELS + (RRT_KERNELS if planner == "rrt" else HYBRID_ASTAR_KERNELS)
+    """The kernels a search with ``planner`` loads: the checker's and the planner's own."""
+    return SEARCH_KERNELS + PLANNER_KERNELS.get(planner, ())
 
 
 def certify_kernels(scene: object) -> tuple[str, ...]:

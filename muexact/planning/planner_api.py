@@ -32,9 +32,10 @@ import numpy as np
 
 from muexact import interrupt
 from muexact.errors import InputError, ParameterError
+from muexact.names import PLAN_TESTS as TESTS
+from muexact.planning.registry import PLANNERS, get_planner
 
-PLANNERS = ("rrt", "hybrid-astar")
-TESTS = ("sprt", "ztest", "designed", "all-real", "most-likely")
+__all__ = ["plan", "PlanResult", "Tree", "PLANNERS", "TESTS"]
 
 
 @dataclass(frozen=True)
@@ -116,6 +117,8 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
          engine: str = "compiled", **test_options: Any) -> PlanResult:
     """Plan on ``problem`` (a Scene, a built-in name or a scene file) and certify the path.
 
+    ``planner`` is a name of :func:`muexact.planning.registry.planner_names` (the built-ins
+    ``rrt``, ``hybrid-astar``, ``greedy``, or one added by ``register_planner``);
     ``test`` is ``sprt``, ``ztest``, ``designed`` or a baseline (``all-real``, ``most-likely``,
     which run the SPRT on a collapsed scene, see ``muexact.planning.baselines``);
     ``test_options`` (``alpha``, ``beta``, ``half_width``, ``max_samples``, ...) default to the
@@ -127,12 +130,9 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         print(r.solved, r.iterations, r.checks, r.time_s)
     """
     from muexact.planning import checker as checker_mod
-    from muexact.planning import hybrid_astar as hybrid_astar_mod
     from muexact.planning import jitcache
-    from muexact.planning import rrt as rrt_mod
     from muexact.planning.baselines import BASELINES, baseline_scene
-    from muexact.planning.hybrid_astar import hybrid_astar
-    from muexact.planning.rrt import SearchResult
+    from muexact.planning.contract import SearchResult
     from muexact.planning.scene import Scene
     from muexact.planning.sceneio import BUILTIN, load_scene
     from muexact.planning.worlds import MAX_DRAWS, WorldPool
@@ -140,9 +140,7 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     from muexact.sequential.config import as_fraction
 
     t0 = time.perf_counter()
-    if planner not in PLANNERS:
-        raise ParameterError("planner", f"unknown planner {planner!r}; choose one of "
-                                        f"{', '.join(PLANNERS)}")
+    search = get_planner(planner)  # any registered planner (see muexact.planning.registry)
     if test not in TESTS:
         raise ParameterError("test", f"unknown test {test!r}; choose one of {', '.join(TESTS)}")
     if mode not in checker_mod.MODES:
@@ -179,19 +177,15 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     if engine == "compiled":
         jitcache.notice_if_cold(jitcache.search_kernels(planner))
     checker.warm_up()
-    if planner == "rrt":
-        rrt_mod.warm_up()
-    else:
-        hybrid_astar_mod.warm_up()
+    if search.warm_up is not None:
+        search.warm_up()
     setup_s = time.perf_counter() - t0
 
     t1 = time.perf_counter()
     if interrupt.requested():  # Ctrl-C during set-up (a first compilation, say)
         found = SearchResult(False, None, 0, interrupted=True)
-    elif planner == "rrt":
-        found = rrt_mod.rrt(checker, np.random.default_rng(s_plan), int(max_iterations))
     else:
-        found = hybrid_astar(checker, int(max_iterations))
+        found = search.search(checker, np.random.default_rng(s_plan), int(max_iterations))
     time_s = time.perf_counter() - t1
 
     poses: tuple[tuple[float, float, float], ...] = ()

@@ -19,31 +19,17 @@ Example::
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
 from muexact import interrupt
 from muexact.errors import ParameterError
-from muexact.planning.checker import Node
+from muexact.planning.contract import Node, PlannerChecker, SearchResult
 
 GOAL_BIAS = 0.3
 #: choose the primitive by the nearest-node metric over the candidates (True) or plane distance
 METRIC_PICK = True
-
-
-@dataclass(frozen=True)
-class SearchResult:
-    """What a search returns: the goal node (``None`` if not solved) and iterations used.
-
-    ``interrupted``: the search stopped early on a Ctrl-C (see :mod:`muexact.interrupt`).
-    """
-
-    solved: bool
-    goal: Node | None
-    iterations: int
-    interrupted: bool = False
 
 
 def nearest_node(xs: np.ndarray, ys: np.ndarray, ts: np.ndarray, qx: float, qy: float,
@@ -141,7 +127,7 @@ def warm_up() -> None:
     _pick(np.zeros((1, 3)), 0, 0.0, 0.0, 0.0, False)
 
 
-def rrt(checker, rng: np.random.Generator, max_iterations: int = 5000,  # type: ignore[no-untyped-def]
+def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int = 5000,
         goal_bias: float = GOAL_BIAS, untried: bool = True,
         prune: bool = False, metric: bool = METRIC_PICK) -> SearchResult:
     """Grow a tree from ``checker.root`` until a node reaches the goal box.

@@ -1,0 +1,109 @@
+"""The planner contract: what a planner may use of the checker, and what it hands back.
+
+A planner is an ordinary deterministic search (its own random numbers come from the generator
+it is given); all probability stays behind :class:`PlannerChecker`. The protocol lists exactly
+the members the built-in planners (``rrt``, ``hybrid_astar``, ``examples_greedy``) use, and the
+tests run every registered built-in planner against a checker that exposes nothing else.
+:class:`~muexact.planning.checker.ChanceConstraintChecker` satisfies it; the caller of a planner
+(:func:`~muexact.planning.plan`) also reads ``checker.path(node)`` and the counters, which are not
+the planner's business.
+
+A planner has the shape of :class:`Planner` and joins :func:`muexact.planning.plan` (and so
+``muexact plan --planner``) through :func:`muexact.planning.registry.register_planner`.
+
+This module imports nothing heavy (no numpy), so the command line may import it to list names.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    import numpy as np
+
+__all__ = ["Node", "SearchResult", "PlannerChecker", "Planner"]
+
+
+@dataclass(frozen=True, slots=True)
+class Node:
+    """One configuration of a search tree: the end of the path start -> ... -> this node.
+
+    ``index`` is the checker's id of the node, ``parent`` the parent's id (-1 for the root),
+    ``primitive`` the primitive that produced it (-1 for the root), ``cost`` the travelled length.
+    """
+
+    index: int
+    pose: tuple[float, float, float]
+    parent: int
+    primitive: int
+    depth: int
+    cost: float
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """What a search returns: the goal node (``None`` if not solved) and iterations used.
+
+    ``interrupted``: the search stopped early on a Ctrl-C (see :mod:`muexact.interrupt`).
+    """
+
+    solved: bool
+    goal: Node | None
+    iterations: int
+    interrupted: bool = False
+
+
+class PlannerChecker(Protocol):
+    """The checker as a planner sees it (OMPL's state-validity checker and motion validator).
+
+    - ``root``: the start node; ``region``: ``(x_min, y_min, x_max, y_max)``;
+      ``goal_centre``: ``(x, y, heading)`` of the goal box centre; ``n_primitives``: how many
+      motion primitives a node has; ``step_cost``: the length of one primitive;
+    - ``successors(node)``: the primitives' end poses from ``node``, a ``(n_primitives, 3)`` array;
+    - ``extend(node, k)``: the child by primitive ``k`` if its whole path passes the chance
+      constraint, else ``None`` (asking again returns the first answer);
+      ``extend_many(node, ks)``: the same for several primitives of one node, in order;
+    - ``in_goal(pose)``: whether a pose's (x, y) lies in the goal box.
+    """
+
+    @property
+    def root(self) -> Node: ...
+
+    @property
+    def region(self) -> tuple[float, float, float, float]: ...
+
+    @property
+    def goal_centre(self) -> tuple[float, float, float]: ...
+
+    @property
+    def n_primitives(self) -> int: ...
+
+    @property
+    def step_cost(self) -> float: ...
+
+    def successors(self, node: Node) -> np.ndarray: ...
+
+    def extend(self, node: Node, primitive: int) -> Node | None: ...
+
+    def extend_many(self, node: Node, primitives: Iterable[int]) -> list[Node | None]: ...
+
+    def in_goal(self, pose: Sequence[float]) -> bool: ...
+
+
+#: the members of :class:`PlannerChecker`, for tests that hide everything else
+PLANNER_CHECKER_MEMBERS = ("root", "region", "goal_centre", "n_primitives", "step_cost",
+                           "successors", "extend", "extend_many", "in_goal")
+
+
+class Planner(Protocol):
+    """A search: ``planner(checker, rng, max_iterations) -> SearchResult``.
+
+    ``rng`` is the planner's own stream (a deterministic search ignores it); the search stops
+    after at most ``max_iterations`` iterations and should poll
+    :func:`muexact.interrupt.requested` once per iteration to stop on a Ctrl-C.
+    """
+
+    def __call__(self, checker: PlannerChecker, rng: np.random.Generator,
+                 max_iterations: int, /) -> SearchResult: ...
