@@ -165,11 +165,11 @@ def test_every_test_runs_through_plan(test: str) -> None:
 
 
 def test_primitive_pick_rules() -> None:
-    from muexact.planning.rrt import _pick
+    from muexact.planning.rrt import pick_primitive
 
     ends = np.array([[1.0, 0.0, 0.0], [1.1, 0.0, np.pi], [0.0, 5.0, 0.0]])
     # in the plane, the second end is nearest to (1.1, 0); with headings, the first one
-    assert _pick(ends, 0, 1.1, 0.0, 0.0, False) == 1
-    assert _pick(ends, 0, 1.1, 0.0, 0.0, True) == 0
-    assert _pick(ends, 0b001, 1.1, 0.0, 0.0, True) == 1  # asked primitives are skipped
-    assert _pick(ends, 0b111, 1.1, 0.0, 0.0, True) == -1
+    assert pick_primitive(ends, 0, 1.1, 0.0, 0.0, False) == 1
+    assert pick_primitive(ends, 0, 1.1, 0.0, 0.0, True) == 0
+    assert pick_primitive(ends, 0b001, 1.1, 0.0, 0.0, True) == 1  # asked primitives are skipped
+    assert pick_primitive(ends, 0b111, 1.1, 0.0, 0.0, True) == -1

@@ -162,12 +162,13 @@ def obstacle_hits(scene: Scene, poses: np.ndarray, ob: PreparedObstacle, n: int,
     >>> obstacle_hits(s, np.array([[5.0, 2.0, 0.0]]), wall, 100, np.random.default_rng(0))
     92
     """
-    from muexact.planning.geometry import Footprint, _sample_hits_kernel
+    from muexact.planning import kernels
+    from muexact.planning.polygons import Footprint
 
     fp = Footprint(scene.footprint)
     samples = np.ascontiguousarray(ob.sample(n, rng))
     p = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3)
-    return int(_sample_hits_kernel(p, fp.verts, fp.nv, fp.centroid, samples, ob.verts, ob.nv,
+    return int(kernels.sample_hits(p, fp.verts, fp.nv, fp.centroid, samples, ob.verts, ob.nv,
                                    ob.centroid))
 
 

@@ -16,9 +16,10 @@ filled in (checks plus those settled by a colliding prefix), the paper's measure
 primitive)`` pair is tested at most once: asking again returns the first answer without a new
 test (a second test of the same prefix would bias the search towards lucky draws).
 
-The test itself runs compiled (numba), one call per batch of candidates, on the foundation's
-separating-axis kernels (``muexact.planning.geometry``); ``engine="python"`` runs the same
-algorithm with numpy and ``WorldPool.collides``, as a reference.
+The test itself runs compiled (numba), one call per batch of candidates
+(:func:`muexact.planning.kernels.test_batch`); ``engine="python"`` runs the same algorithm with
+numpy and ``WorldPool.collides``, as a reference (:func:`muexact.planning.memo.python_test`).
+The node arrays live in one :class:`~muexact.planning.memo.NodeStore`.
 
 Example::
 
@@ -39,20 +40,14 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import njit
 
-from muexact.errors import ParameterError
+from muexact.errors import InputError, ParameterError
+from muexact.names import ENGINES, MODES
+from muexact.planning import kernels
 from muexact.planning.contract import Node
-from muexact.planning.geometry import _convex_hit, _in_region_kernel, _place_kernel
+from muexact.planning.memo import HIT, UNKNOWN, NodeStore, python_test
 
-#: the two collision-checking modes: end poses of the primitives only (as the paper), or swept
-MODES = ("swept", "endpoints")
-
-#: memo states of a (node, world) pair
-UNKNOWN, FREE, HIT = 0, 1, 2
-
-#: how the test runs: one compiled call per test (default), or the numpy reference
-ENGINES = ("compiled", "python")
+__all__ = ["ChanceConstraintChecker", "CheckerStats", "Node", "MODES", "ENGINES", "DRAW_BLOCK"]
 
 #: world indices drawn from the generator at a time (one block of draws, consumed in order)
 DRAW_BLOCK = 1 << 16
@@ -148,22 +143,7 @@ class ChanceConstraintChecker:
         self._draws = rng.integers(0, self._size, size=DRAW_BLOCK)
         self._dpos = 0
         # node storage: accepted nodes, plus one row for the candidate under test
-        cap = 256
-        #: memo: per node row and world, UNKNOWN, FREE (path misses every obstacle) or HIT
-        self._state = np.zeros((cap, self._size), dtype=np.int8)
-        self._parent_arr = np.full(cap, -1, dtype=np.int64)
-        self._seg_off = np.zeros(cap, dtype=np.int64)
-        self._seg_len = np.zeros(cap, dtype=np.int64)
-        self._segs = np.zeros((cap * 4, 3))
-        fp = pool.footprint
-        self._place = geometry._place_kernel
-        self._pfw = np.zeros((cap * 4,) + fp.verts.shape)
-        self._pbox = np.zeros((cap * 4, fp.verts.shape[0], 4))
-        self._ubox = np.zeros((cap, 4))
-        nmax = cps[-1]
-        self._scratch_mark = np.zeros(self._size, dtype=bool)
-        self._scratch_lv = np.zeros((64, nmax), dtype=np.int64)
-        self._scratch_nodes = np.zeros((64, 2), dtype=np.int64)
+        self._store = NodeStore(self._size, pool.footprint, cps[-1])
         self.nodes: list[Node] = []
         self._succ: dict[int, tuple[np.ndarray, list[bool] | None]] = {}
         self._tested: dict[tuple[int, int], Node | None] = {}
@@ -178,12 +158,10 @@ class ChanceConstraintChecker:
         start = tuple(float(v) for v in scene.start)
         seg = np.asarray([start], dtype=float)
         if not bool(np.all(self._in_region(scene, seg))):
-            from muexact.errors import InputError
             raise InputError("start", "the robot's footprint at the start leaves the region "
                                       "or hits a static obstacle")
-        self._store_segment(0, seg)
-        self._place_row(0)
-        self._seg_end = len(seg)  # end of the accepted nodes' poses in _segs
+        self._store.store_segment(0, seg)
+        self._store.seg_end = len(seg)
         self.root = Node(0, start, -1, -1, 0, 0.0)  # type: ignore[arg-type]
         self.nodes.append(self.root)
 
@@ -196,10 +174,10 @@ class ChanceConstraintChecker:
             # from the origin by the node's heading and add its position
             g = self._geometry
             fp, st = g.footprint, g.static
-            ends, cat, inside = _successor_kernel(node.pose[0], node.pose[1], node.pose[2],
-                                            self._local, self._local_off, fp.verts, fp.nv,
-                                            fp.centroid, g.region, st.start, st.verts, st.nv,
-                                            st.aabb)
+            ends, cat, inside = kernels.successors(node.pose[0], node.pose[1], node.pose[2],
+                                                   self._local, self._local_off, fp.verts,
+                                                   fp.nv, fp.centroid, g.region, st.start,
+                                                   st.verts, st.nv, st.aabb)
             s = (ends, cat, self._local_off, inside.tolist())
             self._succ[node.index] = s
         return s
@@ -226,14 +204,13 @@ class ChanceConstraintChecker:
         """The poses checked for accepted node ``index`` (its end pose, or its swept poses)."""
         if not 0 <= index < len(self.nodes):
             raise ParameterError("index", f"no accepted node {index}")
-        off, ln = int(self._seg_off[index]), int(self._seg_len[index])
-        return self._segs[off:off + ln].copy()
+        return self._store.segment(index)
 
     def known_results(self, index: int) -> tuple[np.ndarray, np.ndarray]:
         """Copies of node ``index``'s memo rows ``(known, result)`` over the pool."""
         if not 0 <= index < len(self.nodes):
             raise ParameterError("index", f"no accepted node {index}")
-        row = self._state[index]
+        row = self._store.state[index]
         return row != UNKNOWN, row == HIT
 
     def stats(self) -> CheckerStats:
@@ -252,41 +229,6 @@ class ChanceConstraintChecker:
         self._run_batch(0, np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(1, np.int64))
 
     # ------------------------------------------------------------------ the memo
-    def _grow(self) -> None:
-        n = self._state.shape[0]
-        cap = 2 * n
-        new = np.zeros((cap, self._size), dtype=np.int8)
-        new[:n] = self._state
-        self._state = new
-        self._parent_arr = np.resize(self._parent_arr, cap)
-        self._seg_off = np.resize(self._seg_off, cap)
-        self._seg_len = np.resize(self._seg_len, cap)
-        self._ubox = np.resize(self._ubox, (cap, 4))
-
-    def _store_segment(self, idx: int, seg: np.ndarray) -> None:
-        """Keep node row ``idx``'s poses and its footprint placed at each of them."""
-        off = int(self._seg_off[idx - 1] + self._seg_len[idx - 1]) if idx else 0
-        need = off + len(seg)
-        if need > self._segs.shape[0]:
-            cap = max(need, 2 * self._segs.shape[0])
-            for name in ("_segs", "_pfw", "_pbox"):
-                old = getattr(self, name)
-                new = np.zeros((cap,) + old.shape[1:])
-                new[:off] = old[:off]
-                setattr(self, name, new)
-        self._segs[off:need] = seg
-        self._seg_off[idx] = off
-        self._seg_len[idx] = len(seg)
-
-    def _place_row(self, idx: int) -> None:
-        """Place the footprint at node row ``idx``'s poses (the compiled test does this itself)."""
-        off, ln = int(self._seg_off[idx]), int(self._seg_len[idx])
-        fp = self.pool.footprint
-        self._place(self._segs[off:off + ln], fp.verts, fp.nv, fp.centroid,
-                    self._pfw[off:off + ln], self._pbox[off:off + ln])
-        box = self._pbox[off:off + ln].reshape(-1, 4)
-        self._ubox[idx] = (box[:, 0].min(), box[:, 1].min(), box[:, 2].max(), box[:, 3].max())
-
     def _reserve(self, tests: int) -> None:
         """Make sure ``tests`` tests can draw up to ``N_max`` worlds each from the current block."""
         need = tests * self._checkpoints[-1]
@@ -296,102 +238,45 @@ class ChanceConstraintChecker:
             self._draws = np.concatenate([rest, fresh])
             self._dpos = 0
 
-    def _ensure(self, idx: int, worlds: np.ndarray) -> None:
-        """Make node ``idx`` know its path result in each of ``worlds`` (unique indices).
-
-        Reference implementation in numpy of what ``_test_row`` does compiled.
-        """
-        state, parent = self._state, self._parent_arr
-        chain = []
-        cur = idx
-        m = worlds
-        while cur >= 0:
-            m = m[state[cur, m] == UNKNOWN]
-            if m.size == 0:
-                break
-            chain.append((cur, m))
-            cur = int(parent[cur])
-        for cur, m in reversed(chain):
-            par = int(parent[cur])
-            if par >= 0:
-                pres = state[par, m] == HIT
-                state[cur, m[pres]] = HIT
-                need = m[~pres]
-            else:
-                need = m
-            if need.size:
-                off, ln = self._seg_off[cur], self._seg_len[cur]
-                hit = self.pool.collides(self._segs[off:off + ln], need)
-                state[cur, need] = np.where(hit, HIT, FREE)
-                self.checks += int(need.size)
-            self.memo_misses += int(m.size)
-
-    def _test_python(self, idx: int) -> bool:
-        drawn = 0
-        hits = 0
-        row = self._state[idx]
-        for cp, verdict in zip(self._checkpoints, self._verdicts, strict=True):
-            w = self._draws[self._dpos + drawn:self._dpos + cp]
-            drawn = cp
-            self._ensure(idx, np.unique(w))
-            hits += int(np.count_nonzero(row[w] == HIT))
-            v = verdict[hits]
-            if v != 0:
-                self._dpos += drawn
-                self.samples += drawn
-                return bool(v > 0)
-        raise AssertionError("the last verdict row has no 0")  # pragma: no cover
-
-    def _capacity(self, rows: int, poses: int, depth: int) -> None:
-        while self._state.shape[0] < rows:
-            self._grow()
-        end = self._seg_end
-        if end + poses > self._segs.shape[0]:
-            cap = max(end + poses, 2 * self._segs.shape[0])
-            for name in ("_segs", "_pfw", "_pbox"):
-                old = getattr(self, name)
-                new = np.zeros((cap,) + old.shape[1:])
-                new[:end] = old[:end]
-                setattr(self, name, new)
-        if depth + 1 > self._scratch_lv.shape[0]:
-            n = max(depth + 1, 2 * self._scratch_lv.shape[0])
-            self._scratch_lv = np.zeros((n, self._checkpoints[-1]), dtype=np.int64)
-            self._scratch_nodes = np.zeros((n, 2), dtype=np.int64)
-
     def _run_batch(self, parent: int, cand: np.ndarray, cat: np.ndarray,
-                   off: np.ndarray) -> np.ndarray:
+                   off: np.ndarray) -> list[int]:
         """Test candidates (children of ``parent`` by primitives ``cand``) one after another.
 
         Returns each candidate's new row, or -1 if refused; accepted rows are consecutive from
-        ``len(self.nodes)``.
+        ``len(self.nodes)``. The one place either engine runs.
         """
         first = len(self.nodes)
         if self._dpos + len(cand) * self._nmax > self._draws.size:
             self._reserve(len(cand))
+        st = self._store
         if self.engine == "python":
-            rows = np.full(len(cand), -1, dtype=np.int64)
+            rows = [-1] * len(cand)
             row = first
+            drawn = checks = fills = 0
             for j, k in enumerate(cand):
-                self._parent_arr[row] = parent
-                self._store_segment(row, cat[off[k]:off[k + 1]])
-                self._place_row(row)
-                if self._test_python(row):
+                st.parent[row] = parent
+                st.store_segment(row, cat[off[k]:off[k + 1]])
+                ok, d, c, f = python_test(st, row, self._draws[self._dpos + drawn:],
+                                          self._checkpoints, self._verdicts, self.pool)
+                drawn += d
+                checks += c
+                fills += f
+                if ok:
                     rows[j] = row
                     row += 1
                 else:
-                    self._state[row] = UNKNOWN
-            return rows
-        fp, ps = self.pool.footprint, self.pool.pieces
-        rows, drawn, checks, misses = _batch_kernel(
-            first, parent, cand, cat, off, self._state, self._parent_arr,
-            self._seg_off, self._seg_len, self._segs, fp.verts, fp.centroid, self._pfw,
-            self._pbox, self._ubox, self._draws, self._dpos, self._cp_arr, self._verdict_arr,
-            fp.nv, ps.start, ps.verts, ps.nv, ps.aabb, self._scratch_lv, self._scratch_nodes,
-            self._scratch_mark)
+                    st.state[row] = UNKNOWN
+        else:
+            fp, ps = self._fp, self._ps
+            r, drawn, checks, fills = kernels.test_batch(
+                first, parent, cand, cat, off, *st.arrays(), self._draws, self._dpos,
+                self._cp_arr, self._verdict_arr, fp.verts, fp.nv, fp.centroid, ps.start,
+                ps.verts, ps.nv, ps.aabb)
+            rows = r.tolist()
         self._dpos += drawn
         self.samples += drawn
         self.checks += checks
-        self.memo_misses += misses
+        self.memo_misses += fills
         return rows
 
     # ------------------------------------------------------------------ the planner's call
@@ -452,27 +337,11 @@ class ChanceConstraintChecker:
             poses = 0
             for k in todo:
                 poses += lens[k]
-            if (n + m > self._state.shape[0] or self._seg_end + poses > self._segs.shape[0]
-                    or node.depth + 2 > self._scratch_lv.shape[0]):
-                self._capacity(n + m, poses, node.depth + 1)
-            cand = np.array(todo, dtype=np.int64)
-            if self.engine == "python":
-                rows = self._run_batch(nidx, cand, cat, off).tolist()
-            else:
-                if self._dpos + m * self._nmax > self._draws.size:
-                    self._reserve(m)
-                fp, ps = self._fp, self._ps
-                r, drawn, checks, misses = _batch_kernel(
-                    n, nidx, cand, cat, off, self._state, self._parent_arr, self._seg_off,
-                    self._seg_len, self._segs, fp.verts, fp.centroid, self._pfw, self._pbox,
-                    self._ubox, self._draws, self._dpos, self._cp_arr, self._verdict_arr,
-                    fp.nv, ps.start, ps.verts, ps.nv, ps.aabb, self._scratch_lv,
-                    self._scratch_nodes, self._scratch_mark)
-                self._dpos += drawn
-                self.samples += drawn
-                self.checks += checks
-                self.memo_misses += misses
-                rows = r.tolist()
+            st = self._store
+            if (n + m > st.state.shape[0] or st.seg_end + poses > st.segs.shape[0]
+                    or node.depth + 2 > st.lv.shape[0]):
+                st.reserve(n + m, poses, node.depth + 1)
+            rows = self._run_batch(nidx, np.array(todo, dtype=np.int64), cat, off)
             self.tests += m
             depth = node.depth + 1
             cost = node.cost + self.step_cost
@@ -486,180 +355,10 @@ class ChanceConstraintChecker:
                     nodes.append(child)
                     tested[key] = child
                     out[slots[j]] = child
-                    self._seg_end += lens[k]
+                    st.seg_end += lens[k]
                 else:
                     self.refused_test += 1
                     tested[key] = None
         for slot, key in later:
             out[slot] = self._tested[key]
         return out
-
-
-# ---------------------------------------------------------------------- the compiled test
-@njit(cache=True, inline="always")
-def seg_hit(node, w, seg_off, seg_len, pfw, pbox, ubox, fpn, start, verts,  # noqa: ANN001
-            nv, aabb):
-    """Does node's segment (footprint placed at each of its poses) hit a piece of world w?"""
-    ux0 = ubox[node, 0]
-    uy0 = ubox[node, 1]
-    ux1 = ubox[node, 2]
-    uy1 = ubox[node, 3]
-    o = seg_off[node]
-    m = seg_len[node]
-    nf = pfw.shape[1]
-    for p in range(start[w], start[w + 1]):
-        bx0 = aabb[p, 0]
-        by0 = aabb[p, 1]
-        bx1 = aabb[p, 2]
-        by1 = aabb[p, 3]
-        if bx0 > ux1 or bx1 < ux0 or by0 > uy1 or by1 < uy0:
-            continue
-        for i in range(o, o + m):
-            for f in range(nf):
-                if (bx0 > pbox[i, f, 2] or bx1 < pbox[i, f, 0]
-                        or by0 > pbox[i, f, 3] or by1 < pbox[i, f, 1]):
-                    continue
-                if _convex_hit(pfw[i, f], fpn[f], verts[p], nv[p]):
-                    return True
-    return False
-
-@njit(cache=True)
-def _successor_kernel(x, y, t, local, off, fpv, fpn, fpc, region, start, verts,  # noqa: ANN001
-                      nv, aabb):
-    """Checked poses of every primitive from pose (x, y, t) and whether each stays inside."""
-    c = np.cos(t)
-    s = np.sin(t)
-    cat = np.empty(local.shape)
-    for i in range(local.shape[0]):
-        cat[i, 0] = x + c * local[i, 0] - s * local[i, 1]
-        cat[i, 1] = y + s * local[i, 0] + c * local[i, 1]
-        cat[i, 2] = t + local[i, 2]
-    ok = _in_region_kernel(cat, fpv, fpn, fpc, region, start, verts, nv, aabb)
-    inside = np.ones(off.shape[0] - 1, dtype=np.bool_)
-    ends = np.empty((off.shape[0] - 1, 3))
-    for k in range(off.shape[0] - 1):
-        ends[k] = cat[off[k + 1] - 1]
-        for i in range(off[k], off[k + 1]):
-            if not ok[i]:
-                inside[k] = False
-                break
-    return ends, cat, inside
-
-
-@njit(cache=True, inline="always")
-def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: ANN001
-              draws, dpos, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes, mark):
-    """One sequential test of the path ending at row ``idx``: (outcome, drawn, checks).
-
-    Mirrors ``ChanceConstraintChecker._test_python``: for the new draws of each check point,
-    the worlds the candidate does not know are walked up the tree to the first node that
-    knows them, then down, evaluating a segment only where its prefix is still free.
-    """
-    checks = 0
-    fills = 0
-    drawn = 0
-    hits = 0
-    for c in range(cps.shape[0]):
-        cp = cps[c]
-        # the new draws the candidate does not know, once each: level 0 of the walk
-        nu = 0
-        for j in range(drawn, cp):
-            w = draws[dpos + j]
-            if state[idx, w] == 0 and not mark[w]:
-                mark[w] = True
-                lv[0, nu] = w
-                nu += 1
-        for i in range(nu):
-            mark[lv[0, i]] = False
-        # walk up: level l holds the worlds still unknown at the l-th node of the chain
-        levels = 0
-        if nu > 0:
-            nodes[0, 0] = idx
-            nodes[0, 1] = nu
-            levels = 1
-            nsrc = nu
-            cur = parent[idx]
-            while cur >= 0:
-                k = 0
-                for i in range(nsrc):
-                    w = lv[levels - 1, i]
-                    if state[cur, w] == 0:
-                        lv[levels, k] = w
-                        k += 1
-                if k == 0:
-                    break
-                nodes[levels, 0] = cur
-                nodes[levels, 1] = k
-                nsrc = k
-                levels += 1
-                cur = parent[cur]
-        # walk down: evaluate each segment only in the worlds where the prefix is free
-        for lvl in range(levels - 1, -1, -1):
-            node = nodes[lvl, 0]
-            k = nodes[lvl, 1]
-            par = parent[node]
-            fills += k
-            for i in range(k):
-                w = lv[lvl, i]
-                if par >= 0 and state[par, w] == 2:
-                    state[node, w] = 2
-                else:
-                    state[node, w] = 2 if seg_hit(node, w, seg_off, seg_len, pfw, pbox, ubox,
-                                                  fpn, start, verts, nv, aabb) else 1
-                    checks += 1
-        for j in range(drawn, cp):
-            if state[idx, draws[dpos + j]] == 2:
-                hits += 1
-        drawn = cp
-        v = verdict[c, hits]
-        if v != 0:
-            return v, drawn, checks, fills
-    return -1, drawn, checks, fills
-
-
-@njit(cache=True)
-def _compiled_batch(first, par, cand, cat, off, state, parent, seg_off,  # noqa: ANN001
-                    seg_len, segs, fpv, fpc, pfw, pbox, ubox, draws, dpos, cps, verdict, fpn,
-                    start, verts, nv, aabb, lv, nodes, mark):
-    """Test the candidates one after another (see ``ChanceConstraintChecker._run_batch``)."""
-    rows = np.full(cand.shape[0], -1, dtype=np.int64)
-    row = first
-    drawn = 0
-    checks = 0
-    fills = 0
-    for j in range(cand.shape[0]):
-        k = cand[j]
-        o = seg_off[row - 1] + seg_len[row - 1]
-        m = off[k + 1] - off[k]
-        parent[row] = par
-        seg_off[row] = o
-        seg_len[row] = m
-        segs[o:o + m] = cat[off[k]:off[k + 1]]
-        _place_kernel(segs[o:o + m], fpv, fpn, fpc, pfw[o:o + m], pbox[o:o + m])
-        ubox[row, 0] = np.inf
-        ubox[row, 1] = np.inf
-        ubox[row, 2] = -np.inf
-        ubox[row, 3] = -np.inf
-        for i in range(o, o + m):
-            for f in range(pbox.shape[1]):
-                ubox[row, 0] = min(ubox[row, 0], pbox[i, f, 0])
-                ubox[row, 1] = min(ubox[row, 1], pbox[i, f, 1])
-                ubox[row, 2] = max(ubox[row, 2], pbox[i, f, 2])
-                ubox[row, 3] = max(ubox[row, 3], pbox[i, f, 3])
-        v, d, c, f = _test_row(row, state, parent, seg_off, seg_len, pfw, pbox, ubox, draws,
-                            dpos + drawn, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes,
-                            mark)
-        drawn += d
-        checks += c
-        fills += f
-        if v > 0:
-            rows[j] = row
-            row += 1
-        else:
-            state[row, :] = 0
-    return rows, drawn, checks, fills
-
-
-def _batch_kernel(*args: Any) -> tuple[np.ndarray, int, int, int]:
-    """The compiled batch of tests (compiled on first use, then cached on disk by numba)."""
-    return _compiled_batch(*args)  # type: ignore[no-any-return]

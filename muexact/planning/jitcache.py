@@ -28,19 +28,19 @@ from typing import TextIO
 
 #: the search's kernels (the checker's test and successors), compiled at the search's start
 SEARCH_KERNELS = (
-    "muexact.planning.checker:_compiled_batch",
-    "muexact.planning.checker:_successor_kernel",
+    "muexact.planning.kernels:test_batch",
+    "muexact.planning.kernels:successors",
 )
 #: the RRT's own kernels
-RRT_KERNELS = ("muexact.planning.rrt:_nearest", "muexact.planning.rrt:_pick")
+RRT_KERNELS = ("muexact.planning.rrt:_nearest", "muexact.planning.rrt:pick_primitive")
 #: Hybrid A*'s own kernel
 HYBRID_ASTAR_KERNELS = ("muexact.planning.hybrid_astar:_cells",)
 #: each built-in planner's own kernels (a planner not listed has none)
 PLANNER_KERNELS = {"rrt": RRT_KERNELS, "hybrid-astar": HYBRID_ASTAR_KERNELS}
 #: the kernels of a certification: per-obstacle samples, Monte Carlo worlds
 CERTIFY_KERNELS = (
-    "muexact.planning.geometry:_sample_hits_kernel",
-    "muexact.planning.geometry:_collide_kernel",
+    "muexact.planning.kernels:sample_hits",
+    "muexact.planning.kernels:collide_worlds",
 )
 
 MESSAGE = ("muexact: compiling the collision kernels once for this installation (about 20 s; "

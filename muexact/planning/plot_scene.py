@@ -20,7 +20,7 @@ import numpy as np
 
 from muexact import files
 from muexact.errors import InputError
-from muexact.planning.geometry import Footprint
+from muexact.planning.polygons import Footprint, place_points
 from muexact.planning.scene import Scene
 from muexact.planning.worlds import WorldPool
 
@@ -101,11 +101,7 @@ def plot_scene(scene: Scene, pool: WorldPool | None = None, poses: Any = None, a
 
 def _mean_outline(ob: Any, mean: np.ndarray) -> np.ndarray:
     poly = np.asarray(ob.obstacle.polygon, dtype=np.float64) - ob.centroid
-    th = float(mean[0, 2])
-    c, s = np.cos(th), np.sin(th)
-    x = c * poly[:, 0] - s * poly[:, 1] + mean[0, 0] + ob.centroid[0]
-    y = s * poly[:, 0] + c * poly[:, 1] + mean[0, 1] + ob.centroid[1]
-    return np.column_stack([x, y])
+    return place_points(poly, mean[:1], ob.centroid)[0]
 
 
 def write_plot(path: str | os.PathLike[str], scene: Scene, pool: WorldPool | None = None,

@@ -84,7 +84,7 @@ def _nearest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):  # noqa: ANN001, AN
 
 
 @njit(cache=True)
-def _pick(ends, mask, qx, qy, qt, metric):  # noqa: ANN001, ANN202
+def pick_primitive(ends, mask, qx, qy, qt, metric):  # noqa: ANN001, ANN201
     """The primitive whose end pose is nearest to the target, among bits not set in ``mask``.
 
     ``metric`` False: squared distance in the plane; True: the nearest-node metric, normalised
@@ -124,7 +124,7 @@ def _pick(ends, mask, qx, qy, qt, metric):  # noqa: ANN001, ANN202
 def warm_up() -> None:
     """Load (or compile) the RRT's compiled helpers, so a timed search does not pay for it."""
     nearest_node(np.zeros(1), np.zeros(1), np.zeros(1), 0.0, 0.0, 0.0)
-    _pick(np.zeros((1, 3)), 0, 0.0, 0.0, 0.0, False)
+    pick_primitive(np.zeros((1, 3)), 0, 0.0, 0.0, 0.0, False)
 
 
 def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int = 5000,
@@ -192,14 +192,14 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
         near = nodes[j]
         ends = checker.successors(near)
         if untried:
-            k = _pick(ends, tried[j], qx, qy, qt, metric)
+            k = pick_primitive(ends, tried[j], qx, qy, qt, metric)
             if k < 0:
                 continue  # every primitive of this node was asked already
             tried[j] |= 1 << k
             if prune and tried[j] == full:
                 alive[j] = False
         else:
-            k = _pick(ends, 0, qx, qy, qt, metric)
+            k = pick_primitive(ends, 0, qx, qy, qt, metric)
         child = checker.extend(near, k)
         if child is None or child.index in seen:
             continue  # refused, or a repeat of a pair asked before (already in the tree)

@@ -237,12 +237,14 @@ class Scene:
         """Refuse a goal box where no configuration, at any heading, keeps the footprint inside."""
         import numpy as np
 
+        from muexact.planning.polygons import place_points
+
         pts = np.asarray(self.footprint, dtype=np.float64)
         c = np.asarray(self.footprint_centroid)
-        th = np.linspace(0.0, 2 * np.pi, 720, endpoint=False)[:, None]
-        u = pts[None, :, :] - c
-        wx = np.cos(th) * u[:, :, 0] - np.sin(th) * u[:, :, 1] + c[0]
-        wy = np.sin(th) * u[:, :, 0] + np.cos(th) * u[:, :, 1] + c[1]
+        turns = np.zeros((720, 3))
+        turns[:, 2] = np.linspace(0.0, 2 * np.pi, 720, endpoint=False)
+        placed = place_points(pts - c, turns, c)  # the footprint about its centroid, every turn
+        wx, wy = placed[..., 0], placed[..., 1]
         x0, y0, x1, y1 = self.region
         (gx0, gx1), (gy0, gy1) = self.goal_box
         lox = np.maximum(x0 - wx.min(axis=1), gx0)

@@ -25,12 +25,13 @@ import numpy as np
 
 from muexact.errors import ParameterError
 from muexact.model import Obstacle
-from muexact.planning.geometry import (
+from muexact.planning import kernels
+from muexact.planning.polygons import (
     Footprint,
     PieceSet,
-    _collide_kernel,
-    _pack,
     convex_pieces,
+    pack_pieces,
+    place_points,
     polygon_centroid,
 )
 from muexact.planning.scene import Scene
@@ -69,7 +70,7 @@ class PreparedObstacle:
     def of(obstacle: Obstacle) -> PreparedObstacle:
         """Prepare one obstacle (convex decomposition off the hot path)."""
         c = polygon_centroid(obstacle.polygon)
-        verts, nv = _pack([q - c for q in convex_pieces(obstacle.polygon)])
+        verts, nv = pack_pieces([q - c for q in convex_pieces(obstacle.polygon)])
         return PreparedObstacle(obstacle, c, verts, nv, pose_factor(obstacle.cov))
 
     @property
@@ -84,12 +85,7 @@ class PreparedObstacle:
 
     def place(self, poses: np.ndarray) -> np.ndarray:
         """World vertices of every piece at every pose: (n, P, V, 2)."""
-        c = np.cos(poses[:, 2])[:, None, None]
-        s = np.sin(poses[:, 2])[:, None, None]
-        u, v = self.verts[None, :, :, 0], self.verts[None, :, :, 1]
-        tx = (poses[:, 0] + self.centroid[0])[:, None, None]
-        ty = (poses[:, 1] + self.centroid[1])[:, None, None]
-        return np.stack([c * u - s * v + tx, s * u + c * v + ty], axis=-1)
+        return place_points(self.verts, poses, self.centroid)
 
 
 def pieces_of_samples(ob: PreparedObstacle, poses: np.ndarray,
@@ -187,7 +183,7 @@ class WorldPool:
             else np.ascontiguousarray(worlds, dtype=np.int64)
         fp, ps = self.footprint, self.pieces
         try:
-            res = _collide_kernel(p, w, fp.verts, fp.nv, fp.centroid, ps.start, ps.verts,
+            res = kernels.collide_worlds(p, w, fp.verts, fp.nv, fp.centroid, ps.start, ps.verts,
                                   ps.nv, ps.aabb)
         except IndexError:
             raise ParameterError("worlds", f"a world index is outside 0..{self.size - 1}") \
@@ -219,8 +215,4 @@ class WorldPool:
         ob = self.prepared[obstacle_id]
         poses = self.obstacle_poses[obstacle_id]
         poly = np.asarray(ob.obstacle.polygon, dtype=np.float64) - ob.centroid
-        c = np.cos(poses[:, 2])[:, None]
-        s = np.sin(poses[:, 2])[:, None]
-        x = c * poly[None, :, 0] - s * poly[None, :, 1] + (poses[:, 0:1] + ob.centroid[0])
-        y = s * poly[None, :, 0] + c * poly[None, :, 1] + (poses[:, 1:2] + ob.centroid[1])
-        return np.stack([x, y], axis=-1)
+        return place_points(poly, poses, ob.centroid)
