@@ -31,28 +31,34 @@ def small_scene(maps: tuple = (), start=(5.0, 0.2, np.pi / 2)) -> Scene:
 
 
 class FromScratch(ChanceConstraintChecker):
-    """The same draws and decisions, but every sample's path result recomputed with no memo."""
+    """The same draws and decisions, but every sample's path result recomputed with no memo.
 
-    def _test(self, idx: int) -> bool:
-        self.tests += 1
-        self._reserve()
+    It runs as the plain-Python engine with its test replaced: the whole path from the start is
+    collided with each drawn world afresh, so a wrong memo state, a wrong OR short cut or a
+    wrong walk of the tree in either engine makes the trees or counts differ.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, engine="python", **kwargs)
+
+    def _test_python(self, row: int, draws: np.ndarray) -> tuple[bool, int, int, int]:
+        self.scratch_tests += 1
         chain = []
-        i = idx
-        while i >= 0:
-            off, ln = int(self._seg_off[i]), int(self._seg_len[i])
-            chain.append(self._segs[off:off + ln])
-            i = int(self._parent_arr[i])
+        i = row
+        while i >= 0:  # the candidate's row is not an accepted node yet: read the store
+            off, ln = int(self._store.seg_off[i]), int(self._store.seg_len[i])
+            chain.append(self._store.segs[off:off + ln])
+            i = int(self._store.parent[i])
         poses = np.concatenate(chain[::-1])
         drawn = hits = 0
         for cp, verdict in zip(self._checkpoints, self._verdicts, strict=True):
-            w = self._draws[self._dpos + drawn:self._dpos + cp]
-            hits += int(self.pool.collides(poses, w).sum())
+            hits += int(self.pool.collides(poses, draws[drawn:cp]).sum())
             drawn = cp
             if verdict[hits] != 0:
-                self._dpos += drawn
-                self.samples += drawn
-                return bool(verdict[hits] > 0)
+                return bool(verdict[hits] > 0), drawn, 0, 0
         raise AssertionError
+
+    scratch_tests = 0
 
 
 def _run(cls, engine, problem="MG-HU", planner="hybrid", seed=3, iters=120, mode="endpoints",
@@ -80,6 +86,7 @@ def test_memo_matches_recomputation_from_scratch(planner: str, mode: str) -> Non
     assert a.checks == b.checks and a.tests == b.tests == s.tests and a.samples == s.samples
     assert a.memo_misses == b.memo_misses >= a.checks
     assert a.refused_test == s.refused_test > 0
+    assert s.scratch_tests == s.tests and s.checks == 0  # the override ran, not the memo
     # every memoised result equals the path's collision recomputed from scratch in that world
     for node in a.nodes[1:]:
         known, result = a.known_results(node.index)

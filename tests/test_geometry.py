@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import MultiPoint, Polygon, box
 
@@ -64,16 +64,14 @@ def _coords(p: Polygon) -> np.ndarray:
 @settings(max_examples=300, deadline=None)
 @given(a=convex(), b=convex())
 def test_convex_sat_agrees_with_shapely(a: Polygon, b: Polygon) -> None:
-    if near_touching(a, b):
-        return
+    assume(not near_touching(a, b))
     assert convex_intersect(_coords(a), _coords(b)) == a.intersects(b)
 
 
 @settings(max_examples=150, deadline=None)
 @given(a=star(), b=star())
 def test_non_convex_via_decomposition_agrees_with_shapely(a: Polygon, b: Polygon) -> None:
-    if near_touching(a, b):
-        return
+    assume(not near_touching(a, b))
     assert polygons_intersect(_coords(a), _coords(b)) == a.intersects(b)
 
 

@@ -238,6 +238,10 @@ class ChanceConstraintChecker:
             self._draws = np.concatenate([rest, fresh])
             self._dpos = 0
 
+    def _test_python(self, row: int, draws: np.ndarray) -> tuple[bool, int, int, int]:
+        """The reference engine's test of row ``row``: (accepted, drawn, checks, fills)."""
+        return python_test(self._store, row, draws, self._checkpoints, self._verdicts, self.pool)
+
     def _run_batch(self, parent: int, cand: np.ndarray, cat: np.ndarray,
                    off: np.ndarray) -> list[int]:
         """Test candidates (children of ``parent`` by primitives ``cand``) one after another.
@@ -256,8 +260,7 @@ class ChanceConstraintChecker:
             for j, k in enumerate(cand):
                 st.parent[row] = parent
                 st.store_segment(row, cat[off[k]:off[k + 1]])
-                ok, d, c, f = python_test(st, row, self._draws[self._dpos + drawn:],
-                                          self._checkpoints, self._verdicts, self.pool)
+                ok, d, c, f = self._test_python(row, self._draws[self._dpos + drawn:])
                 drawn += d
                 checks += c
                 fills += f
