@@ -19,31 +19,17 @@ Example::
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
 from muexact import interrupt
 from muexact.errors import ParameterError
-from muexact.planning.checker import Node
+from muexact.planning.contract import Node, PlannerChecker, SearchResult
 
 GOAL_BIAS = 0.3
 #: choose the primitive by the nearest-node metric over the candidates (True) or plane distance
 METRIC_PICK = True
-
-
-@dataclass(frozen=True)
-class SearchResult:
-    """What a search returns: the goal node (``None`` if not solved) and iterations used.
-
-    ``interrupted``: the search stopped early on a Ctrl-C (see :mod:`muexact.interrupt`).
-    """
-
-    solved: bool
-    goal: Node | None
-    iterations: int
-    interrupted: bool = False
 
 
 def nearest_node(xs: np.ndarray, ys: np.ndarray, ts: np.ndarray, qx: float, qy: float,
@@ -98,7 +84,7 @@ def _nearest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):  # noqa: ANN001, AN
 
 
 @njit(cache=True)
-def _pick(ends, mask, qx, qy, qt, metric):  # noqa: ANN001, ANN202
+def pick_primitive(ends, mask, qx, qy, qt, metric):  # noqa: ANN001, ANN201
     """The primitive whose end pose is nearest to the target, among bits not set in ``mask``.
 
     ``metric`` False: squared distance in the plane; True: the nearest-node metric, normalised
@@ -138,10 +124,10 @@ def _pick(ends, mask, qx, qy, qt, metric):  # noqa: ANN001, ANN202
 def warm_up() -> None:
     """Load (or compile) the RRT's compiled helpers, so a timed search does not pay for it."""
     nearest_node(np.zeros(1), np.zeros(1), np.zeros(1), 0.0, 0.0, 0.0)
-    _pick(np.zeros((1, 3)), 0, 0.0, 0.0, 0.0, False)
+    pick_primitive(np.zeros((1, 3)), 0, 0.0, 0.0, 0.0, False)
 
 
-def rrt(checker, rng: np.random.Generator, max_iterations: int = 5000,  # type: ignore[no-untyped-def]
+def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int = 5000,
         goal_bias: float = GOAL_BIAS, untried: bool = True,
         prune: bool = False, metric: bool = METRIC_PICK) -> SearchResult:
     """Grow a tree from ``checker.root`` until a node reaches the goal box.
@@ -206,14 +192,14 @@ def rrt(checker, rng: np.random.Generator, max_iterations: int = 5000,  # type: 
         near = nodes[j]
         ends = checker.successors(near)
         if untried:
-            k = _pick(ends, tried[j], qx, qy, qt, metric)
+            k = pick_primitive(ends, tried[j], qx, qy, qt, metric)
             if k < 0:
                 continue  # every primitive of this node was asked already
             tried[j] |= 1 << k
             if prune and tried[j] == full:
                 alive[j] = False
         else:
-            k = _pick(ends, 0, qx, qy, qt, metric)
+            k = pick_primitive(ends, 0, qx, qy, qt, metric)
         child = checker.extend(near, k)
         if child is None or child.index in seen:
             continue  # refused, or a repeat of a pair asked before (already in the tree)
