@@ -39,7 +39,7 @@ def _sat_pairs(a: np.ndarray, b: np.ndarray, bn: np.ndarray) -> int:
 def _compile_pairs():  # type: ignore[no-untyped-def]
     from numba import njit
 
-    from muexact.planning.geometry import _convex_hit
+    from muexact.planning.kernels import convex_hit as _convex_hit
 
     @njit(cache=False)
     def pairs(a, b, bn):  # type: ignore[no-untyped-def]
