@@ -134,3 +134,13 @@ def test_output_and_plot_on_one_file_are_named_as_colliding_outputs(
         assert err.count("\n") == 1 and "--plot" in err and "-o" in err, err
         assert "input file" not in err
     assert target.read_bytes() == b"old"
+
+
+def test_a_5000_digit_p_max_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    """Found by the fuzz campaign: the range error printed the whole number (Python refuses
+    int-to-text beyond 4 300 digits), a traceback instead of one line."""
+    from muexact.cli import main
+
+    assert main(["plan", "MG-SU", "--p-max", "1" * 5000, "--max-iterations", "10"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "(5000 digits)" in err, err

@@ -32,6 +32,7 @@ import numpy as np
 
 from muexact import interrupt
 from muexact.errors import InputError, ParameterError
+from muexact.jsonio import brief
 from muexact.names import PLAN_TESTS as TESTS
 from muexact.planning.registry import PLANNERS, get_planner
 
@@ -160,7 +161,7 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         p_max = scene.p_max
     pm = as_fraction(p_max, "p_max")
     if not 0 <= pm <= 1:
-        raise ParameterError("p_max", f"must lie in [0, 1], got {pm}")
+        raise ParameterError("p_max", f"must lie in [0, 1], got {brief(pm)}")
     kind = "sprt" if test in BASELINES else test
     table = decision_table(kind, pm, **test_options)
     plan_scene = baseline_scene(scene, test) if test in BASELINES else scene

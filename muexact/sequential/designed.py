@@ -108,7 +108,7 @@ def design_config(
         raise ParameterError("half_width", f"must be positive, got {jsonio.brief(hw)}")
     frac = as_fraction(power_fraction, "power_fraction")
     if not 0 <= frac <= 1:
-        raise ParameterError("power_fraction", f"must lie in [0, 1], got {frac}")
+        raise ParameterError("power_fraction", f"must lie in [0, 1], got {jsonio.brief(frac)}")
     _error_rate(a, "alpha")
     _positive_int(st, "step")
     _positive_int(n_max, "max_samples")
