@@ -112,11 +112,9 @@ def render_grid(
     if suffix not in (".svg", ".png"):
         raise InputError(str(out), "the picture must be a .svg or .png file")
     import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import numpy as np
     from matplotlib.colors import to_rgba
+    from matplotlib.figure import Figure
     from matplotlib.patches import Patch, Rectangle
 
     w, h = problem.width, problem.height
@@ -145,7 +143,7 @@ def render_grid(
         sx = np.fromiter((c[0] for c in problem.static), dtype=np.int64, count=len(problem.static))
         sy = np.fromiter((c[1] for c in problem.static), dtype=np.int64, count=len(problem.static))
         img[sy, sx] = to_rgba("#9a9a9a")
-    cmap = plt.get_cmap("tab10" if len(problem.maps) <= 10 else "tab20")
+    cmap = matplotlib.colormaps["tab10" if len(problem.maps) <= 10 else "tab20"]
     legend: list[Any] = [Patch(facecolor="#9a9a9a", label="static")]
     hatched: list[tuple[int, int, str]] = []
     texts: list[tuple[int, int, str]] = []
@@ -181,7 +179,8 @@ def render_grid(
     rows = math.ceil((len(legend) + 2 + (1 if path else 0)) / ncol)
     legend_h = 0.16 * rows + 0.15 if legend_below else 0.0
     fig_h = max(1.6, npan * strip_in + 0.5 + legend_h)
-    fig, axes = plt.subplots(npan, 1, figsize=(fig_w, fig_h), squeeze=False)
+    fig = Figure(figsize=(fig_w, fig_h))  # no pyplot: the library never picks a backend
+    axes = fig.subplots(npan, 1, squeeze=False)
     fine = cell_pt >= 7
     font = min(9.0, 0.38 * cell_pt)
     tick_font = max(4.0, min(8.0, font))
@@ -252,13 +251,10 @@ def render_grid(
         axes[0][0].legend(handles=legend + handles, loc="upper left",
                           bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
         fig.tight_layout()
-    try:
-        # SVG keeps text as text (searchable, smaller files); PNG at a print-friendly resolution;
-        # written atomically, or into a device or FIFO, never replacing one (muexact.files)
-        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "muexact"}), \
-                files.open_output(out) as f:
-            fig.savefig(f, format=suffix[1:], dpi=150 if suffix == ".png" else 100,
-                        bbox_inches="tight", pad_inches=0.08,
-                        metadata={"Date": None} if suffix == ".svg" else None)
-    finally:
-        plt.close(fig)
+    # SVG keeps text as text (searchable, smaller files); PNG at a print-friendly resolution;
+    # written atomically, or into a device or FIFO, never replacing one (muexact.files)
+    with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "muexact"}), \
+            files.open_output(out) as f:
+        fig.savefig(f, format=suffix[1:], dpi=150 if suffix == ".png" else 100,
+                    bbox_inches="tight", pad_inches=0.08,
+                    metadata={"Date": None} if suffix == ".svg" else None)

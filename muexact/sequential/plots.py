@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from muexact import files
 from muexact.sequential.oc import oc_curve
 from muexact.sequential.table import decision_table
 
@@ -38,17 +39,15 @@ def write_plots(out_dir: str | Path) -> list[Path]:
     ...     sorted(p.name for p in write_plots(d))
     ['sprt_boundaries.png', 'sprt_oc.png', 'sprt_samples.png']
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # no pyplot: the library never picks a backend
 
     out = Path(out_dir)
     curves = {p: _curves(p) for p in PAPER}
     paths = []
     for kind, ylabel, fname in (("safe", "P(declare safe)", "sprt_oc.png"),
                                 ("samples", "expected samples", "sprt_samples.png")):
-        fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+        fig = Figure(figsize=(13, 3.8))
+        axes = fig.subplots(1, 3)
         for ax, p_max in zip(axes, PAPER, strict=True):
             table = decision_table("sprt", p_max)
             cfg = table.config
@@ -69,11 +68,12 @@ def write_plots(out_dir: str | Path) -> list[Path]:
         axes[0].legend(fontsize=8)
         fig.tight_layout()
         path = out / fname
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+        with files.open_output(path) as f:  # atomic; special files respected
+            fig.savefig(f, format="png", dpi=110)
         paths.append(path)
     # boundaries of the SPRT and the designed test for p_max = 0.1
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    fig = Figure(figsize=(6.5, 4.2))
+    ax = fig.subplots()
     for test, color in (("sprt", "C0"), ("designed", "C2")):
         t = decision_table(test, "0.1")
         acc, rej = t.boundaries()
@@ -87,8 +87,8 @@ def write_plots(out_dir: str | Path) -> list[Path]:
     ax.legend(fontsize=8)
     fig.tight_layout()
     path = out / "sprt_boundaries.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    with files.open_output(path) as f:
+        fig.savefig(f, format="png", dpi=110)
     paths.append(path)
     return paths
 
