@@ -24,7 +24,6 @@ _EXPORTS: dict[str, str] = {
     "Obstacle": "muexact.model:Obstacle",
     "Scenario": "muexact.model:Scenario",
     "Map": "muexact.model:Map",
-    "Environment": "muexact.model:Environment",
     "GridObstacle": "muexact.grid:GridObstacle",
     "GridProblem": "muexact.grid:GridProblem",
     "PathEvaluation": "muexact.grid:PathEvaluation",

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Generic, TypeVar
 
@@ -137,22 +137,3 @@ def _is_psd(c: tuple[tuple[float, ...], ...]) -> bool:
         + c[0][2] * (c[1][0] * c[2][1] - c[1][1] * c[2][0])
     )
     return all(m >= -eps for m in minors1) and all(m >= -eps for m in minors2) and det >= -eps
-
-
-@dataclass(frozen=True)
-class Environment:
-    """Region, trusted static obstacles, and the independent uncertain maps."""
-
-    region: tuple[float, float, float, float]  # x_min, y_min, x_max, y_max
-    maps: tuple[Map[Obstacle], ...] = ()
-    static: tuple[tuple[Point, ...], ...] = field(default_factory=tuple)
-
-    def __post_init__(self) -> None:
-        if len(self.region) != 4:
-            raise InputError("region", "region is (x_min, y_min, x_max, y_max)")
-        _finite(self.region, "region")
-        x0, y0, x1, y1 = self.region
-        if not (x0 < x1 and y0 < y1):
-            raise InputError("region", "region must have x_min < x_max and y_min < y_max")
-        object.__setattr__(self, "maps", tuple(self.maps))
-        object.__setattr__(self, "static", tuple(tuple(p) for p in self.static))
