@@ -9,7 +9,7 @@ from fractions import Fraction as F
 from typing import Any
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from pysat.solvers import Solver
 from test_solvers import grids
 
@@ -161,12 +161,12 @@ def test_min_cost_certificate_does_not_cover_a_longer_path() -> None:
     assert not _valid(prob, worse)
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=30, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(grids())
 def test_tampering_random_infeasible_certificates(problem: GridProblem) -> None:
     sol = solve(problem, "feasible", "sat")
-    if sol.status != "infeasible":
-        return
+    assume(sol.status == "infeasible")  # only infeasible answers carry a certificate to tamper
     cert = sol.certificate
     assert cert is not None and _valid(problem, sol)
     for k in range(len(cert["clauses"])):

@@ -6,7 +6,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.stats import beta as beta_dist
 
@@ -85,8 +85,7 @@ def test_type_one_holds_at_every_p_above_p0(p_max: str, i: int) -> None:
                                                             max_size=5))
 def test_designed_constraints_on_random_configs(p_max: str, d: str, n_max: int, step: int,
                                                 region: str, alpha: str, grid: list) -> None:
-    if Fraction(p_max) - 2 * Fraction(d) <= 0:
-        return
+    assume(Fraction(p_max) - 2 * Fraction(d) > 0)  # a rejected example, not a silent pass
     t = design(p_max, half_width=d, max_samples=n_max, step=step, region=region, alpha=alpha)
     cfg = t.config
     assert t.power >= cfg.power_fraction * t.ceiling.power

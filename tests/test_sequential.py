@@ -106,7 +106,9 @@ def test_unknown_test_and_options_are_rejected() -> None:
 
 def test_sprt_reasons_and_budget() -> None:
     rng = np.random.default_rng(1)
-    assert sprt(Bernoulli(0.0), rng, "0.1") == sprt(Bernoulli(0.0), rng, "0.1")
+    # seeded runs repeat exactly (at p = 0 every run is alike, so compare where draws matter)
+    runs = [sprt(Bernoulli(0.1), np.random.default_rng(s), "0.1") for s in (7, 7, 8)]
+    assert runs[0] == runs[1] and runs[0] != runs[2]  # the seed, not a constant, decides
     r = sprt(Bernoulli(0.0), rng, "0.1")
     assert (r.safe, r.samples, r.collisions, r.reason) == (True, 128, 0, "threshold")
     r = sprt(Bernoulli(1.0), rng, "0.1")
