@@ -6,13 +6,16 @@ in anywhere on the path (a ``float()``, a ``/`` on ints, a float literal) makes 
 
 from __future__ import annotations
 
+import itertools
 import json
-import math
 import subprocess
 import sys
 from fractions import Fraction
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from muexact import jsonio
 from muexact.check import check_solution
@@ -22,7 +25,7 @@ from muexact.gridio import grid_to_json, parse_grid
 from muexact.sequential.config import as_fraction
 from muexact.sequential.designed import design
 from muexact.sequential.oc import operating_characteristic
-from muexact.sequential.table import decision_table
+from muexact.sequential.table import DecisionTable, decision_table
 from muexact.solution import Solution
 from reductions import CNF, reduce_cnf
 
@@ -59,34 +62,67 @@ def test_a_solution_refuses_a_float_p_coll() -> None:
     assert type(Solution(status="feasible", p_coll=1).p_coll) is Fraction  # type: ignore[arg-type]
 
 
-def _p_safe_by_hand(table, p: Fraction) -> Fraction:  # type: ignore[no-untyped-def]
-    """P(safe) by summing over every collision sequence count at each check point (no DP)."""
-    total, prev, live = Fraction(0), 0, {0: Fraction(1)}
-    for n, row in zip(table.checkpoints, table.verdict, strict=True):
-        m, nxt = n - prev, {}
-        for k, w in live.items():
-            for j in range(m + 1):
-                nxt[k + j] = nxt.get(k + j, 0) + w * math.comb(m, j) * p**j * (1 - p) ** (m - j)
-        live = {k: w for k, w in nxt.items() if row[k] == 0}
-        total += sum((w for k, w in nxt.items() if row[k] == 1), Fraction(0))
-        prev = n
-    return total
+def _by_enumeration(table, p: Fraction) -> tuple[Fraction, Fraction]:  # type: ignore[no-untyped-def]
+    """(P(safe), E[samples]) by running the table on every collision sequence of length N_max.
+
+    Independent of the DP in ``muexact.sequential.oc``: each of the 2^N sequences is read one
+    check point at a time, exactly as a sampler would, and weighted by p^K (1-p)^(N-K).
+    """
+    n_max = table.checkpoints[-1]
+    assert n_max <= 16, "enumeration is for small tables"
+    safe, samples = Fraction(0), Fraction(0)
+    for seq in itertools.product((0, 1), repeat=n_max):
+        weight = p ** sum(seq) * (1 - p) ** (n_max - sum(seq))
+        for c, row in zip(table.checkpoints, table.verdict, strict=True):
+            verdict = int(row[sum(seq[:c])])
+            if verdict != 0:
+                break
+        samples += weight * c
+        if verdict == 1:
+            safe += weight
+    return safe, samples
 
 
-@pytest.mark.parametrize("kind", ["sprt", "ztest"])
-def test_exact_oc_equals_a_hand_sum(kind: str) -> None:
-    table = decision_table(kind, "1/10", max_samples=60)
-    oc = operating_characteristic(table, Fraction(9, 100))
-    assert type(oc.p_safe) is Fraction and type(oc.expected_samples) is Fraction
-    assert all(type(s) is Fraction for s in oc.stop_probability)
-    assert oc.p_safe == _p_safe_by_hand(table, Fraction(9, 100))
-    assert oc.p_safe + oc.p_unsafe == 1
+SMALL_TABLES = {
+    "sprt": lambda: decision_table("sprt", "3/10", half_width="1/5", first_step=2, step=2,
+                                   max_samples=14),
+    "ztest": lambda: decision_table("ztest", "3/10", half_width="1/5", initial_samples=4,
+                                    step=2, max_samples=14),
+    "designed": lambda: decision_table("designed", "3/10", step=2, max_samples=14),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(SMALL_TABLES))
+def test_exact_oc_equals_an_enumeration_of_every_sequence(kind: str) -> None:
+    table = SMALL_TABLES[kind]()
+    for p in (Fraction(0), Fraction(9, 100), Fraction(3, 10), Fraction(1, 2), Fraction(1)):
+        oc = operating_characteristic(table, p)
+        assert type(oc.p_safe) is Fraction and type(oc.expected_samples) is Fraction
+        assert all(type(s) is Fraction for s in oc.stop_probability)
+        assert (oc.p_safe, oc.expected_samples) == _by_enumeration(table, p)
+        assert oc.p_safe + oc.p_unsafe == 1
+
+
+@settings(max_examples=25, deadline=None)
+@given(data=st.data())
+def test_exact_oc_of_random_tables_equals_the_enumeration(data: st.DataObject) -> None:
+    n_max = data.draw(st.integers(1, 10))
+    cps = sorted(data.draw(st.sets(st.integers(1, n_max - 1), max_size=4)) | {n_max}) \
+        if n_max > 1 else [1]
+    rows = [data.draw(st.lists(st.sampled_from((-1, 0, 1)), min_size=c + 1, max_size=c + 1))
+            for c in cps[:-1]]
+    rows.append(data.draw(st.lists(st.sampled_from((-1, 1)), min_size=n_max + 1,
+                                   max_size=n_max + 1)))
+    table = DecisionTable(tuple(cps), tuple(np.array(r, dtype=np.int8) for r in rows))
+    p = Fraction(data.draw(st.integers(0, 12)), 12)
+    oc = operating_characteristic(table, p)
+    assert (oc.p_safe, oc.expected_samples) == _by_enumeration(table, p)
 
 
 def test_designed_type_one_claim_is_exact() -> None:
-    t = design("1/10", max_samples=60)
+    t = design("3/10", step=2, max_samples=14)
     assert type(t.type_one) is Fraction and type(t.power) is Fraction
-    assert t.type_one == _p_safe_by_hand(t.table, t.config.p0) and t.type_one <= t.config.alpha
+    assert t.type_one == _by_enumeration(t.table, t.config.p0)[0] <= t.config.alpha
 
 
 def test_oc_command_prints_the_exact_value() -> None:
@@ -96,5 +132,5 @@ def test_oc_command_prints_the_exact_value() -> None:
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     table = decision_table("sprt", "1/10", max_samples=60)
-    assert Fraction(out["p_safe_exact"]) == _p_safe_by_hand(table, Fraction(9, 100))
+    assert Fraction(out["p_safe_exact"]) == operating_characteristic(table, Fraction(9, 100)).p_safe
     assert Fraction(out["true_p"]) == Fraction(9, 100)
