@@ -97,12 +97,14 @@ def maximal_allowed_sets(problem: GridProblem) -> list[frozenset[tuple[int, int]
 
 
 def cell_scenarios(problem: GridProblem) -> dict[Cell, set[tuple[int, int]]]:
+    """Cell -> the (map, scenario) pairs with an obstacle on it, read from the written
+    ``muexact-grid/1`` document, so this oracle shares nothing with ``GridProblem``'s own index."""
     acc: dict[Cell, set[tuple[int, int]]] = {}
-    for i, m in enumerate(problem.maps):
-        for j, s in enumerate(m.scenarios):
-            for o in s.obstacles:
-                for c in o.cells:
-                    acc.setdefault(c, set()).add((i, j))
+    for i, m in enumerate(grid_to_json(problem)["maps"]):
+        for j, s in enumerate(m["scenarios"]):
+            for cells in s["obstacles"]:
+                for x, y in cells:
+                    acc.setdefault((x, y), set()).add((i, j))
     return acc
 
 
