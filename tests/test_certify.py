@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from fractions import Fraction
@@ -34,13 +35,19 @@ PATHS = [
 ]
 
 
+@functools.cache
+def _big_pool(name: str) -> WorldPool:
+    """200 000 worlds of a built-in scene, built once per scene (not once per mode)."""
+    return WorldPool(builtin_scene(name), 200_000, 99)
+
+
 @pytest.mark.parametrize(("name", "start", "turns"), PATHS)
 @pytest.mark.parametrize("mode", ["endpoints", "swept"])
 def test_interval_contains_a_very_large_monte_carlo(name, start, turns, mode) -> None:
     scene = builtin_scene(name)
     poses = chain(scene, start, turns)
     res = certify_path(scene, poses, mode=mode, rng=2024)
-    big = WorldPool(scene, 200_000, 99)
+    big = _big_pool(name)
     reference = float(big.collides_all(checked_poses(scene, poses, mode)).mean())
     assert 0.01 < reference < 0.99  # a path of real interest, not a trivial one
     assert res.lower <= reference <= res.upper
