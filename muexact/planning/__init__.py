@@ -39,7 +39,7 @@ _EXPORTS: dict[str, str] = {
     "WorldPool": "muexact.planning.worlds:WorldPool",
     "certify_path": "muexact.planning.certify:certify_path",
     "CertifiedPCollision": "muexact.planning.certify:CertifiedPCollision",
-    "plot_scene": "muexact.planning.plot_scene:plot_scene",
+    "plot_scene": "muexact.planning.scene_plot:plot_scene",
     "plan": "muexact.planning.planner_api:plan",
     "register_planner": "muexact.planning.registry:register_planner",
     "planner_names": "muexact.planning.registry:planner_names",

@@ -60,7 +60,7 @@ def plot_plan(result: Any, ax: Any = None, tree: bool = True, samples: int = 60,
     """
     from matplotlib.collections import LineCollection
 
-    from muexact.planning.plot_scene import plot_scene
+    from muexact.planning.scene_plot import plot_scene
 
     if result.scene is None:
         raise InputError("result", "the plan result carries no scene to draw")
