@@ -1,6 +1,6 @@
 """Large grids: the numpy graph building agrees with the Python one, and the clock is honoured.
 
-Grids above ``reach.NUMPY_BFS_CELLS`` cells are built with numpy (legality by array shifts, masks
+Grids above ``graph.NUMPY_BFS_CELLS`` cells are built with numpy (legality by array shifts, masks
 only where obstacles are, ``scipy.ndimage.label`` for the mask-0 components, level-by-level
 floods). The agreement test lowers the threshold to 0 so that small random grids take that path,
 and compares each method with ``brute`` on the Python path (the reference of test_solvers.py).
@@ -23,21 +23,21 @@ from test_solvers import grids
 
 from muexact import check_solution
 from muexact.grid import GridProblem
-from muexact.solvers import reach, solve
+from muexact.solvers import graph, large, solve
 
 MUEXACT = [sys.executable, "-m", "muexact", "solve"]
 
 
 @contextmanager
 def _numpy_graphs(astar: bool) -> Iterator[None]:
-    saved = reach.NUMPY_BFS_CELLS, reach.ASTAR_EXPANSIONS
-    reach.NUMPY_BFS_CELLS = 0
+    saved = graph.NUMPY_BFS_CELLS, large.ASTAR_EXPANSIONS
+    graph.NUMPY_BFS_CELLS = 0
     if not astar:  # every shortest path by the level-by-level numpy flood
-        reach.ASTAR_EXPANSIONS = 0
+        large.ASTAR_EXPANSIONS = 0
     try:
         yield
     finally:
-        reach.NUMPY_BFS_CELLS, reach.ASTAR_EXPANSIONS = saved
+        graph.NUMPY_BFS_CELLS, large.ASTAR_EXPANSIONS = saved
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -46,7 +46,7 @@ def test_numpy_graphs_agree_with_brute(problem: GridProblem, objective: str,
                                        astar: bool) -> None:
     ref = solve(problem, objective, "brute")
     with _numpy_graphs(astar):
-        assert reach.CellGraph(problem).large
+        assert graph.CellGraph(problem).large
         runs = [solve(problem, objective, m) for m in ("sat", "bnb", "auto")]
         runs.append(solve(problem, objective, "bnb", bnb_shape="labels"))
         runs.append(solve(problem, objective, "brute"))

@@ -6,19 +6,21 @@ import argparse
 import sys
 from typing import Any
 
+from muexact.names import METHODS, OBJECTIVES, SAT_SOLVERS
+
 HELP = ("solve a grid instance exactly (exit 0 feasible/infeasible, 1 unknown, 2 bad input, "
         "130 interrupted)")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("instance", help="a muexact-grid/1 file")
-    p.add_argument("--objective", default="feasible", choices=("feasible", "min-cost", "min-risk"),
+    p.add_argument("--objective", default="feasible", choices=OBJECTIVES,
                    help="feasible (MUFPP-S), min-cost (MUMCPP-S) or min-risk (default: feasible)")
-    p.add_argument("--method", default="auto", choices=("auto", "sat", "bnb", "brute"),
+    p.add_argument("--method", default="auto", choices=METHODS,
                    help="solver (default: auto)")
     p.add_argument("--time-limit", type=float, default=None, metavar="S",
                    help="stop after S seconds with status unknown and the best path so far")
-    p.add_argument("--sat-solver", default="auto", choices=("auto", "cadical195", "glucose4"),
+    p.add_argument("--sat-solver", default="auto", choices=SAT_SOLVERS,
                    help="the python-sat solver of the sat method (default: auto = cadical195)")
     p.add_argument("--json", action="store_true", help="print the solution document as JSON")
     p.add_argument("-o", "--output", metavar="SOLUTION.json",

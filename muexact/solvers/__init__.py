@@ -15,13 +15,11 @@ from typing import Any
 from muexact import interrupt
 from muexact.errors import ParameterError
 from muexact.grid import GridProblem, evaluate_path
+from muexact.names import BNB_SHAPES, METHODS, OBJECTIVES, SAT_SOLVERS
 from muexact.rationals import fraction_to_str
-from muexact.solution import OBJECTIVES, Solution
+from muexact.solution import Solution
 from muexact.solvers.common import Budget, Incumbent, Stop
 from muexact.solvers.result import Answer
-
-METHODS = ("auto", "sat", "bnb", "brute")
-BNB_SHAPES = ("auto", "dfs", "labels")
 
 
 def solve(
@@ -56,9 +54,8 @@ def solve(
     if bnb_shape not in BNB_SHAPES:
         raise ParameterError("bnb_shape", f"must be one of {', '.join(BNB_SHAPES)}; "
                                           f"got {bnb_shape!r}")
-    if sat_solver not in ("auto", "cadical195", "glucose4"):
-        raise ParameterError("sat_solver", f"must be auto, cadical195 or glucose4; "
-                                           f"got {sat_solver!r}")
+    if sat_solver not in SAT_SOLVERS:
+        raise ParameterError("sat_solver", f"must be {_one_of(SAT_SOLVERS)}; got {sat_solver!r}")
     if sat_solver == "auto":
         sat_solver = "cadical195"  # sliced, so it honours the deadline and Ctrl-C too
     budget = Budget(time_limit, node_limit)
@@ -115,7 +112,7 @@ def _bounds(problem: GridProblem, objective: str, inc: Incumbent) -> dict[str, A
 def _dispatch(problem: GridProblem, objective: str, method: str, budget: Budget,
               inc: Incumbent, certify: bool, bnb_shape: str,
               sat_solver: str) -> tuple[Answer, str]:
-    from muexact.solvers.reach import CellGraph
+    from muexact.solvers.graph import CellGraph
 
     if method == "brute":
         from muexact.solvers.brute import solve_brute
@@ -173,11 +170,16 @@ def _dispatch(problem: GridProblem, objective: str, method: str, budget: Budget,
 def _static_lower(cg: Any, objective: str) -> Any:
     """A proven lower bound before any search: the static shortest distance for ``min-cost``."""
     if objective == "min-cost":
-        from muexact.solvers.reach import INF
+        from muexact.solvers.common import INF
 
         d = cg.goal_dist()[cg.start]
         return None if d == INF else d
     return None
 
 
-__all__ = ["METHODS", "solve"]
+def _one_of(names: tuple[str, ...]) -> str:
+    """``"a, b or c"``: the wording of the sat_solver message."""
+    return f"{', '.join(names[:-1])} or {names[-1]}"
+
+
+__all__ = ["BNB_SHAPES", "METHODS", "solve"]

@@ -21,15 +21,10 @@ from fractions import Fraction
 from muexact.grid import GridProblem
 from muexact.solvers.clauses import ClauseLog
 from muexact.solvers.common import Budget, Incumbent
-from muexact.solvers.reach import (
-    CellGraph,
-    NodeGraph,
-    RiskSum,
-    Scenarios,
-    bits,
-    layered_cuts,
-)
+from muexact.solvers.graph import CellGraph, NodeGraph
+from muexact.solvers.reach import layered_cuts
 from muexact.solvers.result import Answer
+from muexact.solvers.risk import RiskSum, Scenarios, bits
 
 
 class _Dfs:

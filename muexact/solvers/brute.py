@@ -13,7 +13,7 @@ from fractions import Fraction
 from muexact.errors import ParameterError
 from muexact.grid import GridProblem
 from muexact.solvers.common import Budget, Incumbent
-from muexact.solvers.reach import CellGraph
+from muexact.solvers.graph import CellGraph
 from muexact.solvers.result import Answer
 
 MAX_SCENARIOS = 20

@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any
 
 from muexact.rationals import fraction_to_str
-from muexact.solvers.reach import Scenarios, bits
+from muexact.solvers.risk import Scenarios, bits
 
 FORMAT = "muexact-certificate/1"
 

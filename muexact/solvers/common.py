@@ -13,6 +13,9 @@ from muexact import interrupt
 from muexact.errors import ParameterError
 from muexact.grid import Cell
 
+#: an unreachable distance (larger than any path on a grid of at most 2^24 cells)
+INF = 1 << 60
+
 
 class Stop(Exception):
     """Raised inside a solver when its time or node budget runs out or Ctrl-C asks it to stop.

@@ -14,8 +14,8 @@ import heapq
 from fractions import Fraction
 
 from muexact.grid import GridProblem
-from muexact.solvers.common import Budget, Incumbent
-from muexact.solvers.reach import INF, CellGraph
+from muexact.solvers.common import INF, Budget, Incumbent
+from muexact.solvers.graph import CellGraph
 from muexact.solvers.result import Answer
 
 

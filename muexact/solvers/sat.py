@@ -10,16 +10,17 @@ and the DRUP proof of the solver over exactly the logged clauses is the certific
 from __future__ import annotations
 
 import time
-from collections import deque
 from collections.abc import Callable
 from fractions import Fraction
 from typing import Any
 
 from muexact.grid import GridProblem
 from muexact.solvers.clauses import ClauseLog
-from muexact.solvers.common import Budget, Incumbent, sat_solve
-from muexact.solvers.reach import INF, CellGraph, NodeGraph, Scenarios, layered_cuts
+from muexact.solvers.common import INF, Budget, Incumbent, sat_solve
+from muexact.solvers.graph import CellGraph, NodeGraph
+from muexact.solvers.reach import cost_cuts, layered_cuts
 from muexact.solvers.result import Answer
+from muexact.solvers.risk import Scenarios
 
 
 class _Sat:
@@ -249,58 +250,6 @@ def _min_risk(cg: CellGraph, ng: NodeGraph, sat: _Sat, budget: Budget, inc: Incu
     inc.lower = p
     return Answer("feasible", cells, p, len(cells) - 1, True, sat.certificate("min-risk"),
                   _stats(sat, rounds))
-
-
-def cost_cuts(cg: CellGraph, h: int, bound: int, layers: int = 1) -> list[int]:
-    """Cost cuts: scenario sets one of which every path of fewer than ``bound`` moves must hit,
-    given that no such path exists within ``h``.
-
-    For a region ``R`` around the start with no path to the goal shorter than ``bound`` inside it,
-    a short path leaves ``R`` at some blocked placement ``u`` after a neighbour ``v`` with
-    ``dist_R(v) + 1 + dist_to_goal(u) < bound``; the scenarios outside ``h`` of all such ``u`` form
-    one cut. As with reachability cuts, the region then grows through those placements and the
-    next cut follows, up to ``layers`` cuts (or until a short path appears). One layer is the
-    default: on the 64 x 64 benchmark grids more layers gave weaker cuts and more rounds (seed 1:
-    476 rounds with 1 layer, 434 with 2 but slower, 1034 with 8).
-    """
-    hg = cg.goal_dist()
-    mask, adj = cg.mask, cg.adj
-    n = len(mask)
-    s = cg.start
-    passed: set[int] = set()
-    cuts: list[int] = []
-    goals = cg.goals
-    for _ in range(layers):
-        if mask[s] & ~h and s not in passed:
-            cuts.append(mask[s] & ~h)  # every path occupies the start
-            passed.add(s)
-            continue
-        dist = [INF] * n
-        dist[s] = 0
-        q = deque([s])
-        while q:
-            v = q.popleft()
-            d = dist[v] + 1
-            for u in adj[v]:
-                if dist[u] == INF and (not (mask[u] & ~h) or u in passed):
-                    dist[u] = d
-                    q.append(u)
-        if any(dist[g] < bound for g in goals):
-            break  # a short path through the placements passed so far: no further valid cut
-        cut = 0
-        new: set[int] = set()
-        for v, dv in enumerate(dist):
-            if dv == INF or dv + 2 > bound:
-                continue
-            for u in adj[v]:
-                if dist[u] == INF and dv + 1 + hg[u] < bound:
-                    cut |= mask[u] & ~h
-                    new.add(u)
-        cuts.append(cut)
-        if not new:
-            break  # the empty cut: no path shorter than bound exists at all
-        passed |= new
-    return cuts
 
 
 def _min_cost(problem: GridProblem, cg: CellGraph, ng: NodeGraph, sat: _Sat, budget: Budget,
