@@ -79,3 +79,11 @@ def test_the_command_line_reads_names_without_numpy() -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, cwd=Path(__file__).resolve().parent.parent)
     assert out.stdout.strip() == "False"
+
+
+def test_certificate_format_written_is_the_one_read() -> None:
+    # two definitions until the name lives in one module both can import (see the report)
+    from muexact import certificate
+    from muexact.solvers import clauses
+
+    assert clauses.FORMAT == certificate.FORMAT

@@ -145,158 +145,203 @@ def solve_sat(
     ng = NodeGraph(cg)
     sat = _Sat(cg.scen, solver, proof)
     try:
-        if objective == "feasible":
-            return _feasible(problem, cg, ng, sat, budget, inc)
-        if objective == "min-risk":
-            return _min_risk(cg, ng, sat, budget, inc)
-        return _min_cost(problem, cg, ng, sat, budget, inc)
+        kind = {"feasible": _Feasible, "min-risk": _MinRisk}.get(objective, _MinCost)
+        return _loop(kind(problem, cg, ng, sat, inc), budget)
     finally:
         sat.close()
 
 
-def _feasible(problem: GridProblem, cg: CellGraph, ng: NodeGraph, sat: _Sat, budget: Budget,
-              inc: Incumbent) -> Answer:
-    scen = cg.scen
-    p_max = problem.p_max
+def _loop(obj: _Objective, budget: Budget) -> Answer:
+    """The one SAT loop: flood with the model ``H``, add cuts or let ``obj`` judge the path.
 
-    def too_risky(p: Fraction) -> bool:
-        return p > p_max
-
-    _initial_risk(sat, scen, too_risky)
+    Round 1 floods with ``H`` empty, each later round with the solver's model. A goal cut off
+    adds the layered cuts (a static cut, the goal unreachable with everything opened, ends the
+    loop); a goal reached hands the path's scenarios to ``obj``, which answers or adds clauses.
+    UNSAT ends the loop too, and ``obj.finish`` turns what it kept into the answer.
+    """
+    ng, sat = obj.ng, obj.sat
+    if obj.initial_risk:
+        _initial_risk(sat, obj.scen, obj.too_risky)
     h: int | None = 0
-    rounds = 0
     while h is not None:
-        rounds += 1
+        obj.rounds += 1
         budget.check()
         fl = layered_cuts(ng, h)
         if fl.cuts:
             _add_cuts(sat, fl.cuts)
             if not fl.reached:
                 break  # a static cut: the goal is not reachable at all
-            hit = ng.path_mask(fl.opened)
-            if hit is not None and not too_risky(scen.p_coll(hit)):
-                return _found(cg, hit, "feasible", sat, rounds, inc)
+            done = obj.opened(fl.opened)
         else:
-            hit = ng.path_mask(h)
-            assert hit is not None
-            if not too_risky(scen.p_coll(hit)):
-                return _found(cg, hit, "feasible", sat, rounds, inc)
-            sat.add(sat.log.risk(scen.minimal_subset(hit, too_risky)))
+            done = obj.within(h)
+        if done is not None:
+            return done
         h = sat.model(budget)
-    return Answer("infeasible", None, None, None, False, sat.certificate("infeasible"),
-                  _stats(sat, rounds))
+    return obj.finish()
 
 
-def _found(cg: CellGraph, hit: int, objective: str, sat: _Sat, rounds: int,
-           inc: Incumbent) -> Answer:
-    path = cg.shortest_path(hit)
-    assert path is not None
-    cells = cg.path_cells(path)
-    p = cg.scen.p_coll(cg.path_mask(path))
-    inc.offer(cells, p, objective)
-    return Answer("feasible", cells, p, len(cells) - 1, False, None, _stats(sat, rounds))
+class _Objective:
+    """What the SAT loop's objectives differ in: the "too risky" rule, what a reached goal means,
+    and the answer at UNSAT. Subclasses fill in the three hooks."""
+
+    #: add the single-scenario and same-map pair risk clauses before the first round
+    initial_risk = True
+
+    def __init__(self, problem: GridProblem, cg: CellGraph, ng: NodeGraph, sat: _Sat,
+                 inc: Incumbent) -> None:
+        self.problem, self.cg, self.ng, self.sat, self.inc = problem, cg, ng, sat, inc
+        self.scen = cg.scen
+        self.rounds = 0
+
+    def too_risky(self, p: Fraction) -> bool:
+        """The risk rule of the objective's clauses."""
+        return p > self.problem.p_max
+
+    def opened(self, opened: int) -> Answer | None:
+        """The flood reached the goal after its cuts opened the scenarios ``opened``."""
+        raise NotImplementedError
+
+    def within(self, h: int) -> Answer | None:
+        """The goal is reachable within the model ``h`` (no cut was needed)."""
+        raise NotImplementedError
+
+    def finish(self) -> Answer:
+        """The answer once the clauses are unsatisfiable."""
+        raise NotImplementedError
+
+    def _unsat(self) -> Answer:
+        return Answer("infeasible", None, None, None, False, self.sat.certificate("infeasible"),
+                      _stats(self.sat, self.rounds))
 
 
-def _min_risk(cg: CellGraph, ng: NodeGraph, sat: _Sat, budget: Budget, inc: Incumbent) -> Answer:
-    scen = cg.scen
-    best: Fraction | None = None
-    best_hit = 0
+class _Feasible(_Objective):
+    """Any path within ``p_max``: the first one found is the answer."""
 
-    def too_risky(p: Fraction) -> bool:
-        return best is not None and p >= best
+    def opened(self, opened: int) -> Answer | None:
+        hit = self.ng.path_mask(opened)
+        if hit is not None and not self.too_risky(self.scen.p_coll(hit)):
+            return self._found(hit)
+        return None
 
-    h: int | None = 0
-    rounds = 0
-    reached_once = False
-    while h is not None:
-        rounds += 1
-        budget.check()
-        fl = layered_cuts(ng, h)
-        candidates = []
-        if fl.cuts:
-            _add_cuts(sat, fl.cuts)
-            if not fl.reached:
-                break
-            hit = ng.path_mask(fl.opened)
-            if hit is not None:
-                candidates.append(hit)
-        else:
-            hit = ng.path_mask(h)
-            assert hit is not None
-            candidates.append(hit)
-        for hit in candidates:
-            reached_once = True
-            p = scen.p_coll(hit)
-            if best is None or p < best:
-                path = cg.shortest_path(hit)
-                assert path is not None
-                best_hit = cg.path_mask(path)
-                best = scen.p_coll(best_hit)
-                inc.offer(cg.path_cells(path), best, "min-risk")
-        if not fl.cuts:
-            sat.add(sat.log.risk(scen.minimal_subset(candidates[0], too_risky)))
-        h = sat.model(budget)
-    if best is None:
-        if reached_once:  # pragma: no cover - a reached goal always sets best
-            raise AssertionError("min-risk lost its incumbent")
-        return Answer("infeasible", None, None, None, False, sat.certificate("infeasible"),
-                      _stats(sat, rounds))
-    # Risk clauses logged before the last improvement hold with the final (smaller) bound too.
-    path = cg.shortest_path(best_hit)
-    assert path is not None
-    cells = cg.path_cells(path)
-    p = scen.p_coll(cg.path_mask(path))
-    inc.offer(cells, p, "min-risk")
-    inc.lower = p
-    return Answer("feasible", cells, p, len(cells) - 1, True, sat.certificate("min-risk"),
-                  _stats(sat, rounds))
+    def within(self, h: int) -> Answer | None:
+        hit = self.ng.path_mask(h)
+        assert hit is not None
+        if not self.too_risky(self.scen.p_coll(hit)):
+            return self._found(hit)
+        self.sat.add(self.sat.log.risk(self.scen.minimal_subset(hit, self.too_risky)))
+        return None
+
+    def finish(self) -> Answer:
+        return self._unsat()
+
+    def _found(self, hit: int) -> Answer:
+        cg = self.cg
+        path = cg.shortest_path(hit)
+        assert path is not None
+        cells = cg.path_cells(path)
+        p = cg.scen.p_coll(cg.path_mask(path))
+        self.inc.offer(cells, p, "feasible")
+        return Answer("feasible", cells, p, len(cells) - 1, False, None,
+                      _stats(self.sat, self.rounds))
 
 
-def _min_cost(problem: GridProblem, cg: CellGraph, ng: NodeGraph, sat: _Sat, budget: Budget,
-              inc: Incumbent) -> Answer:
-    scen = cg.scen
-    p_max = problem.p_max
+class _MinRisk(_Objective):
+    """The least risky path: "too risky" means not below the best so far; UNSAT proves it."""
 
-    def too_risky(p: Fraction) -> bool:
-        return p > p_max
+    initial_risk = False
 
-    _initial_risk(sat, scen, too_risky)
-    best_cost = INF if inc.path is None or inc.p_coll is None or inc.p_coll > p_max else inc.cost
-    assert best_cost is not None
-    h: int | None = 0
-    rounds = 0
-    while h is not None:
-        rounds += 1
-        budget.check()
-        fl = layered_cuts(ng, h)
-        if fl.cuts:
-            _add_cuts(sat, fl.cuts)
-            if not fl.reached:
-                break
-            path = cg.shortest_path(fl.opened)
-            if path is not None and len(path) - 1 < best_cost:
-                pm = cg.path_mask(path)
-                if not too_risky(scen.p_coll(pm)):
-                    best_cost = len(path) - 1
-                    inc.offer(cg.path_cells(path), scen.p_coll(pm), "min-cost")
-        else:
-            path = cg.shortest_path(h)
+    def __init__(self, problem: GridProblem, cg: CellGraph, ng: NodeGraph, sat: _Sat,
+                 inc: Incumbent) -> None:
+        super().__init__(problem, cg, ng, sat, inc)
+        self.best: Fraction | None = None
+        self.best_hit = 0
+        self.reached_once = False
+
+    def too_risky(self, p: Fraction) -> bool:
+        return self.best is not None and p >= self.best
+
+    def opened(self, opened: int) -> Answer | None:
+        hit = self.ng.path_mask(opened)
+        if hit is not None:
+            self._candidate(hit)
+        return None
+
+    def within(self, h: int) -> Answer | None:
+        hit = self.ng.path_mask(h)
+        assert hit is not None
+        self._candidate(hit)
+        self.sat.add(self.sat.log.risk(self.scen.minimal_subset(hit, self.too_risky)))
+        return None
+
+    def _candidate(self, hit: int) -> None:
+        cg = self.cg
+        self.reached_once = True
+        p = self.scen.p_coll(hit)
+        if self.best is None or p < self.best:
+            path = cg.shortest_path(hit)
             assert path is not None
-            d = len(path) - 1
+            self.best_hit = cg.path_mask(path)
+            self.best = self.scen.p_coll(self.best_hit)
+            self.inc.offer(cg.path_cells(path), self.best, "min-risk")
+
+    def finish(self) -> Answer:
+        if self.best is None:
+            if self.reached_once:  # pragma: no cover - a reached goal always sets best
+                raise AssertionError("min-risk lost its incumbent")
+            return self._unsat()
+        # Risk clauses logged before the last improvement hold with the final (smaller) bound.
+        cg = self.cg
+        path = cg.shortest_path(self.best_hit)
+        assert path is not None
+        cells = cg.path_cells(path)
+        p = self.scen.p_coll(cg.path_mask(path))
+        self.inc.offer(cells, p, "min-risk")
+        self.inc.lower = p
+        return Answer("feasible", cells, p, len(cells) - 1, True, self.sat.certificate("min-risk"),
+                      _stats(self.sat, self.rounds))
+
+
+class _MinCost(_Objective):
+    """The cheapest path within ``p_max``: cost cuts below the best cost; UNSAT proves it."""
+
+    def __init__(self, problem: GridProblem, cg: CellGraph, ng: NodeGraph, sat: _Sat,
+                 inc: Incumbent) -> None:
+        super().__init__(problem, cg, ng, sat, inc)
+        seeded = inc.path is not None and inc.p_coll is not None and inc.p_coll <= problem.p_max
+        cost = inc.cost if seeded else INF
+        assert cost is not None
+        self.best_cost = cost
+
+    def opened(self, opened: int) -> Answer | None:
+        cg = self.cg
+        path = cg.shortest_path(opened)
+        if path is not None and len(path) - 1 < self.best_cost:
             pm = cg.path_mask(path)
-            if d < best_cost:
-                if too_risky(scen.p_coll(pm)):
-                    sat.add(sat.log.risk(scen.minimal_subset(pm, too_risky)))
-                    h = sat.model(budget)
-                    continue
-                best_cost = d
-                inc.offer(cg.path_cells(path), scen.p_coll(pm), "min-cost")
-            for cut in cost_cuts(cg, h, best_cost):
-                sat.add(sat.log.cost(cut))
-        h = sat.model(budget)
-    if inc.path is None or best_cost == INF:
-        return Answer("infeasible", None, None, None, False, sat.certificate("infeasible"),
-                      _stats(sat, rounds))
-    inc.lower = inc.cost
-    return Answer("feasible", inc.path, inc.p_coll, inc.cost, True, sat.certificate("min-cost"),
-                  _stats(sat, rounds))
+            if not self.too_risky(self.scen.p_coll(pm)):
+                self.best_cost = len(path) - 1
+                self.inc.offer(cg.path_cells(path), self.scen.p_coll(pm), "min-cost")
+        return None
+
+    def within(self, h: int) -> Answer | None:
+        cg, sat = self.cg, self.sat
+        path = cg.shortest_path(h)
+        assert path is not None
+        d = len(path) - 1
+        pm = cg.path_mask(path)
+        if d < self.best_cost:
+            if self.too_risky(self.scen.p_coll(pm)):
+                sat.add(sat.log.risk(self.scen.minimal_subset(pm, self.too_risky)))
+                return None
+            self.best_cost = d
+            self.inc.offer(cg.path_cells(path), self.scen.p_coll(pm), "min-cost")
+        for cut in cost_cuts(cg, h, self.best_cost):
+            sat.add(sat.log.cost(cut))
+        return None
+
+    def finish(self) -> Answer:
+        inc = self.inc
+        if inc.path is None or self.best_cost == INF:
+            return self._unsat()
+        inc.lower = inc.cost
+        return Answer("feasible", inc.path, inc.p_coll, inc.cost, True,
+                      self.sat.certificate("min-cost"), _stats(self.sat, self.rounds))
