@@ -43,8 +43,10 @@ SATLIB = ROOT / "benchmarks" / "data" / "satlib"
 
 #: file kinds mutated, and the command-line values kind
 KINDS = ("grid", "solution", "false-claim", "scene", "poses", "dimacs", "cli")
-#: seconds a case may take before it counts as a hang (a case's work is kept small; see make_case)
-CASE_TIMEOUT = 20.0
+#: seconds a case may take before it counts as a hang: a case's work is kept small (see make_case)
+#: and takes under a second on a quiet machine; the bound is generous because a loaded 2-core
+#: machine (parallel test workers, a first compile from numba's cache) slows a case many times
+CASE_TIMEOUT = 60.0
 #: address space a case may add to this process before MemoryError (so a memory bomb is an answer)
 CASE_MEMORY = 2 << 30
 
