@@ -122,11 +122,11 @@ def _parse(problem: GridProblem, cert: Any) -> _Parsed:
         raise _Bad("the certificate is not a JSON object")
     if cert.get("format") != FORMAT:
         raise _Bad(f"/certificate/format: expected {FORMAT!r}, got "
-                   f"{jsonio._show(cert.get('format'))}")
+                   f"{jsonio.show(cert.get('format'))}")
     claim = cert.get("claim")
     if claim not in CLAIMS:
         raise _Bad(f"/certificate/claim: expected one of {', '.join(CLAIMS)}, got "
-                   f"{jsonio._show(claim)}")
+                   f"{jsonio.show(claim)}")
     raw_vars = cert.get("variables")
     if not isinstance(raw_vars, list):
         raise _Bad("/certificate/variables: expected an array of [map, scenario] pairs")
@@ -138,7 +138,7 @@ def _parse(problem: GridProblem, cert: Any) -> _Parsed:
             i, j = v
             ok = 0 <= i < len(problem.maps) and 0 <= j < len(problem.maps[i].scenarios)
         if not ok:
-            raise _Bad(f"/certificate/variables/{k}: {jsonio._show(v)} is not a scenario of the "
+            raise _Bad(f"/certificate/variables/{k}: {jsonio.show(v)} is not a scenario of the "
                        "problem")
         variables.append((v[0], v[1]))
     if len(set(variables)) != len(variables):
@@ -257,7 +257,7 @@ def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[
         p = problem.p_coll_of_hits(scen)
         stated = c.get("p_coll")
         if stated is not None and (not isinstance(stated, str) or _frac(stated) != p):
-            fail("risk", k, f"stated p_coll {jsonio._show(stated)}, recomputed "
+            fail("risk", k, f"stated p_coll {jsonio.show(stated)}, recomputed "
                             f"{jsonio.brief(p)}")
         elif not too_risky(p):
             fail("risk", k, f"hitting {sorted(scen)} has p_coll {jsonio.brief(p)}, which is not "

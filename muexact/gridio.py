@@ -20,7 +20,7 @@ _KNOWN = {"format", "width", "height", "static", "footprint", "start", "goal", "
 def _cell(value: Any, where: str) -> Cell:
     v = _list(value, where)
     if len(v) != 2:
-        raise InputError(where, f"a cell is [x, y], got {jsonio._show(value)}")
+        raise InputError(where, f"a cell is [x, y], got {jsonio.show(value)}")
     return (jsonio.integer(v[0], f"{where}/0"), jsonio.integer(v[1], f"{where}/1"))
 
 
@@ -31,9 +31,9 @@ def _cells(value: Any, where: str, w: int, h: int, inside: bool = True) -> list[
         c = _cell(item, f"{where}/{k}")
         if inside and not (0 <= c[0] < w and 0 <= c[1] < h):
             raise InputError(f"{where}/{k}",
-                             f"cell {jsonio._show(list(c))} is outside the {w} x {h} grid")
+                             f"cell {jsonio.show(list(c))} is outside the {w} x {h} grid")
         if c in seen:
-            raise InputError(f"{where}/{k}", f"cell {jsonio._show(list(c))} appears twice")
+            raise InputError(f"{where}/{k}", f"cell {jsonio.show(list(c))} appears twice")
         seen.add(c)
         out.append(c)
     return out
@@ -47,7 +47,7 @@ def parse_grid(data: Any) -> GridProblem:
     doc = _obj(data, "")
     fmt = doc.get("format")
     if fmt != FORMAT:
-        raise FormatError("/format", f"expected \"{FORMAT}\", got {jsonio._show(fmt)}")
+        raise FormatError("/format", f"expected \"{FORMAT}\", got {jsonio.show(fmt)}")
     for key in ("width", "height", "start", "goal"):
         if key not in doc:
             raise InputError(f"/{key}", "missing required field")

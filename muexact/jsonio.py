@@ -98,14 +98,14 @@ def read_json(path: str | os.PathLike[str]) -> Any:
 def expect_object(value: Any, where: str) -> dict[str, Any]:
     """``value`` if it is a JSON object, else an InputError naming ``where``."""
     if not isinstance(value, dict):
-        raise InputError(where or "/", f"expected a JSON object, got {_show(value)}")
+        raise InputError(where or "/", f"expected a JSON object, got {show(value)}")
     return value
 
 
 def expect_array(value: Any, where: str) -> list[Any]:
     """``value`` if it is a JSON array, else an InputError naming ``where``."""
     if not isinstance(value, list):
-        raise InputError(where, f"expected a JSON array, got {_show(value)}")
+        raise InputError(where, f"expected a JSON array, got {show(value)}")
     return value
 
 
@@ -170,7 +170,7 @@ def brief(value: Any) -> str:
             return repr(str(text))
         return f"{text[:20]!r}... ({len(text)} characters)"
     if isinstance(value, bool) or not isinstance(value, (int, Fraction)):
-        return _show(value)
+        return show(value)
     x = Fraction(value)
     num, den = abs(x.numerator), x.denominator
     if num.bit_length() <= 70_000 and den.bit_length() <= 70_000:  # to text in milliseconds
@@ -193,11 +193,11 @@ def _digits(n: int) -> int:
 def integer(value: Any, where: str) -> int:
     """A JSON integer (``3.0`` and ``true`` are refused)."""
     if isinstance(value, bool) or not isinstance(value, int) or isinstance(value, JsonDecimal):
-        raise InputError(where, f"expected an integer, got {_show(value)}")
+        raise InputError(where, f"expected an integer, got {show(value)}")
     return value
 
 
-def _show(value: Any) -> str:
+def show(value: Any) -> str:
     """A JSON value for an error line, cut to about 40 characters (numbers by :func:`brief`)."""
     if isinstance(value, JsonDecimal):
         return brief(str(value)).strip("'")

@@ -30,13 +30,13 @@ def _finite(values: Sequence[float], where: str) -> None:
         except OverflowError:  # an int beyond the float range
             ok = False
         if not ok:
-            raise InputError(f"{where}/{k}", f"expected a finite number, got {jsonio._show(v)}")
+            raise InputError(f"{where}/{k}", f"expected a finite number, got {jsonio.show(v)}")
 
 
 def check_probability(p: Any, where: str) -> Fraction:
     """Return ``p`` as a Fraction in [0, 1], or raise :class:`InputError` naming ``where``."""
     if isinstance(p, bool) or not isinstance(p, (int, Fraction)):
-        raise InputError(where, f"probability must be an exact rational, got {jsonio._show(p)}")
+        raise InputError(where, f"probability must be an exact rational, got {jsonio.show(p)}")
     p = Fraction(p)
     if p < 0:
         raise InputError(where, f"probability {jsonio.brief(p)} is negative")

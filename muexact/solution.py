@@ -46,7 +46,7 @@ class Solution:
         if self.p_coll is not None:  # the claim is exact: a float here would leak into the file
             if isinstance(self.p_coll, bool) or not isinstance(self.p_coll, (int, Fraction)):
                 raise InputError("/p_coll", f"must be an exact rational (Fraction), got "
-                                            f"{jsonio._show(self.p_coll)}")
+                                            f"{jsonio.show(self.p_coll)}")
             object.__setattr__(self, "p_coll", Fraction(self.p_coll))
 
     def to_json(self) -> dict[str, Any]:

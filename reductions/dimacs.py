@@ -41,13 +41,13 @@ class CNF:
     def __post_init__(self) -> None:
         n = self.num_vars
         if isinstance(n, bool) or not isinstance(n, int) or n < 0:
-            raise InputError("num_vars", f"must be a non-negative integer, got {jsonio._show(n)}")
+            raise InputError("num_vars", f"must be a non-negative integer, got {jsonio.show(n)}")
         clauses = tuple(tuple(c) for c in self.clauses)
         for k, c in enumerate(clauses):
             for lit in c:
                 if isinstance(lit, bool) or not isinstance(lit, int) or lit == 0:
                     raise InputError(f"clauses/{k}",
-                                     f"literal {jsonio._show(lit)} is not a nonzero integer")
+                                     f"literal {jsonio.show(lit)} is not a nonzero integer")
                 if abs(lit) > n:
                     raise InputError(
                         f"clauses/{k}", f"literal {jsonio.brief(lit)} is beyond the "

@@ -262,7 +262,7 @@ def reduction_record(cnf: CNF, lay: Layout) -> dict[str, Any]:
 # ---------------------------------------------------------------------------- reading it back
 def _int(value: Any, where: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
-        raise InputError(where, f"expected an integer, got {jsonio._show(value)}")
+        raise InputError(where, f"expected an integer, got {jsonio.show(value)}")
     return value
 
 

@@ -14,7 +14,6 @@ the path was checked in, which ``muexact certify`` uses by default.
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass
 from fractions import Fraction
@@ -22,6 +21,7 @@ from typing import Any
 
 from muexact import jsonio
 from muexact.errors import FormatError, InputError
+from muexact.planning import sceneio
 from muexact.planning.scene import MAX_COORDINATE
 
 FORMAT = "muexact-poses/1"
@@ -63,19 +63,9 @@ def poses_document(result: Any, scene: str) -> dict[str, Any]:
 
 
 def _coordinate(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, jsonio.JsonDecimal)):
-        raise InputError(where, f"expected a number, got {jsonio._show(value)}")
-    try:
-        f = float(value)
-    except OverflowError:  # an integer too long for a float
-        raise InputError(where, f"{jsonio._show(value)} is beyond the supported magnitude of "
-                                "1e6") from None
-    except ValueError:
-        raise InputError(where, f"expected a number, got {jsonio._show(value)}") from None
-    if not math.isfinite(f):
-        raise InputError(where, f"expected a finite number, got {jsonio._show(value)}")
+    f = sceneio.finite_number(value, where)
     if abs(f) > MAX_COORDINATE:
-        raise InputError(where, f"{jsonio._show(value)} is beyond the supported magnitude of "
+        raise InputError(where, f"{jsonio.show(value)} is beyond the supported magnitude of "
                                 "1e6")
     return f
 
@@ -87,7 +77,7 @@ def _optional(doc: dict[str, Any], key: str, kinds: tuple[type, ...], what: str)
     wrong = (isinstance(value, bool) and bool not in kinds
              or isinstance(value, jsonio.JsonDecimal) and jsonio.JsonDecimal not in kinds)
     if wrong or not isinstance(value, kinds):
-        raise InputError(f"/{key}", f"expected {what}, got {jsonio._show(value)}")
+        raise InputError(f"/{key}", f"expected {what}, got {jsonio.show(value)}")
     return value
 
 
@@ -104,13 +94,13 @@ def parse_poses(data: Any) -> PosesFile:
         raise InputError("/", 'expected a JSON object with a "poses" array')
     fmt = data.get("format")
     if fmt is not None and fmt != FORMAT:
-        raise FormatError("/format", f'expected "{FORMAT}", got {jsonio._show(fmt)}')
+        raise FormatError("/format", f'expected "{FORMAT}", got {jsonio.show(fmt)}')
     if "poses" not in data:
         raise InputError("/poses", "missing required field")
     raw = data["poses"]
     if not isinstance(raw, list):
         raise InputError("/poses", f"expected an array of [x, y, theta], got "
-                                   f"{jsonio._show(raw)}")
+                                   f"{jsonio.show(raw)}")
     poses = []
     for k, p in enumerate(raw):
         if not isinstance(p, list) or len(p) != 3:
@@ -119,7 +109,7 @@ def parse_poses(data: Any) -> PosesFile:
         poses.append((x, y, t))
     mode = _optional(data, "mode", (str,), "a string")
     if mode is not None and mode not in MODES:
-        raise InputError("/mode", f"expected one of {', '.join(MODES)}, got {jsonio._show(mode)}")
+        raise InputError("/mode", f"expected one of {', '.join(MODES)}, got {jsonio.show(mode)}")
     p_max = None
     if data.get("p_max") is not None:
         p_max = jsonio.probability(_optional(data, "p_max", (str,), 'a string such as "1/10"'),

@@ -36,19 +36,20 @@ FORMAT = "muexact-scene/1"
 BUILTIN: tuple[str, ...] = ("MG-HU", "MG-SU", "HG-HU", "BL")
 
 
-def _num(value: Any, where: str) -> float:
-    """A finite float from a JSON number (decimal literals are read exactly, then rounded once)."""
+def finite_number(value: Any, where: str) -> float:
+    """A finite float from a JSON number (decimal literals are read exactly, then rounded once);
+    the scene and poses readers share it, so both refuse the same values the same way."""
     if isinstance(value, bool) or not isinstance(value, (int, float, jsonio.JsonDecimal)):
-        raise InputError(where, f"expected a number, got {jsonio._show(value)}")
+        raise InputError(where, f"expected a number, got {jsonio.show(value)}")
     try:
         f = float(value)
     except OverflowError:  # an integer too long for a float
-        raise InputError(where, f"{jsonio._show(value)} is beyond the supported magnitude of "
+        raise InputError(where, f"{jsonio.show(value)} is beyond the supported magnitude of "
                                 "1e6") from None
     except ValueError:
-        raise InputError(where, f"expected a number, got {jsonio._show(value)}") from None
+        raise InputError(where, f"expected a number, got {jsonio.show(value)}") from None
     if not math.isfinite(f):
-        raise InputError(where, f"expected a finite number, got {jsonio._show(value)}")
+        raise InputError(where, f"expected a finite number, got {jsonio.show(value)}")
     return f
 
 
@@ -56,7 +57,7 @@ def _nums(value: Any, n: int | None, where: str) -> list[float]:
     v = _list(value, where)
     if n is not None and len(v) != n:
         raise InputError(where, f"expected {n} numbers, got {len(v)}")
-    return [_num(x, f"{where}/{k}") for k, x in enumerate(v)]
+    return [finite_number(x, f"{where}/{k}") for k, x in enumerate(v)]
 
 
 def _polygon(value: Any, where: str) -> list[tuple[float, float]]:
@@ -118,13 +119,14 @@ def parse_scene(data: Any) -> Scene:
     doc = _obj(data, "")
     fmt = doc.get("format")
     if fmt != FORMAT:
-        raise FormatError("/format", f"expected \"{FORMAT}\", got {jsonio._show(fmt)}")
+        raise FormatError("/format", f"expected \"{FORMAT}\", got {jsonio.show(fmt)}")
     reg = _obj(_required(doc, "region", ""), "/region")
-    region = tuple(_num(_required(reg, k, "/region"), f"/region/{k}")
+    region = tuple(finite_number(_required(reg, k, "/region"), f"/region/{k}")
                    for k in ("x_min", "y_min", "x_max", "y_max"))
     robot = _obj(_required(doc, "robot", ""), "/robot")
     footprint = _polygon(_required(robot, "footprint", "/robot"), "/robot/footprint")
-    forward_speed = _num(_required(robot, "forward_speed", "/robot"), "/robot/forward_speed")
+    forward_speed = finite_number(_required(robot, "forward_speed", "/robot"),
+                                  "/robot/forward_speed")
     if "angular_speeds" in robot and "angular_speeds_deg" in robot:
         raise InputError("/robot/angular_speeds", "give angular_speeds or angular_speeds_deg")
     if "angular_speeds_deg" in robot:
@@ -133,8 +135,8 @@ def parse_scene(data: Any) -> Scene:
     else:
         omegas = _nums(_required(robot, "angular_speeds", "/robot"), None,
                        "/robot/angular_speeds")
-    duration = _num(_required(robot, "duration", "/robot"), "/robot/duration")
-    step_cost = _num(_required(robot, "step_cost", "/robot"), "/robot/step_cost")
+    duration = finite_number(_required(robot, "duration", "/robot"), "/robot/duration")
+    step_cost = finite_number(_required(robot, "step_cost", "/robot"), "/robot/step_cost")
     start = _nums(_required(doc, "start", ""), 3, "/start")
     gb = _obj(_required(doc, "goal_box", ""), "/goal_box")
     gx = _interval(_required(gb, "x", "/goal_box"), "/goal_box/x")
