@@ -10,6 +10,7 @@ and the DRUP proof of the solver over exactly the logged clauses is the certific
 from __future__ import annotations
 
 import time
+from abc import ABC, abstractmethod
 from collections.abc import Callable
 from fractions import Fraction
 from typing import Any
@@ -180,7 +181,7 @@ def _loop(obj: _Objective, budget: Budget) -> Answer:
     return obj.finish()
 
 
-class _Objective:
+class _Objective(ABC):
     """What the SAT loop's objectives differ in: the "too risky" rule, what a reached goal means,
     and the answer at UNSAT. Subclasses fill in the three hooks."""
 
@@ -197,17 +198,17 @@ class _Objective:
         """The risk rule of the objective's clauses."""
         return p > self.problem.p_max
 
+    @abstractmethod
     def opened(self, opened: int) -> Answer | None:
         """The flood reached the goal after its cuts opened the scenarios ``opened``."""
-        raise NotImplementedError
 
+    @abstractmethod
     def within(self, h: int) -> Answer | None:
         """The goal is reachable within the model ``h`` (no cut was needed)."""
-        raise NotImplementedError
 
+    @abstractmethod
     def finish(self) -> Answer:
         """The answer once the clauses are unsatisfiable."""
-        raise NotImplementedError
 
     def _unsat(self) -> Answer:
         return Answer("infeasible", None, None, None, False, self.sat.certificate("infeasible"),
