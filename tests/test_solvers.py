@@ -203,3 +203,30 @@ def test_benchmark_grid_generator_is_seeded_and_to_spec() -> None:
                     seen.add((x, y))
                     todo += [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)]
                 assert seen == o.cells
+
+
+def test_bnb_search_is_deep_without_recursion() -> None:
+    # Map i blocks column 2i + 1: its light scenario (1/3) one row, its heavy one (2/3) the other,
+    # alternating; the spacer columns between let a path change rows. Only the path through every
+    # light scenario is within p_max, and the search decides the maps one by one: about n levels.
+    import inspect
+    import sys
+
+    n = 120
+    maps = tuple(Map((Scenario(F(1, 3), (GridObstacle({(2 * i + 1, i % 2)}),)),
+                      Scenario(F(2, 3), (GridObstacle({(2 * i + 1, 1 - i % 2)}),))))
+                 for i in range(n))
+    prob = GridProblem(width=2 * n + 2, height=2, start=(0, 0), goal=((2 * n + 1, 0),),
+                       maps=maps, p_max=1 - F(2, 3) ** n)
+    saved = sys.getrecursionlimit()
+    low = len(inspect.stack()) + 80  # far below n nested calls of a recursive search
+    sys.setrecursionlimit(low)
+    try:
+        sol = solve(prob, "feasible", "bnb")
+        after = sys.getrecursionlimit()
+    finally:
+        sys.setrecursionlimit(saved)
+    assert after == low  # no global side effect
+    assert sol.status == "feasible" and sol.p_coll == prob.p_max
+    assert sol.stats["nodes"] >= n - 1
+    _check(prob, sol)

@@ -14,8 +14,8 @@ certificate therefore has the same form as the ``sat`` method's and is checked t
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Callable
+from dataclasses import dataclass
 from fractions import Fraction
 
 from muexact.grid import GridProblem
@@ -80,26 +80,54 @@ class _Dfs:
             if not changed:
                 return ("open", hit, out, fl.cuts)
 
-    def run(self, hit: int, out: int, decisions: list[int]) -> int | None:
-        """The hit set of a path within budget below this node, or None (lemma logged)."""
-        self.nodes += 1
-        self.budget.tick()
-        kind, hit, out, cuts = self._propagate(hit, out)
-        if kind == "found":
-            return hit
-        if kind == "conflict":
-            self._lemma(decisions)
-            return None
-        best = min(cuts, key=lambda c: ((c & ~out).bit_count(), c & ~out))
-        k = min(bits(best & ~out), key=lambda k: (self.scen.probs[k], k))
-        got = self.run(hit | (1 << k), out, [*decisions, k + 1])
-        if got is not None:
-            return got
-        got = self.run(hit, out | (1 << k), [*decisions, -(k + 1)])
-        if got is not None:
-            return got
-        self._lemma(decisions)
-        return None
+    def run(self) -> int | None:
+        """The hit set of a path within budget, or None when the whole tree is refuted.
+
+        Depth first with an explicit stack (no recursion limit to raise, whatever the number of
+        scenarios): a node is propagated when entered; an open node branches on ``k``, "hit"
+        first; a refuted node logs the lemma "not all of my decisions", and a node both of whose
+        children are refuted is refuted in turn. A path found anywhere ends the search.
+        """
+        stack: list[_Open] = []
+        node: tuple[int, int, list[int]] | None = (0, 0, [])  # the node to enter next
+        while True:
+            if node is not None:
+                hit, out, decisions = node
+                self.nodes += 1
+                self.budget.tick()
+                kind, hit, out, cuts = self._propagate(hit, out)
+                if kind == "found":
+                    return hit
+                if kind == "open":
+                    best = min(cuts, key=lambda c: ((c & ~out).bit_count(), c & ~out))
+                    k = min(bits(best & ~out), key=lambda k: (self.scen.probs[k], k))
+                    stack.append(_Open(hit, out, decisions, k))
+                    node = (hit | (1 << k), out, [*decisions, k + 1])
+                    continue
+                self._lemma(decisions)  # a conflict
+            node = None
+            while stack:  # the last entered node is refuted: go back up
+                top = stack[-1]
+                if not top.tried_out:
+                    top.tried_out = True
+                    k = top.k
+                    node = (top.hit, top.out | (1 << k), [*top.decisions, -(k + 1)])
+                    break
+                stack.pop()
+                self._lemma(top.decisions)
+            if node is None:
+                return None
+
+
+@dataclass
+class _Open:
+    """A node of the depth-first search whose children are being tried: ``k`` hit, then not."""
+
+    hit: int
+    out: int
+    decisions: list[int]
+    k: int
+    tried_out: bool = False
 
 
 def solve_bnb(problem: GridProblem, objective: str, budget: Budget, inc: Incumbent,
@@ -114,14 +142,11 @@ def solve_bnb(problem: GridProblem, objective: str, budget: Budget, inc: Incumbe
     cg = cells if cells is not None else CellGraph(problem, check=budget.check)
     ng = NodeGraph(cg)
     scen = cg.scen
-    limit = sys.getrecursionlimit()
-    if limit < 4 * scen.n + 200:
-        sys.setrecursionlimit(4 * scen.n + 200)
     total_nodes = 0
     best: Fraction | None = None
     while True:
         dfs = _Dfs(cg, ng, _rule(objective, problem.p_max, best), budget)
-        hit = dfs.run(0, 0, [])
+        hit = dfs.run()
         total_nodes += dfs.nodes
         stats = {"nodes": total_nodes, **dfs.log.counts}
         if hit is None:
