@@ -230,3 +230,28 @@ def test_bnb_search_is_deep_without_recursion() -> None:
     assert sol.status == "feasible" and sol.p_coll == prob.p_max
     assert sol.stats["nodes"] >= n - 1
     _check(prob, sol)
+
+
+def test_binary_proof_read_is_the_proof_python_sat_reports() -> None:
+    # _binary_proof reads CaDiCaL's proof file through python-sat internals (pinned in
+    # pyproject.toml); it must be exactly the proof python-sat's public get_proof() decodes.
+    from pysat.examples.genhard import PHP
+
+    from muexact.examples import demo_grid
+    from muexact.rup import parse_binary_drup
+    from muexact.solvers import sat
+    from muexact.solvers.risk import Scenarios
+
+    s = sat._Sat(Scenarios(demo_grid()), "cadical195", True)
+    try:
+        for c in PHP(4).clauses:
+            s.solver.add_clause(c)
+        assert s.solver.solve() is False
+        raw = s._binary_proof()
+        text = s.solver.get_proof()
+    finally:
+        s.close()
+    assert raw is not None and text
+    steps = [(t.startswith("d "), [int(x) for x in t.removeprefix("d ").split()[:-1]])
+             for t in text]
+    assert parse_binary_drup(raw) == steps
