@@ -8,53 +8,29 @@ from fractions import Fraction as F
 
 import pytest
 from datapaths import SATLIB
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from muexact import check_solution
+from muexact import strategies as mst
 from muexact.errors import ParameterError
 from muexact.grid import GridObstacle, GridProblem
 from muexact.model import Map, Scenario
 from muexact.solvers import solve
 from reductions import CNF, load_dimacs, reduce_cnf
 
-FOOTPRINTS = (((0, 0),), ((0, 0), (1, 0)), ((0, 0), (0, 1), (1, 1)))
-
 
 @st.composite
 def grids(draw: st.DrawFn) -> GridProblem:
-    """Small grids: 1-3 maps of 1-3 scenarios, shared obstacle cells, obstacles on static cells,
-    multi-cell footprints, and a p_max that is often exactly some hit set's p_coll."""
-    w = draw(st.integers(3, 6))
-    h = draw(st.integers(2, 5))
-    cells = [(x, y) for x in range(w) for y in range(h)]
-    static = frozenset(draw(st.lists(st.sampled_from(cells), max_size=w * h // 4)))
-    pool = draw(st.lists(st.sampled_from(cells), min_size=1, max_size=6, unique=True))
-    maps = []
-    for _ in range(draw(st.integers(1, 3))):
-        k = draw(st.integers(1, 3))
-        weights = draw(st.lists(st.integers(0, 4), min_size=k, max_size=k))
-        if sum(weights) == 0:
-            weights[0] = 1
-        scen = []
-        for wt in weights:
-            obst = []
-            for _ in range(draw(st.integers(0, 2))):
-                c = draw(st.lists(st.sampled_from(pool + cells), min_size=1, max_size=3))
-                obst.append(GridObstacle(frozenset(c)))
-            scen.append(Scenario(F(wt, sum(weights)), tuple(obst)))
-        maps.append(Map(tuple(scen)))
-    fp = draw(st.sampled_from(FOOTPRINTS))
-    legal = [a for a in cells
-             if all((a[0] + dx, a[1] + dy) in set(cells) - static for dx, dy in fp)]
-    assume(len(legal) >= 2)
-    start = draw(st.sampled_from(legal))
-    goal = tuple(draw(st.lists(st.sampled_from(legal), min_size=1, max_size=2, unique=True)))
-    probe = GridProblem(width=w, height=h, start=start, goal=goal, maps=tuple(maps),
-                        static=static, footprint=fp)
-    keys = [(i, j) for i, m in enumerate(maps) for j in range(len(m.scenarios))]
-    subset = draw(st.lists(st.sampled_from(keys), max_size=3))
-    p_max = draw(st.sampled_from([probe.p_coll_of_hits(subset), F(0), F(1, 3), F(1)]))
+    """The public strategy (multi-cell footprints, shared obstacle cells, obstacles on static
+    cells) with a p_max that is often exactly some hit set's p_coll: the boundary of every
+    risk rule."""
+    probe = draw(mst.grid_problems(max_side=6, max_maps=3, max_scenarios=3, max_obstacles=2,
+                                   max_footprint=3, static_density=0.25))
+    keys = [(i, j) for i, m in enumerate(probe.maps) for j in range(len(m.scenarios))]
+    subset = draw(st.lists(st.sampled_from(keys), max_size=3)) if keys else []
+    p_max = draw(st.sampled_from([probe.p_coll_of_hits(subset), F(0), F(1, 3), F(1),
+                                  probe.p_max]))
     return dataclasses.replace(probe, p_max=p_max)
 
 
