@@ -8,53 +8,29 @@ from fractions import Fraction as F
 
 import pytest
 from datapaths import SATLIB
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from muexact import check_solution
+from muexact import strategies as mst
 from muexact.errors import ParameterError
 from muexact.grid import GridObstacle, GridProblem
 from muexact.model import Map, Scenario
 from muexact.solvers import solve
 from reductions import CNF, load_dimacs, reduce_cnf
 
-FOOTPRINTS = (((0, 0),), ((0, 0), (1, 0)), ((0, 0), (0, 1), (1, 1)))
-
 
 @st.composite
 def grids(draw: st.DrawFn) -> GridProblem:
-    """Small grids: 1-3 maps of 1-3 scenarios, shared obstacle cells, obstacles on static cells,
-    multi-cell footprints, and a p_max that is often exactly some hit set's p_coll."""
-    w = draw(st.integers(3, 6))
-    h = draw(st.integers(2, 5))
-    cells = [(x, y) for x in range(w) for y in range(h)]
-    static = frozenset(draw(st.lists(st.sampled_from(cells), max_size=w * h // 4)))
-    pool = draw(st.lists(st.sampled_from(cells), min_size=1, max_size=6, unique=True))
-    maps = []
-    for _ in range(draw(st.integers(1, 3))):
-        k = draw(st.integers(1, 3))
-        weights = draw(st.lists(st.integers(0, 4), min_size=k, max_size=k))
-        if sum(weights) == 0:
-            weights[0] = 1
-        scen = []
-        for wt in weights:
-            obst = []
-            for _ in range(draw(st.integers(0, 2))):
-                c = draw(st.lists(st.sampled_from(pool + cells), min_size=1, max_size=3))
-                obst.append(GridObstacle(frozenset(c)))
-            scen.append(Scenario(F(wt, sum(weights)), tuple(obst)))
-        maps.append(Map(tuple(scen)))
-    fp = draw(st.sampled_from(FOOTPRINTS))
-    legal = [a for a in cells
-             if all((a[0] + dx, a[1] + dy) in set(cells) - static for dx, dy in fp)]
-    assume(len(legal) >= 2)
-    start = draw(st.sampled_from(legal))
-    goal = tuple(draw(st.lists(st.sampled_from(legal), min_size=1, max_size=2, unique=True)))
-    probe = GridProblem(width=w, height=h, start=start, goal=goal, maps=tuple(maps),
-                        static=static, footprint=fp)
-    keys = [(i, j) for i, m in enumerate(maps) for j in range(len(m.scenarios))]
-    subset = draw(st.lists(st.sampled_from(keys), max_size=3))
-    p_max = draw(st.sampled_from([probe.p_coll_of_hits(subset), F(0), F(1, 3), F(1)]))
+    """The public strategy (multi-cell footprints, shared obstacle cells, obstacles on static
+    cells) with a p_max that is often exactly some hit set's p_coll: the boundary of every
+    risk rule."""
+    probe = draw(mst.grid_problems(max_side=6, max_maps=3, max_scenarios=3, max_obstacles=2,
+                                   max_footprint=3, static_density=0.25))
+    keys = [(i, j) for i, m in enumerate(probe.maps) for j in range(len(m.scenarios))]
+    subset = draw(st.lists(st.sampled_from(keys), max_size=3)) if keys else []
+    p_max = draw(st.sampled_from([probe.p_coll_of_hits(subset), F(0), F(1, 3), F(1),
+                                  probe.p_max]))
     return dataclasses.replace(probe, p_max=p_max)
 
 
@@ -203,3 +179,55 @@ def test_benchmark_grid_generator_is_seeded_and_to_spec() -> None:
                     seen.add((x, y))
                     todo += [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)]
                 assert seen == o.cells
+
+
+def test_bnb_search_is_deep_without_recursion() -> None:
+    # Map i blocks column 2i + 1: its light scenario (1/3) one row, its heavy one (2/3) the other,
+    # alternating; the spacer columns between let a path change rows. Only the path through every
+    # light scenario is within p_max, and the search decides the maps one by one: about n levels.
+    import inspect
+    import sys
+
+    n = 120
+    maps = tuple(Map((Scenario(F(1, 3), (GridObstacle({(2 * i + 1, i % 2)}),)),
+                      Scenario(F(2, 3), (GridObstacle({(2 * i + 1, 1 - i % 2)}),))))
+                 for i in range(n))
+    prob = GridProblem(width=2 * n + 2, height=2, start=(0, 0), goal=((2 * n + 1, 0),),
+                       maps=maps, p_max=1 - F(2, 3) ** n)
+    saved = sys.getrecursionlimit()
+    low = len(inspect.stack()) + 80  # far below n nested calls of a recursive search
+    sys.setrecursionlimit(low)
+    try:
+        sol = solve(prob, "feasible", "bnb")
+        after = sys.getrecursionlimit()
+    finally:
+        sys.setrecursionlimit(saved)
+    assert after == low  # no global side effect
+    assert sol.status == "feasible" and sol.p_coll == prob.p_max
+    assert sol.stats["nodes"] >= n - 1
+    _check(prob, sol)
+
+
+def test_binary_proof_read_is_the_proof_python_sat_reports() -> None:
+    # _binary_proof reads CaDiCaL's proof file through python-sat internals (pinned in
+    # pyproject.toml); it must be exactly the proof python-sat's public get_proof() decodes.
+    from pysat.examples.genhard import PHP
+
+    from muexact.examples import demo_grid
+    from muexact.rup import parse_binary_drup
+    from muexact.solvers import sat
+    from muexact.solvers.risk import Scenarios
+
+    s = sat._Sat(Scenarios(demo_grid()), "cadical195", True)
+    try:
+        for c in PHP(4).clauses:
+            s.solver.add_clause(c)
+        assert s.solver.solve() is False
+        raw = s._binary_proof()
+        text = s.solver.get_proof()
+    finally:
+        s.close()
+    assert raw is not None and text
+    steps = [(t.startswith("d "), [int(x) for x in t.removeprefix("d ").split()[:-1]])
+             for t in text]
+    assert parse_binary_drup(raw) == steps
