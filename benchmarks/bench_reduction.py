@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from muexact.gridio import dump_grid
+from muexact.exact.gridio import dump_grid
 from reductions import CNF, load_dimacs, predicted_size, reduce_cnf
 
 

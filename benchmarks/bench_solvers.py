@@ -37,10 +37,10 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from muexact.check import check_solution
-from muexact.gridio import dump_grid, load_grid
-from muexact.solution import load_solution
-from muexact.solvers import solve
+from muexact.exact.check import check_solution
+from muexact.exact.gridio import dump_grid, load_grid
+from muexact.exact.solution import load_solution
+from muexact.exact.solvers import solve
 from reductions import CNF, load_dimacs, reduce_cnf
 
 ROOT = Path(__file__).resolve().parent.parent

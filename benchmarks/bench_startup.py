@@ -31,8 +31,8 @@ def main() -> None:
 
 def _run(exe: str, tmp: Path, repeat: int) -> None:
     """Time the commands on the demo instance written into ``tmp``."""
-    from muexact.examples import demo_grid, demo_path
-    from muexact.gridio import dump_grid
+    from muexact.exact.examples import demo_grid, demo_path
+    from muexact.exact.gridio import dump_grid
 
     inst, sol = tmp / "inst.json", tmp / "sol.json"
     dump_grid(demo_grid(), inst)

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from muexact.grid import GridObstacle, GridProblem
-from muexact.gridio import dump_grid
+from muexact.exact.grid import GridObstacle, GridProblem
+from muexact.exact.gridio import dump_grid
 from muexact.model import Map, Scenario
 
 SIDE = 64

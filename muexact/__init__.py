@@ -24,24 +24,24 @@ _EXPORTS: dict[str, str] = {
     "Obstacle": "muexact.model:Obstacle",
     "Scenario": "muexact.model:Scenario",
     "Map": "muexact.model:Map",
-    "GridObstacle": "muexact.grid:GridObstacle",
-    "GridProblem": "muexact.grid:GridProblem",
-    "PathEvaluation": "muexact.grid:PathEvaluation",
-    "evaluate_path": "muexact.grid:evaluate_path",
-    "p_coll": "muexact.grid:p_coll",
+    "GridObstacle": "muexact.exact.grid:GridObstacle",
+    "GridProblem": "muexact.exact.grid:GridProblem",
+    "PathEvaluation": "muexact.exact.grid:PathEvaluation",
+    "evaluate_path": "muexact.exact.grid:evaluate_path",
+    "p_coll": "muexact.exact.grid:p_coll",
     # files
-    "load_grid": "muexact.gridio:load_grid",
-    "parse_grid": "muexact.gridio:parse_grid",
-    "dump_grid": "muexact.gridio:dump_grid",
-    "grid_to_json": "muexact.gridio:grid_to_json",
-    "Solution": "muexact.solution:Solution",
-    "load_solution": "muexact.solution:load_solution",
+    "load_grid": "muexact.exact.gridio:load_grid",
+    "parse_grid": "muexact.exact.gridio:parse_grid",
+    "dump_grid": "muexact.exact.gridio:dump_grid",
+    "grid_to_json": "muexact.exact.gridio:grid_to_json",
+    "Solution": "muexact.exact.solution:Solution",
+    "load_solution": "muexact.exact.solution:load_solution",
     # checking
-    "check_solution": "muexact.check:check_solution",
-    "CheckReport": "muexact.check:CheckReport",
+    "check_solution": "muexact.exact.check:check_solution",
+    "CheckReport": "muexact.exact.check:CheckReport",
     # hypothesis strategies live in muexact.strategies (import it explicitly)
     # later layers
-    "solve": "muexact.solvers:solve",
+    "solve": "muexact.exact.solvers:solve",
     "plan": "muexact.planning:plan",
 }
 

@@ -3,7 +3,7 @@
 A :class:`Map` is a categorical distribution over :class:`Scenario` s (probabilities are exact
 ``Fraction`` s summing to exactly 1); a scenario is a set of obstacles that exist together. The
 obstacle type is generic: :class:`Obstacle` (a polygon with a Gaussian pose) in continuous space,
-``muexact.grid.GridObstacle`` (a set of cells, no pose noise) on grids.
+``muexact.exact.grid.GridObstacle`` (a set of cells, no pose noise) on grids.
 """
 
 from __future__ import annotations

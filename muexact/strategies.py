@@ -19,7 +19,7 @@ from fractions import Fraction
 
 from hypothesis import strategies as st
 
-from muexact.grid import Cell, GridObstacle, GridProblem
+from muexact.exact.grid import Cell, GridObstacle, GridProblem
 from muexact.model import Map, Scenario
 
 

@@ -16,10 +16,10 @@ def section(out: Path, write: Callable[[str], None]) -> int:
     0
     """
     from muexact import jsonio
-    from muexact.check import check_solution
-    from muexact.gridio import dump_grid
-    from muexact.render import render_grid
+    from muexact.exact.check import check_solution
+    from muexact.exact.gridio import dump_grid
     from reductions import CNF, path_to_assignment, reduce_cnf, witness_solution
+    from reductions.picture import render as render_grid
 
     cnf = CNF(3, ((1, -2, -3), (-1, -2, 3)))
     problem = reduce_cnf(cnf, name="the paper's example (Fig. 4)")

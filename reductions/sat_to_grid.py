@@ -19,9 +19,9 @@ from typing import Any
 
 from muexact import jsonio
 from muexact.errors import InputError, ParameterError, PathError
-from muexact.grid import MAX_CELLS, MAX_SIDE, Cell, GridObstacle, GridProblem, evaluate_path
+from muexact.exact.grid import MAX_CELLS, MAX_SIDE, Cell, GridObstacle, GridProblem, evaluate_path
+from muexact.exact.solution import Solution
 from muexact.model import Map, Scenario
-from muexact.solution import Solution
 from reductions.dimacs import CNF
 
 #: The value of ``extra["reduction"]["kind"]`` in reduced instances.
@@ -373,7 +373,7 @@ def assignment_to_path(
 def witness_solution(
     problem: GridProblem, assignment: Assignment | Sequence[bool] | Iterable[int]
 ) -> Solution:
-    """A ``feasible`` :class:`~muexact.solution.Solution` carrying the witness path and its
+    """A ``feasible`` :class:`~muexact.exact.solution.Solution` carrying the witness path and its
     exact ``p_coll`` and cost (as ``muexact check`` expects)."""
     path = assignment_to_path(problem, assignment)
     ev = evaluate_path(problem, path)

@@ -134,11 +134,11 @@ def corpus() -> Corpus:
         return _CORPUS
     import muexact.cli  # noqa: F401 - loaded before the forks, so every child has it
     from muexact import jsonio
-    from muexact.examples import demo_grid
-    from muexact.gridio import grid_to_json
+    from muexact.exact.examples import demo_grid
+    from muexact.exact.gridio import grid_to_json
+    from muexact.exact.solvers import solve
     from muexact.planning.planner_api import plan
     from muexact.planning.sceneio import builtin_scene, scene_to_json
-    from muexact.solvers import solve
     from reductions import parse_dimacs, reduce_cnf
 
     c = Corpus()
@@ -293,7 +293,7 @@ def mutate_dimacs(text: str, rnd: random.Random) -> bytes:
 def false_claim(grid: bytes, sol: bytes, rnd: random.Random) -> tuple[bytes, str] | None:
     """A solution whose claims include one that is false by construction, and what was falsified;
     None when this seed admits none of the edits picked."""
-    from muexact.gridio import parse_grid
+    from muexact.exact.gridio import parse_grid
 
     doc = json.loads(sol)
     problem = parse_grid(json.loads(grid))
@@ -336,7 +336,7 @@ def false_claim(grid: bytes, sol: bytes, rnd: random.Random) -> tuple[bytes, str
         detour = _detour(problem, path) if path and doc["status"] == "feasible" else None
         if detour is None or doc["objective"] != "min-cost":
             return None
-        from muexact.grid import evaluate_path
+        from muexact.exact.grid import evaluate_path
         ev = evaluate_path(problem, [tuple(c) for c in detour])
         doc.update({"path": detour, "cost": len(detour) - 1, "optimal": True,
                     "p_coll": str(ev.p_coll)})
@@ -347,7 +347,7 @@ def false_claim(grid: bytes, sol: bytes, rnd: random.Random) -> tuple[bytes, str
 
 
 def _legal(problem: Any, path: list[list[int]]) -> bool:
-    from muexact.grid import evaluate_path
+    from muexact.exact.grid import evaluate_path
 
     try:
         return evaluate_path(problem, [tuple(c) for c in path]).legal  # type: ignore[no-any-return]

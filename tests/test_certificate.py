@@ -14,10 +14,10 @@ from pysat.solvers import Solver
 from test_solvers import grids
 
 from muexact import check_solution
-from muexact.examples import demo_grid
-from muexact.grid import GridProblem
-from muexact.solution import Solution
-from muexact.solvers import solve
+from muexact.exact.examples import demo_grid
+from muexact.exact.grid import GridProblem
+from muexact.exact.solution import Solution
+from muexact.exact.solvers import solve
 from reductions import CNF, reduce_cnf
 
 #: (x1 | x2)(x1 | -x2)(-x1 | x2)(-x1 | -x2): minimally unsatisfiable
@@ -299,7 +299,7 @@ def _cli_check(tmp_path: Any, prob: GridProblem, sol_doc: dict[str, Any] | str,
                capsys: Any) -> tuple[int, str, str]:
     from muexact import jsonio
     from muexact.cli import main
-    from muexact.gridio import dump_grid
+    from muexact.exact.gridio import dump_grid
 
     inst, out = tmp_path / "inst.json", tmp_path / "sol.json"
     dump_grid(prob, inst)

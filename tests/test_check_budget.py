@@ -11,12 +11,12 @@ import pytest
 
 from muexact import check_solution
 from muexact.cli import main
-from muexact.examples import demo_grid
-from muexact.grid import GridObstacle, GridProblem, evaluate_path
-from muexact.gridio import dump_grid
+from muexact.exact.examples import demo_grid
+from muexact.exact.grid import GridObstacle, GridProblem, evaluate_path
+from muexact.exact.gridio import dump_grid
+from muexact.exact.solution import Solution
+from muexact.exact.solvers import solve
 from muexact.model import Map, Scenario
-from muexact.solution import Solution
-from muexact.solvers import solve
 
 
 def _uncertified(objective: str, detour: bool):  # type: ignore[no-untyped-def]

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from muexact.examples import demo_grid, demo_path
-from muexact.gridio import dump_grid
+from muexact.exact.examples import demo_grid, demo_path
+from muexact.exact.gridio import dump_grid
 
 
 def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:

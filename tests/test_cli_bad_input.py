@@ -20,8 +20,8 @@ from pathlib import Path
 import pytest
 
 from muexact.cli import main
-from muexact.examples import demo_grid, demo_path
-from muexact.gridio import dump_grid, grid_to_json
+from muexact.exact.examples import demo_grid, demo_path
+from muexact.exact.gridio import dump_grid, grid_to_json
 from reductions import CNF, reduce_cnf
 
 GRID = {"format": "muexact-grid/1", "width": 3, "height": 1, "start": [0, 0], "goal": [[2, 0]],

@@ -18,15 +18,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from muexact import jsonio
-from muexact.check import check_solution
 from muexact.errors import InputError, ParameterError
-from muexact.examples import demo_grid, demo_path
-from muexact.gridio import grid_to_json, parse_grid
+from muexact.exact.check import check_solution
+from muexact.exact.examples import demo_grid, demo_path
+from muexact.exact.gridio import grid_to_json, parse_grid
+from muexact.exact.solution import Solution
+from muexact.sequential.build import decision_table
 from muexact.sequential.config import as_fraction
 from muexact.sequential.designed import design
 from muexact.sequential.oc import operating_characteristic
-from muexact.sequential.table import DecisionTable, decision_table
-from muexact.solution import Solution
+from muexact.sequential.table import DecisionTable
 from reductions import CNF, reduce_cnf
 
 

@@ -21,8 +21,8 @@ from muexact import (
     parse_grid,
 )
 from muexact.errors import FormatError, PathError
-from muexact.examples import demo_grid, demo_path
-from muexact.gridio import loads_grid
+from muexact.exact.examples import demo_grid, demo_path
+from muexact.exact.gridio import loads_grid
 from muexact.schemas import load_schema
 
 BASE: dict[str, Any] = {

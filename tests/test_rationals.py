@@ -8,9 +8,9 @@ import pytest
 
 from muexact import jsonio, rationals
 from muexact.errors import FormatError, InputError
-from muexact.examples import demo_grid
-from muexact.gridio import dump_grid, loads_grid
-from muexact.solution import Solution, parse_solution
+from muexact.exact.examples import demo_grid
+from muexact.exact.gridio import dump_grid, loads_grid
+from muexact.exact.solution import Solution, parse_solution
 
 #: a probability whose numerator and denominator have 10 000 digits (str() refuses both)
 LONG = Fraction(10**10_000 - 7, 10**10_000 + 3)

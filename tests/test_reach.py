@@ -17,11 +17,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from muexact import strategies as mst
-from muexact.grid import Cell, GridProblem
-from muexact.solvers import graph, large
-from muexact.solvers.common import INF
-from muexact.solvers.graph import CellGraph, NodeGraph
-from muexact.solvers.reach import cost_cuts, layered_cuts
+from muexact.exact.grid import Cell, GridProblem
+from muexact.exact.solvers import graph, large
+from muexact.exact.solvers.common import INF
+from muexact.exact.solvers.graph import CellGraph, NodeGraph
+from muexact.exact.solvers.reach import cost_cuts, layered_cuts
 
 Hits = dict[Cell, frozenset[int]]
 

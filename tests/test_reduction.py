@@ -25,12 +25,12 @@ from hypothesis import strategies as st
 from pysat.solvers import Solver
 
 from muexact import jsonio
-from muexact.check import check_solution
 from muexact.errors import InputError, ParameterError, PathError
-from muexact.examples import demo_grid
-from muexact.grid import GridProblem, evaluate_path
-from muexact.gridio import dump_grid, grid_to_json, load_grid, loads_grid, parse_grid
-from muexact.solution import Solution
+from muexact.exact.check import check_solution
+from muexact.exact.examples import demo_grid
+from muexact.exact.grid import GridProblem, evaluate_path
+from muexact.exact.gridio import dump_grid, grid_to_json, load_grid, loads_grid, parse_grid
+from muexact.exact.solution import Solution
 from reductions import (
     CNF,
     Assignment,

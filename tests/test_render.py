@@ -14,11 +14,12 @@ from datapaths import SATLIB
 
 from muexact import jsonio
 from muexact.errors import InputError
-from muexact.examples import demo_grid, demo_path
-from muexact.gridio import dump_grid, grid_to_json
-from muexact.render import auto_panels, render_grid
-from muexact.solution import Solution
+from muexact.exact.examples import demo_grid, demo_path
+from muexact.exact.gridio import dump_grid, grid_to_json
+from muexact.exact.render import auto_panels, render_grid
+from muexact.exact.solution import Solution
 from reductions import CNF, assignment_to_path, load_dimacs, reduce_cnf, witness_solution
+from reductions.picture import render
 
 PAPER = CNF(3, ((1, -2, -3), (-1, -2, 3)))
 CRIMSON = "#dc143c"  # the path colour
@@ -34,7 +35,7 @@ def png_size(path: Path) -> tuple[int, int]:
 def test_reduced_instance_has_literal_labels_and_captions(tmp_path: Path) -> None:
     problem = reduce_cnf(PAPER)
     out = tmp_path / "ex.svg"
-    render_grid(problem, out, path=assignment_to_path(problem, [True, False, True]))
+    render(problem, out, path=assignment_to_path(problem, [True, False, True]))
     svg = out.read_text()
     # every opening cell carries its literal (plus one legend entry per scenario)
     for lit, cells in (("x1", 2), ("¬x1", 2), ("x2", 1), ("¬x2", 3), ("x3", 2), ("¬x3", 2)):
@@ -47,7 +48,7 @@ def test_reduced_instance_has_literal_labels_and_captions(tmp_path: Path) -> Non
 
 def test_no_path_no_overlay_and_plain_instances(tmp_path: Path) -> None:
     problem = reduce_cnf(PAPER)
-    render_grid(problem, tmp_path / "bare.svg")
+    render(problem, tmp_path / "bare.svg")
     assert CRIMSON not in (tmp_path / "bare.svg").read_text()
     render_grid(demo_grid(), tmp_path / "demo.svg", path=demo_path(), title="two doors")
     svg = (tmp_path / "demo.svg").read_text()
@@ -67,8 +68,8 @@ def test_wide_instance_is_cut_into_panels(tmp_path: Path) -> None:
     cnf = load_dimacs(SATLIB / "uf20-91" / "uf20-01.cnf")
     problem = reduce_cnf(cnf)
     out, one = tmp_path / "uf20.png", tmp_path / "uf20-one.png"
-    render_grid(problem, out)
-    render_grid(problem, one, panels=1)
+    render(problem, out)
+    render(problem, one, panels=1)
     w, h = png_size(out)
     w1, h1 = png_size(one)
     assert w / h < 4 < w1 / h1  # seven stacked panels instead of one 849 x 3 sliver
@@ -77,11 +78,11 @@ def test_wide_instance_is_cut_into_panels(tmp_path: Path) -> None:
 def test_bad_arguments(tmp_path: Path) -> None:
     problem = reduce_cnf(PAPER)
     with pytest.raises(InputError, match=r"\.svg or \.png"):
-        render_grid(problem, tmp_path / "x.jpg")
+        render(problem, tmp_path / "x.jpg")
     with pytest.raises(InputError, match="positive integer"):
-        render_grid(problem, tmp_path / "x.svg", panels=0)
+        render(problem, tmp_path / "x.svg", panels=0)
     with pytest.raises(InputError, match="does not exist|No such file"):
-        render_grid(problem, tmp_path / "no" / "x.png")
+        render(problem, tmp_path / "no" / "x.png")
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess[str]:

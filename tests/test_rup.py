@@ -13,7 +13,7 @@ from pysat.examples.genhard import PHP
 from pysat.formula import CNF
 from pysat.solvers import Solver
 
-from muexact.rup import check_refutation
+from muexact.exact.rup import check_refutation
 
 
 def _proof(name: str, clauses: list[list[int]]) -> list[str]:
@@ -120,7 +120,7 @@ def test_non_integer_tokens_are_unreadable_steps() -> None:
 
 
 def test_binary_literal_codes_are_bounded() -> None:
-    from muexact.rup import parse_binary_drup
+    from muexact.exact.rup import parse_binary_drup
 
     nine = bytes([0xFF] * 8 + [0x7F])  # 63 bits: accepted
     assert parse_binary_drup(b"a" + nine + b"\x00")[0][1][0] == -(2**62 - 1)

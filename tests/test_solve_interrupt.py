@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 from pysat.examples.genhard import PHP
 
-from muexact.gridio import dump_grid
+from muexact.exact.gridio import dump_grid
 from reductions import reduce_cnf
 from reductions.dimacs import CNF
 

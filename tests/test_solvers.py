@@ -14,9 +14,9 @@ from hypothesis import strategies as st
 from muexact import check_solution
 from muexact import strategies as mst
 from muexact.errors import ParameterError
-from muexact.grid import GridObstacle, GridProblem
+from muexact.exact.grid import GridObstacle, GridProblem
+from muexact.exact.solvers import solve
 from muexact.model import Map, Scenario
-from muexact.solvers import solve
 from reductions import CNF, load_dimacs, reduce_cnf
 
 
@@ -118,8 +118,8 @@ def test_time_limit_gives_unknown_with_best_so_far() -> None:
 
 
 def test_interrupt_keeps_the_best_path(monkeypatch: pytest.MonkeyPatch) -> None:
-    from muexact.examples import demo_grid
-    from muexact.solvers import sat
+    from muexact.exact.examples import demo_grid
+    from muexact.exact.solvers import sat
 
     def interrupt(*args: object) -> list[int]:
         raise KeyboardInterrupt  # as if Ctrl-C came right after the first path was found
@@ -133,7 +133,7 @@ def test_interrupt_keeps_the_best_path(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def test_bad_parameters() -> None:
-    from muexact.examples import demo_grid
+    from muexact.exact.examples import demo_grid
 
     with pytest.raises(ParameterError):
         solve(demo_grid(), "fastest")
@@ -213,10 +213,10 @@ def test_binary_proof_read_is_the_proof_python_sat_reports() -> None:
     # pyproject.toml); it must be exactly the proof python-sat's public get_proof() decodes.
     from pysat.examples.genhard import PHP
 
-    from muexact.examples import demo_grid
-    from muexact.rup import parse_binary_drup
-    from muexact.solvers import sat
-    from muexact.solvers.risk import Scenarios
+    from muexact.exact.examples import demo_grid
+    from muexact.exact.rup import parse_binary_drup
+    from muexact.exact.solvers import sat
+    from muexact.exact.solvers.risk import Scenarios
 
     s = sat._Sat(Scenarios(demo_grid()), "cadical195", True)
     try:

@@ -15,9 +15,9 @@ import pytest
 from datapaths import SATLIB
 
 from muexact.cli import main
-from muexact.examples import demo_grid
-from muexact.grid import GridObstacle, GridProblem
-from muexact.gridio import dump_grid
+from muexact.exact.examples import demo_grid
+from muexact.exact.grid import GridObstacle, GridProblem
+from muexact.exact.gridio import dump_grid
 from muexact.model import Map, Scenario
 from muexact.rationals import int_from_digits
 from reductions import load_dimacs, reduce_cnf

@@ -22,8 +22,8 @@ from hypothesis import strategies as st
 from test_solvers import grids
 
 from muexact import check_solution
-from muexact.grid import GridProblem
-from muexact.solvers import graph, large, solve
+from muexact.exact.grid import GridProblem
+from muexact.exact.solvers import graph, large, solve
 
 MUEXACT = [sys.executable, "-m", "muexact", "solve"]
 

@@ -15,7 +15,7 @@ from hypothesis import find, given, settings
 
 from muexact import grid_to_json, parse_grid
 from muexact import strategies as mst
-from muexact.grid import GridProblem
+from muexact.exact.grid import GridProblem
 
 
 def _legal_anchors(doc: dict) -> set[tuple[int, int]]:

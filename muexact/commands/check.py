@@ -21,11 +21,11 @@ def run(args: argparse.Namespace) -> int:
     import math
 
     from muexact import jsonio
-    from muexact.check import DEFAULT_BUDGET, check_solution
     from muexact.errors import ParameterError
-    from muexact.gridio import load_grid
+    from muexact.exact.check import DEFAULT_BUDGET, check_solution
+    from muexact.exact.gridio import load_grid
+    from muexact.exact.solution import load_solution
     from muexact.rationals import fraction_to_str
-    from muexact.solution import load_solution
 
     budget = DEFAULT_BUDGET if args.budget is None else args.budget
     if not (budget >= 0 and math.isfinite(budget)):

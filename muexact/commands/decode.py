@@ -16,8 +16,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from muexact.errors import InputError
-    from muexact.gridio import load_grid
-    from muexact.solution import load_solution
+    from muexact.exact.gridio import load_grid
+    from muexact.exact.solution import load_solution
     from reductions import decode_path, reduction_info
 
     problem = load_grid(args.instance)

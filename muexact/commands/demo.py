@@ -13,7 +13,7 @@ HELP = "run the built-in examples: exact risk, checked paths, pictures written t
 SECTIONS = (
     "muexact.commands.demo:grid_section",
     "reductions.demo:section",
-    "muexact.solvers.demo:section",
+    "muexact.exact.solvers.demo:section",
     "muexact.planning.demo:section",
 )
 
@@ -25,11 +25,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def grid_section(out: Path, write) -> int:  # type: ignore[no-untyped-def]
     """The MUFPP-S example: a known path, checked, its exact p_coll, a picture."""
     from muexact import jsonio
-    from muexact.check import check_solution
-    from muexact.examples import demo_grid, demo_path
-    from muexact.gridio import dump_grid
-    from muexact.render import render_grid
-    from muexact.solution import Solution
+    from muexact.exact.check import check_solution
+    from muexact.exact.examples import demo_grid, demo_path
+    from muexact.exact.gridio import dump_grid
+    from muexact.exact.render import render_grid
+    from muexact.exact.solution import Solution
 
     problem = demo_grid()
     path = demo_path()

@@ -82,9 +82,9 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from muexact import jsonio
+    from muexact.sequential.build import decision_table
     from muexact.sequential.config import as_fraction, check_exact_size
     from muexact.sequential.oc import operating_characteristic
-    from muexact.sequential.table import decision_table
 
     options = _options(args)
     true_p = check_exact_size(as_fraction(args.true_p, "true_p"), "true_p")  # before any work

@@ -19,7 +19,7 @@ def run(args: argparse.Namespace) -> int:
 
     from muexact import jsonio
     from muexact.errors import InputError
-    from muexact.gridio import grid_to_json
+    from muexact.exact.gridio import grid_to_json
     from reductions import load_dimacs, reduce_cnf
 
     jsonio.check_output(args.output, protect=[args.formula])
@@ -35,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
         f"{cnf.num_clauses} clause barriers, p_max = {jsonio.brief(problem.p_max)}\n"
     )
     if args.render:
-        from muexact.render import render_grid
+        from reductions.picture import render as render_grid
 
         render_grid(problem, args.render)
         sys.stdout.write(f"wrote {args.render}\n")

@@ -19,9 +19,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from muexact import jsonio
     from muexact.errors import InputError, ParameterError
-    from muexact.gridio import load_grid
-    from muexact.render import render_grid
-    from muexact.solution import load_solution
+    from muexact.exact.gridio import load_grid
+    from muexact.exact.solution import load_solution
+    from reductions.picture import render as render_grid
 
     inputs = [args.instance] + ([args.solution] if args.solution else [])
     jsonio.check_output(args.output, protect=inputs)

@@ -40,10 +40,10 @@ def solution_document(sol: Any) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     from muexact import interrupt, jsonio
     from muexact.errors import ParameterError
-    from muexact.gridio import load_grid
+    from muexact.exact.gridio import load_grid
+    from muexact.exact.solvers import solve
+    from muexact.exact.solvers.clauses import describe_proof
     from muexact.rationals import fraction_to_str
-    from muexact.solvers import solve
-    from muexact.solvers.clauses import describe_proof
 
     if args.time_limit is not None and not args.time_limit > 0:
         raise ParameterError("--time-limit", f"must be positive seconds, got {args.time_limit}")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from muexact.sequential.build import decision_table
 from muexact.sequential.config import (
     PaperSettings,
     SPRTConfig,
@@ -32,7 +33,7 @@ from muexact.sequential.sampling import (
     run_table,
 )
 from muexact.sequential.sprt import SPRTResult, sprt
-from muexact.sequential.table import DecisionTable, decision_table
+from muexact.sequential.table import DecisionTable
 from muexact.sequential.ztest import ZTestResult, ztest
 
 __all__ = [

@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from muexact import files
+from muexact.sequential.build import decision_table
 from muexact.sequential.oc import oc_curve
-from muexact.sequential.table import decision_table
 
 PAPER = ("0.01", "0.1", "0.25")
 TESTS = (("sprt", "paper SPRT (Alg. 1)"), ("ztest", "naive MC z-test"),

@@ -17,18 +17,17 @@ from typing import Any
 import numpy as np
 
 from muexact.errors import ParameterError
+from muexact.names import SEQUENTIAL_TESTS
 from muexact.sequential.config import (
     SPRTConfig,
     ZTestConfig,
     ln_decimal,
-    sprt_config,
-    ztest_config,
 )
 
 SAFE, UNSAFE, CONTINUE = 1, -1, 0
 
 #: the tests ``decision_table`` knows
-TESTS = ("sprt", "ztest", "designed")
+TESTS = SEQUENTIAL_TESTS
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,6 +39,7 @@ class DecisionTable:
     ``checkpoints[i] + 1`` indexed by the number of collisions so far: ``1`` safe, ``-1`` unsafe,
     ``0`` go on (the last row has no ``0``). ``test`` names the rule and ``config`` its settings.
 
+    >>> from muexact.sequential import decision_table
     >>> t = decision_table("sprt", "0.1")
     >>> t.checkpoints[:3], int(t.verdict[0][7]), int(t.verdict[0][8])
     ((8, 18, 28), 0, -1)
@@ -152,6 +152,7 @@ def sprt_bounds(cfg: SPRTConfig, n: int) -> tuple[int, int]:
 def sprt_table(cfg: SPRTConfig) -> DecisionTable:
     """Compile Algorithm 1 (published semantics, see ``sprt_config``) to a decision table.
 
+    >>> from muexact.sequential.config import sprt_config
     >>> t = sprt_table(sprt_config("0.01")); t.checkpoints[-3:]
     (282, 292, 300)
     """
@@ -222,6 +223,7 @@ def _decide(
 def ztest_table(cfg: ZTestConfig) -> DecisionTable:
     """Compile the naive Monte Carlo z-test (Section VI) to a decision table.
 
+    >>> from muexact.sequential.config import ztest_config
     >>> t = ztest_table(ztest_config("0.1")); t.checkpoints[:2], t.max_samples
     ((128, 138), 250)
     """
@@ -247,35 +249,3 @@ def ztest_table(cfg: ZTestConfig) -> DecisionTable:
             row[~safe & unreach] = UNSAFE
         rows.append(row)
     return DecisionTable(cfg.checkpoints, tuple(rows), "ztest", cfg)
-
-
-def decision_table(test: str, p_max: Any, **options: Any) -> DecisionTable:
-    """Build the decision table of ``test`` ("sprt", "ztest" or "designed") for ``p_max``.
-
-    Options default to the paper's settings for ``p_max`` (``muexact.sequential.defaults``):
-    ``alpha, beta, half_width, max_samples, step`` and per test ``first_step``, ``conservative``
-    (SPRT), ``initial_samples``, ``z`` (z-test), ``region``, ``power_fraction`` (designed).
-
-    >>> decision_table("ztest", 0.01).checkpoints
-    (300,)
-    """
-    if test == "sprt":
-        return sprt_table(sprt_config(p_max, **_only(options, _SPRT_KEYS, test)))
-    if test == "ztest":
-        return ztest_table(ztest_config(p_max, **_only(options, _ZTEST_KEYS, test)))
-    if test == "designed":
-        from muexact.sequential.designed import design
-
-        return design(p_max, **options).table
-    raise ParameterError("test", f"unknown test {test!r}; choose one of {', '.join(TESTS)}")
-
-
-_SPRT_KEYS = ("half_width", "alpha", "beta", "max_samples", "step", "first_step", "conservative")
-_ZTEST_KEYS = ("alpha", "max_samples", "step", "initial_samples", "half_width", "beta", "z")
-
-
-def _only(options: dict[str, Any], keys: tuple[str, ...], test: str) -> dict[str, Any]:
-    bad = sorted(set(options) - set(keys))
-    if bad:
-        raise ParameterError(bad[0], f"is not an option of the {test} test")
-    return {k: v for k, v in options.items() if v is not None}

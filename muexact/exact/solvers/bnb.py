@@ -18,13 +18,13 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
 
-from muexact.grid import GridProblem
-from muexact.solvers.clauses import ClauseLog
-from muexact.solvers.common import Budget, Incumbent
-from muexact.solvers.graph import CellGraph, NodeGraph
-from muexact.solvers.reach import layered_cuts
-from muexact.solvers.result import Answer
-from muexact.solvers.risk import RiskSum, Scenarios, bits
+from muexact.exact.grid import GridProblem
+from muexact.exact.solvers.clauses import ClauseLog
+from muexact.exact.solvers.common import Budget, Incumbent
+from muexact.exact.solvers.graph import CellGraph, NodeGraph
+from muexact.exact.solvers.reach import layered_cuts
+from muexact.exact.solvers.result import Answer
+from muexact.exact.solvers.risk import RiskSum, Scenarios, bits
 
 
 class _Dfs:
@@ -134,7 +134,7 @@ def solve_bnb(problem: GridProblem, objective: str, budget: Budget, inc: Incumbe
               cells: CellGraph | None = None) -> Answer:
     """Depth-first branch-and-bound for ``feasible`` and ``min-risk``, with a DRUP certificate.
 
-    >>> from muexact.examples import demo_grid
+    >>> from muexact.exact.examples import demo_grid
     >>> a = solve_bnb(demo_grid(), "min-risk", Budget(), Incumbent())
     >>> a.status, a.p_coll, a.optimal, a.certificate["claim"]
     ('feasible', Fraction(1, 10), True, 'min-risk')

@@ -179,7 +179,7 @@ class GridProblem:
 def evaluate_path(problem: GridProblem, path: Sequence[Sequence[int]]) -> PathEvaluation:
     """Re-check a path move by move and compute its exact ``p_coll`` and cost.
 
-    >>> from muexact.grid import GridProblem
+    >>> from muexact.exact.grid import GridProblem
     >>> prob = GridProblem(width=2, height=1, start=(0, 0), goal=((1, 0),))
     >>> evaluate_path(prob, [[0, 0], [1, 0]]).cost
     1
@@ -231,7 +231,7 @@ def p_coll(problem: GridProblem, path: Sequence[Sequence[int]]) -> Fraction:
 
     >>> from fractions import Fraction
     >>> from muexact import Map, Scenario
-    >>> from muexact.grid import GridObstacle, GridProblem
+    >>> from muexact.exact.grid import GridObstacle, GridProblem
     >>> m = Map((Scenario(Fraction(1, 4), (GridObstacle({(1, 0)}),)), Scenario(Fraction(3, 4))))
     >>> prob = GridProblem(width=2, height=1, start=(0, 0), goal=((1, 0),), maps=(m,))
     >>> p_coll(prob, [[0, 0], [1, 0]])

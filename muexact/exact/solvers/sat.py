@@ -15,13 +15,13 @@ from collections.abc import Callable
 from fractions import Fraction
 from typing import Any
 
-from muexact.grid import GridProblem
-from muexact.solvers.clauses import ClauseLog
-from muexact.solvers.common import INF, Budget, Incumbent, sat_solve
-from muexact.solvers.graph import CellGraph, NodeGraph
-from muexact.solvers.reach import cost_cuts, layered_cuts
-from muexact.solvers.result import Answer
-from muexact.solvers.risk import Scenarios
+from muexact.exact.grid import GridProblem
+from muexact.exact.solvers.clauses import ClauseLog
+from muexact.exact.solvers.common import INF, Budget, Incumbent, sat_solve
+from muexact.exact.solvers.graph import CellGraph, NodeGraph
+from muexact.exact.solvers.reach import cost_cuts, layered_cuts
+from muexact.exact.solvers.result import Answer
+from muexact.exact.solvers.risk import Scenarios
 
 
 class _Sat:
@@ -137,7 +137,7 @@ def solve_sat(
 ) -> Answer:
     """Solve ``objective`` exactly with the lazy-cut SAT loop.
 
-    >>> from muexact.examples import demo_grid
+    >>> from muexact.exact.examples import demo_grid
     >>> a = solve_sat(demo_grid(), "feasible", Budget(), Incumbent())
     >>> a.status, a.p_coll
     ('feasible', Fraction(1, 10))

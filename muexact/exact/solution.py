@@ -20,7 +20,7 @@ class Solution:
 
     ``path`` is the list of anchors from start to goal (or None); ``p_coll`` and ``cost`` are
     claims that ``muexact check`` recomputes; ``certificate`` backs an ``infeasible`` or an
-    ``optimal`` claim (see ``muexact.certificate``).
+    ``optimal`` claim (see ``muexact.exact.certificate``).
     """
 
     status: str

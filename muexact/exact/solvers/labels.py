@@ -13,17 +13,17 @@ from __future__ import annotations
 import heapq
 from fractions import Fraction
 
-from muexact.grid import GridProblem
-from muexact.solvers.common import INF, Budget, Incumbent
-from muexact.solvers.graph import CellGraph
-from muexact.solvers.result import Answer
+from muexact.exact.grid import GridProblem
+from muexact.exact.solvers.common import INF, Budget, Incumbent
+from muexact.exact.solvers.graph import CellGraph
+from muexact.exact.solvers.result import Answer
 
 
 def solve_labels(problem: GridProblem, objective: str, budget: Budget, inc: Incumbent,
                  cells: CellGraph | None = None) -> Answer:
     """Label-setting search; ``optimal`` is a claim (``muexact check`` notes it as uncertified).
 
-    >>> from muexact.examples import demo_grid
+    >>> from muexact.exact.examples import demo_grid
     >>> a = solve_labels(demo_grid(), "min-cost", Budget(), Incumbent())
     >>> a.status, a.cost, a.p_coll
     ('feasible', 10, Fraction(1, 10))

@@ -2,11 +2,11 @@
 per run of adjacent placements with the same scenarios.
 
 The :class:`CellGraph` has one node per legal placement (anchor), with its scenario mask (see
-:mod:`muexact.solvers.risk`) and its 4-neighbours; the :class:`NodeGraph` merges adjacent
+:mod:`muexact.exact.solvers.risk`) and its 4-neighbours; the :class:`NodeGraph` merges adjacent
 placements that hit exactly the same scenarios (one free corridor becomes one node), which is what
-the reachability reasoning of :mod:`muexact.solvers.reach` runs on. Small grids are plain Python
-lists; grids above :data:`NUMPY_BFS_CELLS` cells use the numpy path of
-:mod:`muexact.solvers.large`.
+the reachability reasoning of :mod:`muexact.exact.solvers.reach` runs on. Small grids are plain
+Python lists; grids above :data:`NUMPY_BFS_CELLS` cells use the numpy path of
+:mod:`muexact.exact.solvers.large`.
 """
 
 from __future__ import annotations
@@ -14,13 +14,13 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Callable
 
-from muexact.grid import Cell, GridProblem
-from muexact.solvers.common import INF
-from muexact.solvers.large import LargeCells, merge_nodes
-from muexact.solvers.risk import Scenarios
+from muexact.exact.grid import Cell, GridProblem
+from muexact.exact.solvers.common import INF
+from muexact.exact.solvers.large import LargeCells, merge_nodes
+from muexact.exact.solvers.risk import Scenarios
 
 #: Above this many placements the graphs are built and searched with numpy (module
-#: :mod:`muexact.solvers.large`); below, plain Python lists are faster (a reduced formula is a
+#: :mod:`muexact.exact.solvers.large`); below, plain Python lists are faster (a reduced formula is a
 #: long thin strip: thousands of levels of one or two cells each).
 NUMPY_BFS_CELLS = 1 << 18
 
@@ -35,7 +35,7 @@ class CellGraph:
     ``masks`` (index -> mask) holds only the placements that touch an obstacle (every other
     placement has mask 0). The per-placement Python lists ``mask`` and ``adj`` that the label
     search and the cost cuts walk are built on first use on a large grid. ``check`` (a budget's
-    :meth:`~muexact.solvers.common.Budget.check`) is called between steps, so a time limit or
+    :meth:`~muexact.exact.solvers.common.Budget.check`) is called between steps, so a time limit or
     Ctrl-C stops the building too.
     """
 
@@ -209,7 +209,7 @@ class NodeGraph:
     """The placement graph with adjacent placements of equal scenario mask merged into one node.
 
     Small grids are merged by a Python flood over the cell lists, large ones by
-    :func:`muexact.solvers.large.merge_nodes` (nodes ``0 .. k-1`` are then the mask-0
+    :func:`muexact.exact.solvers.large.merge_nodes` (nodes ``0 .. k-1`` are then the mask-0
     components).
     """
 

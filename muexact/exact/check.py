@@ -1,8 +1,8 @@
 """An independent checker of the claims a solution makes about a grid problem.
 
 It trusts nothing the solver says: the path is replayed move by move, ``p_coll`` and the cost are
-recomputed exactly, and certificates are verified by ``muexact.certificate`` (which in turn uses
-only flood fills, exact arithmetic and a RUP proof checker).
+recomputed exactly, and certificates are verified by ``muexact.exact.certificate`` (which in
+turn uses only flood fills, exact arithmetic and a RUP proof checker).
 """
 
 from __future__ import annotations
@@ -11,19 +11,12 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
-from muexact.grid import GridProblem, evaluate_path
+from muexact.exact import certificate
+from muexact.exact.claims import Claim
+from muexact.exact.grid import GridProblem, evaluate_path
+from muexact.exact.solution import Solution
 from muexact.jsonio import brief
 from muexact.rationals import fraction_to_str
-from muexact.solution import Solution
-
-
-@dataclass(frozen=True)
-class Claim:
-    """One claim of a solution and whether it holds (``detail`` says why, when it does not)."""
-
-    claim: str
-    holds: bool
-    detail: str = ""
 
 
 @dataclass(frozen=True)
@@ -50,17 +43,6 @@ class CheckReport:
         }
 
 
-def _certificate_claims(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[str]]:
-    """Delegate certificate verification to ``muexact.certificate`` when that module exists."""
-    try:
-        from muexact import certificate
-    except ImportError:
-        missing = Claim("certificate is verified", False, "this muexact has no certificate checker")
-        return [missing], []
-    verified: tuple[list[Claim], list[str]] = certificate.verify(problem, solution)
-    return verified
-
-
 #: default seconds ``check_solution`` spends recomputing an uncertified optimum
 DEFAULT_BUDGET = 10.0
 
@@ -71,7 +53,7 @@ def _recomputed_optimum(problem: GridProblem, solution: Solution, p_coll: Fracti
     ``budget`` seconds); None when the budget runs out first."""
     if budget <= 0 or solution.objective not in ("min-cost", "min-risk"):
         return None
-    from muexact.solvers import solve
+    from muexact.exact.solvers import solve
 
     ref = solve(problem, solution.objective, "auto", time_limit=budget, certify=False)
     if ref.status != "feasible" or not ref.optimal:
@@ -123,7 +105,7 @@ def check_solution(problem: GridProblem, solution: Solution, *,
         if solution.path is not None:
             claims.append(Claim("an infeasible answer carries no path", False, "a path is given"))
     if solution.certificate is not None:
-        cert_claims, cert_notes = _certificate_claims(problem, solution)
+        cert_claims, cert_notes = certificate.verify(problem, solution)
         claims.extend(cert_claims)
         notes.extend(cert_notes)
     elif solution.status == "infeasible":

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 from fractions import Fraction
 
-from muexact.grid import GridProblem
+from muexact.exact.grid import GridProblem
 
 
 def bits(mask: int) -> Iterator[int]:

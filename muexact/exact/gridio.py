@@ -8,7 +8,7 @@ from typing import Any
 
 from muexact import jsonio, rationals
 from muexact.errors import FormatError, InputError
-from muexact.grid import MAX_CELLS, MAX_SIDE, Cell, GridObstacle, GridProblem
+from muexact.exact.grid import MAX_CELLS, MAX_SIDE, Cell, GridObstacle, GridProblem
 from muexact.jsonio import expect_array as _list
 from muexact.jsonio import expect_object as _obj
 from muexact.model import Map, Scenario

@@ -15,9 +15,9 @@ import heapq
 from collections.abc import Callable
 from typing import Any
 
-from muexact.grid import Cell, GridProblem
-from muexact.solvers.common import INF
-from muexact.solvers.risk import Scenarios
+from muexact.exact.grid import Cell, GridProblem
+from muexact.exact.solvers.common import INF
+from muexact.exact.solvers.risk import Scenarios
 
 #: A* expansions before a large grid's shortest path switches to the numpy flood
 ASTAR_EXPANSIONS = 400_000

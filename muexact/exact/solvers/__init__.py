@@ -1,6 +1,7 @@
 """Exact solvers for MUFPP-S (``feasible``), MUMCPP-S (``min-cost``) and ``min-risk`` on grids.
 
-``solve(problem, objective, method, time_limit)`` returns a :class:`muexact.solution.Solution`.
+``solve(problem, objective, method, time_limit)`` returns a
+:class:`muexact.exact.solution.Solution`.
 Methods: ``sat`` (lazy reachability cuts and exact risk clauses over scenario variables, DRUP
 certificates), ``bnb`` (depth-first over scenario decisions for ``feasible`` / ``min-risk``, with
 the same certificates; label-setting with dominance for ``min-cost``), ``brute`` (every hit set;
@@ -14,12 +15,12 @@ from typing import Any
 
 from muexact import interrupt
 from muexact.errors import ParameterError
-from muexact.grid import GridProblem, evaluate_path
+from muexact.exact.grid import GridProblem, evaluate_path
+from muexact.exact.solution import Solution
+from muexact.exact.solvers.common import Budget, Incumbent, Stop
+from muexact.exact.solvers.result import Answer
 from muexact.names import BNB_SHAPES, METHODS, OBJECTIVES, SAT_SOLVERS
 from muexact.rationals import fraction_to_str
-from muexact.solution import Solution
-from muexact.solvers.common import Budget, Incumbent, Stop
-from muexact.solvers.result import Answer
 
 
 def solve(
@@ -41,7 +42,7 @@ def solve(
     deadline and Ctrl-C are seen between slices), ``glucose4`` (interrupted in the middle of a
     call) or ``auto`` (cadical195). Ctrl-C inside ``solve`` (main thread) is a stop request.
 
-    >>> from muexact.examples import demo_grid
+    >>> from muexact.exact.examples import demo_grid
     >>> sol = solve(demo_grid(), objective="min-cost")
     >>> sol.status, sol.cost, str(sol.p_coll), sol.optimal
     ('feasible', 10, '1/10', True)
@@ -112,10 +113,10 @@ def _bounds(problem: GridProblem, objective: str, inc: Incumbent) -> dict[str, A
 def _dispatch(problem: GridProblem, objective: str, method: str, budget: Budget,
               inc: Incumbent, certify: bool, bnb_shape: str,
               sat_solver: str) -> tuple[Answer, str]:
-    from muexact.solvers.graph import CellGraph
+    from muexact.exact.solvers.graph import CellGraph
 
     if method == "brute":
-        from muexact.solvers.brute import solve_brute
+        from muexact.exact.solvers.brute import solve_brute
 
         return solve_brute(problem, objective, budget, inc), "brute"
     cg = CellGraph(problem, check=budget.check)
@@ -125,12 +126,12 @@ def _dispatch(problem: GridProblem, objective: str, method: str, budget: Budget,
         if shape == "auto":
             shape = "labels" if objective == "min-cost" else "dfs"
         if shape == "labels" or objective == "min-cost":
-            from muexact.solvers.labels import solve_labels
+            from muexact.exact.solvers.labels import solve_labels
 
             first = solve_labels(problem, objective, budget, inc, cells=cg)
             if first.status == "infeasible" and certify:
                 # labels cannot certify "no path": the depth-first shape proves it (DRUP)
-                from muexact.solvers.bnb import solve_bnb
+                from muexact.exact.solvers.bnb import solve_bnb
 
                 goal = "min-risk" if objective == "min-risk" else "feasible"
                 ans = solve_bnb(problem, goal, budget, inc, cells=cg)
@@ -138,13 +139,13 @@ def _dispatch(problem: GridProblem, objective: str, method: str, budget: Budget,
                     raise AssertionError("labels found no path, the depth-first search did")
                 return ans, "bnb/labels+dfs"
             return first, "bnb/labels"
-        from muexact.solvers.bnb import solve_bnb
+        from muexact.exact.solvers.bnb import solve_bnb
 
         return solve_bnb(problem, objective, budget, inc, cells=cg), "bnb/dfs"
-    from muexact.solvers.sat import solve_sat
+    from muexact.exact.solvers.sat import solve_sat
 
     if method == "auto" and objective == "min-cost":
-        from muexact.solvers.labels import solve_labels
+        from muexact.exact.solvers.labels import solve_labels
 
         first = solve_labels(problem, objective, budget, inc, cells=cg)
         if first.status == "feasible":
@@ -170,7 +171,7 @@ def _dispatch(problem: GridProblem, objective: str, method: str, budget: Budget,
 def _static_lower(cg: Any, objective: str) -> Any:
     """A proven lower bound before any search: the static shortest distance for ``min-cost``."""
     if objective == "min-cost":
-        from muexact.solvers.common import INF
+        from muexact.exact.solvers.common import INF
 
         d = cg.goal_dist()[cg.start]
         return None if d == INF else d

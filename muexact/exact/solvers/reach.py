@@ -1,9 +1,9 @@
 """Reachability and cost cuts: flood fills that turn "no path within these scenarios" into clauses.
 
-:func:`layered_cuts` floods the :class:`~muexact.solvers.graph.NodeGraph` from the start through
-the placements a hit set allows and returns, layer by layer, scenario sets one of which every
-start-goal path must hit (see ``docs/solvers.md``); :func:`cost_cuts` does the same for paths
-shorter than a bound on the :class:`~muexact.solvers.graph.CellGraph`.
+:func:`layered_cuts` floods the :class:`~muexact.exact.solvers.graph.NodeGraph` from the start
+through the placements a hit set allows and returns, layer by layer, scenario sets one of which
+every start-goal path must hit (see ``docs/solvers.md``); :func:`cost_cuts` does the same for paths
+shorter than a bound on the :class:`~muexact.exact.solvers.graph.CellGraph`.
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ import heapq
 from collections import deque
 from dataclasses import dataclass
 
-from muexact.solvers.common import INF
-from muexact.solvers.graph import CellGraph, NodeGraph
+from muexact.exact.solvers.common import INF
+from muexact.exact.solvers.graph import CellGraph, NodeGraph
 
 
 @dataclass(frozen=True)
@@ -43,7 +43,7 @@ def layered_cuts(g: NodeGraph, hit: int, excluded: int = 0) -> Flood:
     scenarios to later cuts, and when nothing else is left the last cut is a conflict.
 
     >>> from fractions import Fraction as F
-    >>> from muexact.grid import GridObstacle, GridProblem
+    >>> from muexact.exact.grid import GridObstacle, GridProblem
     >>> from muexact.model import Map, Scenario
     >>> m = Map((Scenario(F(1, 2), (GridObstacle({(1, 0)}),)), Scenario(F(1, 2))))
     >>> prob = GridProblem(width=3, height=1, start=(0, 0), goal=((2, 0),), maps=(m,))

@@ -2,10 +2,10 @@
 
 Static cells are grey, each scenario's obstacle cells are coloured by map (one hue per map, the
 second and later scenarios of a map lighter and hatched) and labelled when the instance names
-its scenarios; a reduced CNF instance (``extra["reduction"]``) gets literal labels (``x1``,
-``¬x1``) and its gadgets named under the strip. Start and goal are marked and an optional path
-is overlaid. A wide grid is cut into column panels stacked top to bottom, so that a long strip
-stays readable.
+its scenarios; an :class:`Annotation` (``reductions.picture`` makes one for a reduced CNF
+instance) gives literal labels (``x1``, ``¬x1``) and gadgets named under the strip. Start
+and goal are marked and an optional path is overlaid. A wide grid is cut into column panels
+stacked top to bottom, so that a long strip stays readable.
 """
 
 from __future__ import annotations
@@ -13,11 +13,12 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 from muexact import files
 from muexact.errors import InputError
-from muexact.grid import GridProblem
+from muexact.exact.grid import GridProblem
 
 _HATCHES = ("", "//", "\\\\", "xx", "..", "oo", "--", "||")
 #: Widest figure drawn, in inches; panels and cell size adapt to it.
@@ -37,17 +38,24 @@ def auto_panels(width: int, height: int) -> int:
     return max(1, min(_MAX_PANELS, math.ceil(math.sqrt(width / (6 * height)))))
 
 
-def _reduction_view(problem: GridProblem) -> tuple[dict[tuple[int, int], str], list[Any]]:
-    """Literal labels and gadgets of a reduced instance (empty for other instances)."""
-    if "reduction" not in problem.extra:
-        return {}, []
-    from reductions.sat_to_grid import reduction_info, scenario_labels
+@dataclass(frozen=True)
+class Caption:
+    """A named column range ``[x0, x0 + width)`` captioned under the strip (a reduction's
+    gadget): ``long`` where it fits, else ``short``."""
 
-    try:
-        gadgets = list(reduction_info(problem).layout.gadgets)
-    except InputError:
-        return {}, []
-    return scenario_labels(problem), gadgets
+    x0: int
+    width: int
+    short: str
+    long: str
+
+
+@dataclass(frozen=True)
+class Annotation:
+    """What code above the exact side (a reduction) adds to a picture: per-scenario labels that
+    replace the scenario legend, and gadgets captioned under the strip."""
+
+    labels: dict[tuple[int, int], str]
+    gadgets: tuple[Caption, ...] = ()
 
 
 def _drawable(text: str) -> str:
@@ -60,19 +68,9 @@ def _drawable(text: str) -> str:
     return "".join("\ufffd" if "\ud800" <= ch <= "\udfff" else ch for ch in text)
 
 
-def _literal(lit: int) -> str:
-    return f"x{lit}" if lit > 0 else f"¬x{-lit}"
-
-
-def _caption(gadget: Any, room_pt: float, font: float) -> str:
-    """A gadget's name under the strip: ``clause c1: x1 ∨ ¬x2`` when it fits, else ``c1``."""
-    if gadget.kind == "variable":
-        short, long = f"x{gadget.index}", f"variable x{gadget.index}"
-    else:
-        short = f"c{gadget.index + 1}"
-        body = " ∨ ".join(_literal(lit) for _, lit in gadget.openings) or "empty"
-        long = f"clause {short}: {body}"
-    return long if len(long) * 0.6 * font <= room_pt else short
+def _caption(gadget: Caption, room_pt: float, font: float) -> str:
+    """A gadget's long caption when it fits in ``room_pt`` points, else its short one."""
+    return gadget.long if len(gadget.long) * 0.6 * font <= room_pt else gadget.short
 
 
 def _panel_bounds(width: int, panels: int, cuts: Sequence[int]) -> list[int]:
@@ -98,14 +96,16 @@ def render_grid(
     labels: dict[tuple[int, int], str] | None = None,
     title: str | None = None,
     panels: int | None = None,
+    annotation: Annotation | None = None,
 ) -> None:
     """Draw ``problem`` (and ``path``) into ``out`` (``.svg`` or ``.png``).
 
     ``labels`` maps ``(map, scenario)`` to the text written in that scenario's cells; by default
-    a reduced instance's literals are used, else a scenario's name when short. ``panels`` cuts
+    the ``annotation``'s labels, else a scenario's name when short. ``annotation`` (see
+    ``reductions.picture``) adds labelled scenarios and gadget captions. ``panels`` cuts
     the grid into that many column ranges (default: :func:`auto_panels`).
 
-    >>> from muexact.examples import demo_grid, demo_path
+    >>> from muexact.exact.examples import demo_grid, demo_path
     >>> render_grid(demo_grid(), "/tmp/demo.svg", path=demo_path())  # doctest: +SKIP
     """
     suffix = os.path.splitext(str(out))[1].lower()
@@ -121,7 +121,8 @@ def render_grid(
     npan = auto_panels(w, h) if panels is None else panels
     if isinstance(npan, bool) or not isinstance(npan, int) or npan < 1:
         raise InputError("panels", f"must be a positive integer, got {panels!r}")
-    lit_labels, gadgets = _reduction_view(problem)
+    lit_labels = annotation.labels if annotation else {}
+    gadgets = list(annotation.gadgets) if annotation else []
     bounds = _panel_bounds(w, min(npan, w), [g.x0 for g in gadgets])
     npan = len(bounds) - 1
     span = max(bounds[k + 1] - bounds[k] for k in range(npan))

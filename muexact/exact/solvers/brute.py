@@ -11,10 +11,10 @@ from __future__ import annotations
 from fractions import Fraction
 
 from muexact.errors import ParameterError
-from muexact.grid import GridProblem
-from muexact.solvers.common import Budget, Incumbent
-from muexact.solvers.graph import CellGraph
-from muexact.solvers.result import Answer
+from muexact.exact.grid import GridProblem
+from muexact.exact.solvers.common import Budget, Incumbent
+from muexact.exact.solvers.graph import CellGraph
+from muexact.exact.solvers.result import Answer
 
 MAX_SCENARIOS = 20
 #: Largest number of scenarios for which an infeasible verdict gets a certificate.
@@ -24,7 +24,7 @@ MAX_CERTIFIED = 12
 def solve_brute(problem: GridProblem, objective: str, budget: Budget, inc: Incumbent) -> Answer:
     """Exhaustive search over hit sets (uncertified, but the reference the others are tested on).
 
-    >>> from muexact.examples import demo_grid
+    >>> from muexact.exact.examples import demo_grid
     >>> a = solve_brute(demo_grid(), "min-cost", Budget(), Incumbent())
     >>> a.status, a.cost, a.p_coll
     ('feasible', 10, Fraction(1, 10))
@@ -70,7 +70,7 @@ def _certificate(problem: GridProblem, cg: CellGraph, risk: bool) -> dict[str, o
     "hit one of the others": no path stays inside ``H``). Each lemma of the proof negates a
     partial assignment; leaves are refuted by their own clause.
     """
-    from muexact.solvers.clauses import ClauseLog
+    from muexact.exact.solvers.clauses import ClauseLog
 
     scen = cg.scen
     n = scen.n

@@ -11,15 +11,15 @@ from pathlib import Path
 def section(out_dir: Path, write: Callable[[str], None]) -> int:
     """Solve ``demo_grid()`` for all three objectives and an infeasible variant; 0 when all check.
 
-    Each answer is written to ``out_dir`` and verified by ``muexact.check`` (certificates
+    Each answer is written to ``out_dir`` and verified by ``muexact.exact.check`` (certificates
     included: flood fills, exact risk, the RUP check of the DRUP proof).
     """
     from muexact import jsonio
-    from muexact.check import check_solution
-    from muexact.examples import demo_grid
-    from muexact.gridio import dump_grid
-    from muexact.solvers import solve
-    from muexact.solvers.clauses import describe_proof
+    from muexact.exact.check import check_solution
+    from muexact.exact.examples import demo_grid
+    from muexact.exact.gridio import dump_grid
+    from muexact.exact.solvers import solve
+    from muexact.exact.solvers.clauses import describe_proof
 
     problem = demo_grid()
     tight = dataclasses.replace(problem, p_max=Fraction(1, 20))

@@ -1,4 +1,4 @@
-"""The internal answer of one solver run, turned into a :class:`muexact.solution.Solution`."""
+"""The internal answer of one solver run, turned into a :class:`muexact.exact.solution.Solution`."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
-from muexact.grid import Cell
+from muexact.exact.grid import Cell
 
 
 @dataclass(frozen=True)

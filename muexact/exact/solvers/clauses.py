@@ -1,7 +1,7 @@
 """The clause log every certifying solver keeps: what it relied on, in the certificate's format.
 
 Variable ``k + 1`` means "the path hits scenario ``k``" (scenarios in map order). Three kinds of
-clause, each checkable on its own by ``muexact.certificate``:
+clause, each checkable on its own by ``muexact.exact.certificate``:
 
 - ``reach``: positive literals ``T``; every start-goal path hits a scenario of ``T``;
 - ``risk``: negative literals ``M``; hitting all of ``M`` is too risky (``p_coll`` above ``p_max``,
@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from muexact.exact.solvers.risk import Scenarios, bits
 from muexact.rationals import fraction_to_str
-from muexact.solvers.risk import Scenarios, bits
 
 FORMAT = "muexact-certificate/1"
 

@@ -6,7 +6,7 @@ against the problem on its own: a ``reach`` clause by a flood fill from the star
 named scenarios and must not reach a goal; a ``risk`` clause by exact arithmetic (hitting all the
 named scenarios is too risky); a ``cost`` clause by a breadth-first search that avoids the named
 scenarios and must find no path cheaper than the answer. The refutation is then checked by
-``muexact.rup``. Valid clauses plus a valid refutation mean no path can satisfy them all: no
+``muexact.exact.rup``. Valid clauses plus a valid refutation mean no path can satisfy them all: no
 feasible path (claim ``infeasible``), none less risky (``min-risk``) or none cheaper (``min-cost``).
 """
 
@@ -20,10 +20,10 @@ from fractions import Fraction
 from typing import Any
 
 from muexact import jsonio, rationals
-from muexact.check import Claim
-from muexact.grid import Cell, GridProblem, evaluate_path
-from muexact.rup import check_refutation, parse_binary_drup
-from muexact.solution import Solution
+from muexact.exact.claims import Claim
+from muexact.exact.grid import Cell, GridProblem, evaluate_path
+from muexact.exact.rup import check_refutation, parse_binary_drup
+from muexact.exact.solution import Solution
 
 FORMAT = "muexact-certificate/1"
 CLAIMS = ("infeasible", "min-risk", "min-cost")
@@ -182,8 +182,8 @@ def _parse(problem: GridProblem, cert: Any) -> _Parsed:
 def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[str]]:
     """Check ``solution.certificate`` against ``problem``; the claims made and notes.
 
-    >>> from muexact.examples import demo_grid
-    >>> from muexact.solvers import solve
+    >>> from muexact.exact.examples import demo_grid
+    >>> from muexact.exact.solvers import solve
     >>> prob = demo_grid()
     >>> sol = solve(prob, objective="min-risk", method="sat")
     >>> claims, notes = verify(prob, sol)

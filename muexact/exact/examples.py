@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fractions import Fraction as F
 
-from muexact.grid import Cell, GridObstacle, GridProblem
+from muexact.exact.grid import Cell, GridObstacle, GridProblem
 from muexact.model import Map, Scenario
 
 

@@ -11,7 +11,7 @@ from typing import Any
 
 from muexact import interrupt
 from muexact.errors import ParameterError
-from muexact.grid import Cell
+from muexact.exact.grid import Cell
 
 #: an unreachable distance (larger than any path on a grid of at most 2^24 cells)
 INF = 1 << 60

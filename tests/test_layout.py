@@ -1,0 +1,108 @@
+"""The package layout is the architecture: files import one another one way only (imports inside
+functions count), the exact side imports nothing above it, and no file is longer than 500 lines."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGES = ("muexact", "reductions")
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def _sources() -> dict[str, Path]:
+    return {_module_name(p): p for pkg in PACKAGES for p in (ROOT / pkg).rglob("*.py")}
+
+
+def _imports(path: Path, modules: set[str]) -> set[str]:
+    """The project modules ``path`` imports anywhere (top level or inside a function)."""
+    me = _module_name(path)
+    package = me if path.name == "__init__.py" else me.rpartition(".")[0]
+    out: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        names: list[str] = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join([*anchor, base] if base else anchor)
+            names = [base] + [f"{base}.{a.name}" for a in node.names]
+        for n in names:
+            if n in modules:
+                out.add(n)
+    out.discard(me)
+    return out
+
+
+def _graph() -> dict[str, set[str]]:
+    sources = _sources()
+    modules = set(sources)
+    return {m: _imports(p, modules) for m, p in sources.items()}
+
+
+def test_the_parser_sees_imports() -> None:
+    g = _graph()
+    assert "muexact.exact.solvers.risk" in g["muexact.exact.solvers.clauses"]
+    assert "muexact.exact.certificate" in g["muexact.exact.check"]  # a top-level import
+    assert "muexact.exact.solvers" in g["muexact.exact.check"]  # an import inside a function
+
+
+def test_no_import_cycles_between_files() -> None:
+    graph = _graph()
+    state: dict[str, int] = {}  # 1 on the stack, 2 done
+
+    def visit(m: str, trail: list[str]) -> None:
+        state[m] = 1
+        for d in sorted(graph[m]):
+            # a package's __init__ re-exporting its own submodules is not a cycle of files
+            if state.get(d) == 1 and not m.startswith(d + "."):
+                raise AssertionError(f"import cycle: {' -> '.join([*trail, m, d])}")
+            if d not in state:
+                visit(d, [*trail, m])
+        state[m] = 2
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m, [])
+
+
+#: what each layer may not import (the layers above it)
+FORBIDDEN = {
+    "muexact.exact": ("muexact.sequential", "muexact.planning", "muexact.commands",
+                      "muexact.cli", "muexact.pyro_model", "reductions"),
+    "muexact.sequential": ("muexact.planning", "muexact.commands", "muexact.cli",
+                           "muexact.exact", "reductions"),
+    "reductions": ("muexact.sequential", "muexact.planning", "muexact.commands", "muexact.cli"),
+    "muexact.planning": ("muexact.commands", "muexact.cli", "reductions"),
+}
+
+
+def test_layers_import_downwards_only() -> None:
+    bad = []
+    for m, deps in _graph().items():
+        for layer, above in FORBIDDEN.items():
+            if m == layer or m.startswith(layer + "."):
+                bad += [f"{m} imports {d}" for d in deps
+                        if any(d == a or d.startswith(a + ".") for a in above)]
+    assert not bad, bad
+
+
+def test_top_level_reads_as_the_architecture() -> None:
+    subpackages = {p.name for p in (ROOT / "muexact").iterdir()
+                   if p.is_dir() and (p / "__init__.py").exists()}
+    assert subpackages == {"exact", "sequential", "planning", "commands", "schemas"}
+
+
+def test_no_file_over_500_lines() -> None:
+    long = {str(p.relative_to(ROOT)): n for p in _sources().values()
+            if (n := len(p.read_text().splitlines())) > 500}
+    assert not long, long
