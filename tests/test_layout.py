@@ -81,7 +81,10 @@ FORBIDDEN = {
                       "muexact.cli", "muexact.pyro_model", "reductions"),
     "muexact.sequential": ("muexact.planning", "muexact.commands", "muexact.cli",
                            "muexact.exact", "reductions"),
-    "reductions": ("muexact.sequential", "muexact.planning", "muexact.commands", "muexact.cli"),
+    # a reduction builds on the models it reduces to (grids; scenes and primitives), never on
+    # the samplers or the command line
+    "reductions": ("muexact.sequential", "muexact.commands", "muexact.cli",
+                   "muexact.planning.checker", "muexact.planning.planner_api"),
     "muexact.planning": ("muexact.commands", "muexact.cli", "reductions"),
 }
 
