@@ -10,6 +10,7 @@ __all__ = [
     "OBJECTIVES", "STATUSES", "METHODS", "BNB_SHAPES", "SAT_SOLVERS", "CERTIFICATE_CLAIMS",
     "SEQUENTIAL_TESTS", "BASELINE_TESTS", "PLAN_TESTS", "MODES", "ENGINES", "BUILTIN_PROBLEMS",
     "SPRT_OPTIONS", "ZTEST_OPTIONS", "DESIGNED_OPTIONS", "CONSERVATIVE", "REGIONS",
+    "CERTIFICATE_FORMAT",
 ]
 
 #: what an exact grid solve asks for
@@ -24,6 +25,8 @@ BNB_SHAPES = ("auto", "dfs", "labels")
 SAT_SOLVERS = ("auto", "cadical195", "glucose4")
 #: the claims a certificate can prove
 CERTIFICATE_CLAIMS = ("infeasible", "min-risk", "min-cost")
+#: the format string a solver writes into a certificate and the checker expects
+CERTIFICATE_FORMAT = "muexact-certificate/1"
 
 #: sequential tests that compile to a decision table
 SEQUENTIAL_TESTS = ("sprt", "ztest", "designed")

@@ -37,8 +37,18 @@ def test_the_command_line_reads_names_without_numpy() -> None:
 
 
 def test_certificate_format_written_is_the_one_read() -> None:
-    # two definitions until the name lives in one module both can import (see the report)
-    from muexact.exact import certificate
-    from muexact.exact.solvers import clauses
+    # one definition (names.CERTIFICATE_FORMAT): what a solver writes is what the checker reads
+    from fractions import Fraction
 
-    assert clauses.FORMAT == certificate.FORMAT
+    from muexact import Map, Scenario, names
+    from muexact.exact import certificate
+    from muexact.exact.check import check_solution
+    from muexact.exact.grid import GridObstacle, GridProblem
+    from muexact.exact.solvers import solve
+
+    wall = Map((Scenario(Fraction(1), (GridObstacle({(1, 0)}),)),))
+    problem = GridProblem(width=3, height=1, start=(0, 0), goal=((2, 0),), maps=(wall,))
+    sol = solve(problem, method="sat")
+    assert sol.status == "infeasible" and sol.certificate is not None
+    assert sol.certificate["format"] == names.CERTIFICATE_FORMAT == certificate.FORMAT
+    assert check_solution(problem, sol).valid

@@ -24,9 +24,9 @@ from muexact.exact.claims import Claim
 from muexact.exact.grid import Cell, GridProblem, evaluate_path
 from muexact.exact.rup import check_refutation, parse_binary_drup
 from muexact.exact.solution import Solution
+from muexact.names import CERTIFICATE_CLAIMS as CLAIMS
+from muexact.names import CERTIFICATE_FORMAT as FORMAT
 
-FORMAT = "muexact-certificate/1"
-CLAIMS = ("infeasible", "min-risk", "min-cost")
 _SIGN = {"reach": 1, "cost": 1, "risk": -1}
 
 

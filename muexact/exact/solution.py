@@ -9,9 +9,7 @@ from typing import Any
 
 from muexact import jsonio, rationals
 from muexact.errors import InputError
-
-STATUSES = ("feasible", "infeasible", "unknown")
-OBJECTIVES = ("feasible", "min-cost", "min-risk")
+from muexact.names import OBJECTIVES, STATUSES
 
 
 @dataclass(frozen=True)

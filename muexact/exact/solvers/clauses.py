@@ -14,9 +14,8 @@ from __future__ import annotations
 from typing import Any
 
 from muexact.exact.solvers.risk import Scenarios, bits
+from muexact.names import CERTIFICATE_FORMAT
 from muexact.rationals import fraction_to_str
-
-FORMAT = "muexact-certificate/1"
 
 
 class ClauseLog:
@@ -64,7 +63,7 @@ class ClauseLog:
         else:
             prf = {"format": "drup", "steps": proof}
         return {
-            "format": FORMAT,
+            "format": CERTIFICATE_FORMAT,
             "claim": claim,
             "method": method,
             "variables": [list(k) for k in self.scen.keys],
