@@ -1,7 +1,7 @@
 """muexact: exact ground truth and fast sampling planners for mixed-uncertainty path planning.
 
 The public API is re-exported here lazily, so that ``import muexact`` stays cheap and heavy
-dependencies (numpy, networkx, python-sat, matplotlib) load only when the part that needs them
+dependencies (numpy, python-sat, matplotlib) load only when the part that needs them
 is used.
 """
 
