@@ -19,6 +19,7 @@ from fractions import Fraction
 
 from hypothesis import strategies as st
 
+from muexact.errors import ParameterError
 from muexact.exact.grid import Cell, GridObstacle, GridProblem
 from muexact.model import Map, Scenario
 
@@ -51,23 +52,47 @@ def footprints(draw: st.DrawFn, max_cells: int = 3) -> tuple[Cell, ...]:
     return tuple(cells)
 
 
-@st.composite
 def grid_problems(
-    draw: st.DrawFn,
     max_side: int = 6,
     max_maps: int = 3,
     max_scenarios: int = 3,
     max_obstacles: int = 2,
     max_footprint: int = 1,
     static_density: float = 0.2,
-) -> GridProblem:
-    """A valid MUFPP-S instance: legal start and goals; obstacles may share cells and lie on static.
+    *,
+    min_side: int = 1,
+) -> st.SearchStrategy[GridProblem]:
+    """Valid MUFPP-S instances: legal start and goals; obstacles may share cells and lie on static.
 
-    Goals are legal but not necessarily reachable, and ``p_max`` is any exact probability, so
-    feasible and infeasible instances both occur.
+    Width and height are drawn from ``min_side`` to ``max_side`` (raise ``min_side`` to keep out
+    the one-row and one-column grids, where a path cannot turn). Goals are legal but not
+    necessarily reachable, and ``p_max`` is any exact probability, so feasible and infeasible
+    instances both occur. Side bounds no grid meets raise :class:`~muexact.errors.ParameterError`
+    at once, not at the first draw.
     """
-    w = draw(st.integers(1, max_side))
-    h = draw(st.integers(1, max_side))
+    for name, v in (("min_side", min_side), ("max_side", max_side)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+            raise ParameterError(name, f"must be a positive integer, got {v!r}")
+    if min_side > max_side:
+        raise ParameterError("min_side", f"{min_side} is above max_side {max_side}")
+    return _grid_problems(min_side, max_side, max_maps, max_scenarios, max_obstacles,
+                          max_footprint, static_density)
+
+
+@st.composite
+def _grid_problems(
+    draw: st.DrawFn,
+    min_side: int,
+    max_side: int,
+    max_maps: int,
+    max_scenarios: int,
+    max_obstacles: int,
+    max_footprint: int,
+    static_density: float,
+) -> GridProblem:
+    """The draw behind :func:`grid_problems` (its arguments already checked)."""
+    w = draw(st.integers(min_side, max_side))
+    h = draw(st.integers(min_side, max_side))
     cells = [(x, y) for x in range(w) for y in range(h)]
     fp = draw(footprints(max_footprint))
     static = frozenset(c for c in cells if draw(st.floats(0, 1)) < static_density)

@@ -11,10 +11,12 @@ from __future__ import annotations
 from fractions import Fraction
 
 import networkx as nx
+import pytest
 from hypothesis import find, given, settings
 
 from muexact import grid_to_json, parse_grid
 from muexact import strategies as mst
+from muexact.errors import ParameterError
 from muexact.exact.grid import GridProblem
 
 
@@ -49,6 +51,33 @@ def test_grid_problems_valid_and_roundtrip(problem: GridProblem) -> None:
         assert sum(Fraction(s["p"]) for s in m["scenarios"]) == 1
     assert 0 <= Fraction(doc["p_max"]) <= 1
     assert parse_grid(doc) == problem
+
+
+@settings(max_examples=30, deadline=None)
+@given(mst.grid_problems(max_side=5, min_side=3))
+def test_grid_problems_min_side(problem: GridProblem) -> None:
+    doc = grid_to_json(problem)
+    assert 3 <= doc["width"] <= 5 and 3 <= doc["height"] <= 5
+
+
+def test_grid_problems_min_side_is_reached() -> None:
+    # the floor is drawn, not only respected: the smallest grid of the range occurs
+    small = find(mst.grid_problems(max_side=5, min_side=4),
+                 lambda p: grid_to_json(p)["width"] == 4 and grid_to_json(p)["height"] == 4)
+    assert (small.width, small.height) == (4, 4)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"min_side": 0}, "min_side"),
+    ({"min_side": True}, "min_side"),
+    ({"min_side": 2.0}, "min_side"),
+    ({"max_side": 0}, "max_side"),
+    ({"min_side": 7, "max_side": 6}, "min_side"),
+])
+def test_grid_problems_refuses_bad_sides(kwargs: dict, field: str) -> None:
+    with pytest.raises(ParameterError) as info:
+        mst.grid_problems(**kwargs)  # at the call, before any draw
+    assert info.value.where == field
 
 
 def test_grid_problems_reach_the_cases_tests_need() -> None:
