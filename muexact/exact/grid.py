@@ -10,13 +10,14 @@ is Eqs. (1)-(2) with every ``p^k`` in {0, 1}, computed in exact ``Fraction`` ari
 from __future__ import annotations
 
 import copy
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from functools import cached_property
 from types import MappingProxyType
 from typing import Any
 
+from muexact import jsonio
 from muexact.errors import InputError, PathError
 from muexact.model import Map, check_probability
 from muexact.probability import p_coll_from_hits
@@ -30,15 +31,44 @@ MAX_CELLS = 1 << 24
 MOVES: tuple[Cell, ...] = ((1, 0), (-1, 0), (0, 1), (0, -1))
 
 
+def check_cells(cells: Iterable[Cell], where: str, grid: tuple[int, int] | None = None) -> None:
+    """Refuse a cell listed twice, or (given ``grid = (width, height)``) outside the grid.
+
+    A list names the offending cell by its index (``where/3``); a set, having no order, is
+    checked in sorted order and the error names ``where`` itself.
+    """
+    indexed = not isinstance(cells, (set, frozenset))
+    seen: set[Cell] = set()
+    for k, c in enumerate(cells if indexed else sorted(cells)):
+        at = f"{where}/{k}" if indexed else where
+        x, y = c
+        if grid is not None and not (0 <= x < grid[0] and 0 <= y < grid[1]):
+            raise InputError(at, f"cell {jsonio.show([x, y])} is outside the {grid[0]} x "
+                                 f"{grid[1]} grid")
+        if c in seen:
+            raise InputError(at, f"cell {jsonio.show([x, y])} appears twice")
+        seen.add(c)
+
+
+def _listed(cells: Iterable[Cell]) -> Collection[Cell]:
+    """A set as it is, any other iterable as a tuple in its own order (checked by index)."""
+    return cells if isinstance(cells, (set, frozenset)) else tuple(cells)
+
+
 @dataclass(frozen=True)
 class GridObstacle:
-    """A deterministic obstacle: a set of grid cells (it exists whenever its scenario is true)."""
+    """A deterministic obstacle: a set of grid cells (it exists whenever its scenario is true).
+
+    ``cells`` may be given as a list (a repeated cell is refused, naming its index) or a set.
+    """
 
     cells: frozenset[Cell]
     name: str | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "cells", frozenset(self.cells))
+        cells = _listed(self.cells)
+        check_cells(cells, "cells")
+        object.__setattr__(self, "cells", frozenset(cells))
         if not self.cells:
             raise InputError("cells", "an obstacle needs at least one cell")
 
@@ -69,50 +99,44 @@ class GridProblem:
     extra: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
+        # every rule of the grid format lives here; errors name the JSON pointer of the field
         for name in ("width", "height"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int):
-                raise InputError(f"/{name}", f"must be an integer, got {v!r}")
+                raise InputError(f"/{name}", f"expected an integer, got {jsonio.show(v)}")
             if v < 1:
-                raise InputError(f"/{name}", f"must be at least 1, got {v}")
+                raise InputError(f"/{name}", f"must be at least 1, got {jsonio.brief(v)}")
             if v > MAX_SIDE:
-                raise InputError(f"/{name}", f"{v} exceeds the limit of {MAX_SIDE}")
+                raise InputError(f"/{name}", f"{jsonio.brief(v)} exceeds the limit of {MAX_SIDE}")
         if self.width * self.height > MAX_CELLS:
             raise InputError(
                 "/width", f"{self.width} x {self.height} cells exceed the limit of {MAX_CELLS}"
             )
-        object.__setattr__(self, "static", frozenset(self.static))
+        size = (self.width, self.height)
+        static = _listed(self.static)
+        check_cells(static, "/static", size)
+        object.__setattr__(self, "static", frozenset(static))
         object.__setattr__(self, "footprint", tuple(self.footprint))
         object.__setattr__(self, "goal", tuple(self.goal))
         object.__setattr__(self, "maps", tuple(self.maps))
-        object.__setattr__(self, "p_max", check_probability(self.p_max, "/p_max"))
-        # a deep copy: nested metadata must not change under the problem when a caller edits it
-        object.__setattr__(self, "extra", MappingProxyType(copy.deepcopy(dict(self.extra))))
-        for c in self.static:
-            self._inside(c, "/static")
         if not self.footprint:
             raise InputError("/footprint", "the footprint is empty")
-        if len(set(self.footprint)) != len(self.footprint):
-            raise InputError("/footprint", "the footprint lists a cell twice")
+        check_cells(self.footprint, "/footprint")
         for i, m in enumerate(self.maps):
             for j, s in enumerate(m.scenarios):
                 for k, o in enumerate(s.obstacles):
-                    for c in o.cells:
-                        self._inside(c, f"/maps/{i}/scenarios/{j}/obstacles/{k}")
+                    check_cells(o.cells, f"/maps/{i}/scenarios/{j}/obstacles/{k}", size)
         if not self.is_legal(self.start):
             raise InputError("/start", f"start {list(self.start)} is not a legal placement")
         if not self.goal:
             raise InputError("/goal", "the goal list is empty")
+        check_cells(self.goal, "/goal")
         for k, g in enumerate(self.goal):
             if not self.is_legal(g):
                 raise InputError(f"/goal/{k}", f"goal {list(g)} is not a legal placement")
-
-    def _inside(self, c: Cell, where: str) -> None:
-        x, y = c
-        if not (0 <= x < self.width and 0 <= y < self.height):
-            raise InputError(
-                where, f"cell {[x, y]} is outside the {self.width} x {self.height} grid"
-            )
+        object.__setattr__(self, "p_max", check_probability(self.p_max, "/p_max"))
+        # a deep copy: nested metadata must not change under the problem when a caller edits it
+        object.__setattr__(self, "extra", MappingProxyType(copy.deepcopy(dict(self.extra))))
 
     # ---------------------------------------------------------------- placements and moves
     def placement(self, anchor: Cell) -> list[Cell]:

@@ -21,119 +21,39 @@ thinner than ``MIN_THINNESS`` (area at least 1e-9 times the square of their exte
 
 from __future__ import annotations
 
-import math
+import math  # noqa: F401 (the doctests use it)
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
 from muexact.errors import InputError
-from muexact.model import Map, Obstacle, Point, Pose, check_probability
+from muexact.model import (  # the bounds and checks live with the model; re-exported here
+    MAX_COORDINATE,
+    MAX_DURATION,
+    MAX_SPEED,
+    MAX_VARIANCE,
+    MIN_THINNESS,
+    Map,
+    Obstacle,
+    Point,
+    Pose,
+    check_covariance,
+    check_number,
+    check_numbers,
+    check_polygon,
+    check_pose,
+    check_probability,
+)
+
+__all__ = [
+    "Scene", "GoalBox", "placed_polygon", "MAX_COORDINATE", "MAX_DURATION", "MAX_SPEED",
+    "MAX_VARIANCE", "MIN_THINNESS", "check_covariance", "check_number", "check_numbers",
+    "check_polygon", "check_pose",
+]
 
 #: ``((x_min, x_max), (y_min, y_max))``, half-open: ``min <= v < max``.
 GoalBox = tuple[tuple[float, float], tuple[float, float]]
-
-#: Largest magnitude of a coordinate (m), a pose component (m or rad) and ``step_cost``.
-MAX_COORDINATE = 1e6
-#: Largest ``forward_speed`` (m/s) and magnitude of an angular speed (rad/s).
-MAX_SPEED = 1e6
-#: Largest primitive ``duration`` (s).
-MAX_DURATION = 1e6
-#: Largest magnitude of a covariance entry (m^2, rad^2, m rad).
-MAX_VARIANCE = 1e12
-#: Smallest ``area / extent^2`` of a polygon (``extent`` the larger side of its bounding box).
-MIN_THINNESS = 1e-9
-
-
-def _show(v: Any) -> str:
-    text = repr(v)
-    return text if len(text) <= 40 else text[:37] + "..."
-
-
-def _power(limit: float) -> str:
-    """A bound as ``1e6`` rather than ``1e+06``."""
-    return f"{limit:.0e}".replace("e+0", "e").replace("e+", "e")
-
-
-def check_number(v: Any, where: str, limit: float = MAX_COORDINATE) -> float:
-    """``v`` as a finite float of magnitude at most ``limit`` (else InputError naming ``where``).
-
-    >>> check_number(2e6, "start/0")
-    Traceback (most recent call last):
-    muexact.errors.InputError: start/0: 2000000.0 is beyond the supported magnitude of 1e6
-    """
-    if isinstance(v, bool) or not isinstance(v, (int, float, Fraction)):
-        raise InputError(where, f"expected a number, got {_show(v)}")
-    try:
-        f = float(v)
-    except OverflowError:
-        f = math.inf
-    if not math.isfinite(f):
-        raise InputError(where, f"expected a finite number, got {_show(v)}")
-    if abs(f) > limit:
-        raise InputError(where, f"{_show(v)} is beyond the supported magnitude of {_power(limit)}")
-    return f
-
-
-def check_numbers(vs: Any, n: int | None, where: str,
-                  limit: float = MAX_COORDINATE) -> tuple[float, ...]:
-    """A list of ``n`` (any count if None) numbers, each checked by :func:`check_number`."""
-    if not isinstance(vs, (tuple, list)):
-        raise InputError(where, f"expected a list of numbers, got {_show(vs)}")
-    if n is not None and len(vs) != n:
-        raise InputError(where, f"expected {n} numbers, got {len(vs)}")
-    return tuple(check_number(v, f"{where}/{k}", limit) for k, v in enumerate(vs))
-
-
-def check_pose(pose: Any, where: str) -> tuple[float, float, float]:
-    """A pose ``(x, y, theta)`` of finite numbers within ``MAX_COORDINATE`` (InputError if not).
-
-    >>> check_pose([1, 2, 0.5], "start")
-    (1.0, 2.0, 0.5)
-    """
-    x, y, t = check_numbers(pose, 3, where)
-    return (x, y, t)
-
-
-def check_covariance(cov: Any, where: str) -> None:
-    """Refuse a 3 x 3 covariance with an entry beyond ``MAX_VARIANCE`` (or not finite)."""
-    if not isinstance(cov, (tuple, list)) or len(cov) != 3:
-        raise InputError(where, "covariance must be 3 x 3")
-    for a, row in enumerate(cov):
-        check_numbers(row, 3, f"{where}/{a}", MAX_VARIANCE)
-
-
-def check_polygon(points: Any, where: str) -> tuple[Point, ...]:
-    """Return ``points`` as a tuple of finite ``(x, y)`` after checking it is a simple polygon.
-
-    Degenerate (fewer than 3 vertices, zero area or a sliver thinner than ``MIN_THINNESS``)
-    and self-intersecting polygons are refused, as are coordinates beyond ``MAX_COORDINATE``.
-
-    >>> check_polygon([[0, 0], [1, 0], [0, 1]], "footprint")
-    ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0))
-    >>> check_polygon([[0, 0], [1, 0], [0.5, 1e-14]], "s")
-    Traceback (most recent call last):
-    muexact.errors.InputError: s: polygon is degenerate (a sliver: area 5e-15 for an extent of 1)
-    """
-    from shapely.geometry import Polygon
-
-    if not isinstance(points, (tuple, list)) or len(points) < 3:
-        raise InputError(where, "a polygon needs at least 3 vertices")
-    poly = tuple(
-        tuple(check_numbers(p, 2, f"{where}/{k}")) for k, p in enumerate(points)  # type: ignore[misc]
-    )
-    shape = Polygon(poly)
-    if not shape.is_valid:
-        raise InputError(where, "polygon is self-intersecting or otherwise not simple")
-    if not shape.area > 0:
-        raise InputError(where, "polygon is degenerate (zero area)")
-    x0, y0, x1, y1 = shape.bounds
-    extent = max(x1 - x0, y1 - y0)
-    if shape.area < MIN_THINNESS * extent * extent:
-        raise InputError(where, f"polygon is degenerate (a sliver: area {shape.area:.3g} for an "
-                                f"extent of {extent:.3g})")
-    return poly  # type: ignore[return-value]
-
 
 def placed_polygon(points: Sequence[Point], pose: Sequence[float]) -> Any:
     """The shapely polygon of ``points`` placed at ``pose`` under the scene convention (reference).
@@ -218,13 +138,9 @@ class Scene:
                 raise InputError(f"maps/{i}", "expected a muexact.model.Map")
             for j, s in enumerate(m.scenarios):
                 for k, o in enumerate(s.obstacles):
-                    if not isinstance(o, Obstacle):
+                    if not isinstance(o, Obstacle):  # an Obstacle has passed its own checks
                         raise InputError(f"maps/{i}/scenarios/{j}/obstacles/{k}",
                                          "expected a muexact.model.Obstacle")
-                    at = f"maps/{i}/scenarios/{j}/obstacles/{k}"
-                    check_polygon(o.polygon, f"{at}/polygon")
-                    check_pose(o.mean, f"{at}/mean")
-                    check_covariance(o.cov, f"{at}/cov")
         object.__setattr__(self, "maps", maps)
         if self.p_max is not None:
             object.__setattr__(self, "p_max", check_probability(self.p_max, "p_max"))

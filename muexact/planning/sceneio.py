@@ -18,17 +18,17 @@ import functools
 import json
 import math
 import os
-from collections.abc import Mapping
 from fractions import Fraction
 from importlib import resources
 from typing import Any
 
-from muexact import jsonio
-from muexact.errors import FormatError, InputError
+from muexact import jsonio, mapsio
+from muexact.errors import InputError
 from muexact.jsonio import expect_array as _list
 from muexact.jsonio import expect_object as _obj
-from muexact.model import Map, Obstacle, Scenario
-from muexact.planning.scene import MAX_VARIANCE, Scene, check_covariance, check_number, check_pose
+from muexact.mapsio import required as _required
+from muexact.model import Obstacle
+from muexact.planning.scene import Scene
 
 FORMAT = "muexact-scene/1"
 
@@ -65,18 +65,13 @@ def _polygon(value: Any, where: str) -> list[tuple[float, float]]:
     return [tuple(_nums(p, 2, f"{where}/{k}")) for k, p in enumerate(pts)]  # type: ignore[misc]
 
 
-def _required(doc: Mapping[str, Any], key: str, where: str) -> Any:
-    if key not in doc:
-        raise InputError(f"{where}/{key}", "missing required field")
-    return doc[key]
-
-
 def _interval(value: Any, where: str) -> tuple[float, float]:
     a, b = _nums(value, 2, where)
     return (a, b)
 
 
 def _obstacle(value: Any, where: str) -> Obstacle:
+    """One obstacle: its JSON shape here, its rules in :class:`~muexact.model.Obstacle`."""
     o = _obj(value, where)
     polygon = _polygon(_required(o, "polygon", where), f"{where}/polygon")
     mean = _nums(_required(o, "mean", where), 3, f"{where}/mean")
@@ -87,24 +82,9 @@ def _obstacle(value: Any, where: str) -> Obstacle:
         if len(rows) != 3:
             raise InputError(f"{where}/cov", "covariance must be 3 x 3")
         cov = tuple(tuple(_nums(r, 3, f"{where}/cov/{a}")) for a, r in enumerate(rows))
-    else:
-        d = _nums(o.get("cov_diag", [0, 0, 0]), 3, f"{where}/cov_diag")
-        for a, v in enumerate(d):
-            if v < 0:
-                raise InputError(f"{where}/cov_diag/{a}", f"a variance cannot be negative ({v})")
-        cov = tuple(tuple(d[a] if a == b else 0.0 for b in range(3)) for a in range(3))
-    if len(polygon) < 3:
-        raise InputError(f"{where}/polygon", "a polygon needs at least 3 vertices")
-    check_pose(mean, f"{where}/mean")  # bounds first: the model's PSD check would overflow
-    if "cov" in o:
-        check_covariance(cov, f"{where}/cov")
-    else:
-        for a in range(3):
-            check_number(cov[a][a], f"{where}/cov_diag/{a}", MAX_VARIANCE)
-    try:
-        return Obstacle(tuple(polygon), (mean[0], mean[1], mean[2]), cov)  # type: ignore[arg-type]
-    except InputError as exc:
-        raise InputError(f"{where}/{exc.where}", exc.problem) from None
+        return mapsio.within(where, Obstacle, tuple(polygon), tuple(mean), cov)
+    diag = _nums(o.get("cov_diag", [0, 0, 0]), 3, f"{where}/cov_diag")
+    return mapsio.within(where, Obstacle.with_diagonal, tuple(polygon), tuple(mean), diag)
 
 
 def parse_scene(data: Any) -> Scene:
@@ -116,10 +96,7 @@ def parse_scene(data: Any) -> Scene:
     >>> s == builtin_scene("MG-SU")
     True
     """
-    doc = _obj(data, "")
-    fmt = doc.get("format")
-    if fmt != FORMAT:
-        raise FormatError("/format", f"expected \"{FORMAT}\", got {jsonio.show(fmt)}")
+    doc = mapsio.header(data, FORMAT)
     reg = _obj(_required(doc, "region", ""), "/region")
     region = tuple(finite_number(_required(reg, k, "/region"), f"/region/{k}")
                    for k in ("x_min", "y_min", "x_max", "y_max"))
@@ -145,28 +122,9 @@ def parse_scene(data: Any) -> Scene:
         raise InputError("/goal_box/theta", "only \"any\" is supported (any heading)")
     static = [_polygon(p, f"/static/{k}") for k, p in enumerate(_list(doc.get("static", []),
                                                                         "/static"))]
-    maps = []
-    for i, m in enumerate(_list(doc.get("maps", []), "/maps")):
-        mp = f"/maps/{i}"
-        mo = _obj(m, mp)
-        scenarios = []
-        for j, s in enumerate(_list(_required(mo, "scenarios", mp), f"{mp}/scenarios")):
-            sp = f"{mp}/scenarios/{j}"
-            so = _obj(s, sp)
-            p = jsonio.probability(_required(so, "p", sp), f"{sp}/p")
-            obstacles = tuple(_obstacle(o, f"{sp}/obstacles/{k}")
-                              for k, o in enumerate(_list(so.get("obstacles", []),
-                                                          f"{sp}/obstacles")))
-            name = so.get("name")
-            scenarios.append(Scenario(p, obstacles, name if isinstance(name, str) else None))
-        if not scenarios:
-            raise InputError(f"{mp}/scenarios", "a map needs at least one scenario")
-        total = sum((s.p for s in scenarios), Fraction(0))
-        if total != 1:
-            raise InputError(f"{mp}/scenarios", f"probabilities sum to {total}, not exactly 1")
-        name = mo.get("name")
-        maps.append(Map(tuple(scenarios), name if isinstance(name, str) else None))
-    p_max = jsonio.probability(doc["p_max"], "/p_max") if doc.get("p_max") is not None else None
+    maps = mapsio.read_maps(doc.get("maps", []), "/maps", _obstacle)
+    p_max = (mapsio.read_number(doc["p_max"], "/p_max") if doc.get("p_max") is not None
+             else None)
     name = doc.get("name")
     description = doc.get("description")
     try:
@@ -179,7 +137,7 @@ def parse_scene(data: Any) -> Scene:
             step_cost=step_cost,
             start=(start[0], start[1], start[2]),
             goal_box=(gx, gy),
-            maps=tuple(maps),
+            maps=maps,
             p_max=p_max,
             static=tuple(tuple(p) for p in static),
             name=name if isinstance(name, str) else None,
@@ -201,6 +159,16 @@ def _f(x: float) -> float | int:
     return int(x) if float(x).is_integer() and abs(x) < 2**53 else float(x)
 
 
+def _obstacle_to_json(o: Obstacle) -> dict[str, Any]:
+    od: dict[str, Any] = {"polygon": [[_f(x), _f(y)] for x, y in o.polygon],
+                          "mean": [_f(v) for v in o.mean]}
+    if all(o.cov[a][b] == 0 for a in range(3) for b in range(3) if a != b):
+        od["cov_diag"] = [_f(o.cov[a][a]) for a in range(3)]
+    else:
+        od["cov"] = [[_f(v) for v in row] for row in o.cov]
+    return od
+
+
 def scene_to_json(scene: Scene) -> dict[str, Any]:
     """The ``muexact-scene/1`` document of a scene (floats written so they read back exactly).
 
@@ -208,28 +176,7 @@ def scene_to_json(scene: Scene) -> dict[str, Any]:
     {'x': [4.5, 5.5], 'y': [8, 9]}
     """
     x0, y0, x1, y1 = scene.region
-    maps = []
-    for m in scene.maps:
-        scen = []
-        for s in m.scenarios:
-            obs = []
-            for o in s.obstacles:
-                od: dict[str, Any] = {"polygon": [[_f(x), _f(y)] for x, y in o.polygon],
-                                      "mean": [_f(v) for v in o.mean]}
-                diagonal = all(o.cov[a][b] == 0 for a in range(3) for b in range(3) if a != b)
-                if diagonal:
-                    od["cov_diag"] = [_f(o.cov[a][a]) for a in range(3)]
-                else:
-                    od["cov"] = [[_f(v) for v in row] for row in o.cov]
-                obs.append(od)
-            sd: dict[str, Any] = {"p": str(s.p), "obstacles": obs}
-            if s.name is not None:
-                sd["name"] = s.name
-            scen.append(sd)
-        md: dict[str, Any] = {"scenarios": scen}
-        if m.name is not None:
-            md["name"] = m.name
-        maps.append(md)
+    maps = mapsio.write_maps(scene.maps, _obstacle_to_json)
     doc: dict[str, Any] = {"format": FORMAT}
     if scene.name is not None:
         doc["name"] = scene.name
@@ -249,7 +196,7 @@ def scene_to_json(scene: Scene) -> dict[str, Any]:
         "maps": maps,
     })
     if scene.p_max is not None:
-        doc["p_max"] = str(scene.p_max)
+        doc["p_max"] = mapsio.write_probability(scene.p_max)
     return doc
 
 
@@ -343,9 +290,4 @@ def load_scene(path_or_name: str | os.PathLike[str]) -> Scene:
     if not os.path.exists(path_or_name):
         raise InputError(str(path_or_name), f"no such file, nor a built-in problem "
                                             f"({', '.join(BUILTIN)})")
-    data = jsonio.read_json(path_or_name)
-    try:
-        return parse_scene(data)
-    except InputError as exc:
-        where = f"{path_or_name}: {exc.where}" if exc.where else str(path_or_name)
-        raise type(exc)(where, exc.problem) from None
+    return mapsio.load(path_or_name, parse_scene)
