@@ -1,9 +1,18 @@
-"""Test configuration: a derandomised hypothesis profile under CI, so CI never fails by chance."""
+"""Test configuration: a derandomised hypothesis profile under CI, so CI never fails by chance;
+tests marked ``slow`` (long property, fuzz, calibration, subprocess-signal and docs runs) left out
+of the default run, which stays under a minute.
+
+``python -m pytest`` runs the quick tests (the slow ones are *deselected*, not skipped);
+``python -m pytest --run-slow`` runs every test (what ``.ci/run`` does); ``-m slow`` runs only the
+slow ones; naming test files or node ids (``tests/test_fuzz.py``, ``file.py::test``) runs what
+is named, whatever its marks.
+"""
 
 from __future__ import annotations
 
 import os
 
+import pytest
 from hypothesis import HealthCheck, settings
 
 settings.register_profile(
@@ -12,3 +21,26 @@ settings.register_profile(
 )
 settings.register_profile("dev", deadline=None)
 settings.load_profile("ci" if os.environ.get("CI") else "dev")
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption("--run-slow", action="store_true", default=False,
+                     help="also run the tests marked slow (CI runs every test)")
+
+
+def _slow_wanted(config: pytest.Config) -> bool:
+    """Whether this run asked for the slow tests: --run-slow, a -m naming them, or files named."""
+    if config.getoption("--run-slow"):
+        return True
+    if "slow" in (config.getoption("markexpr") or ""):
+        return True
+    return any("::" in str(arg) or str(arg).endswith(".py") for arg in config.args)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if _slow_wanted(config):
+        return
+    slow = [item for item in items if item.get_closest_marker("slow") is not None]
+    if slow:
+        config.hook.pytest_deselected(items=slow)
+        items[:] = [item for item in items if item.get_closest_marker("slow") is None]

@@ -41,6 +41,7 @@ def _big_pool(name: str) -> WorldPool:
     return WorldPool(builtin_scene(name), 200_000, 99)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("name", "start", "turns"), PATHS)
 @pytest.mark.parametrize("mode", ["endpoints", "swept"])
 def test_interval_contains_a_very_large_monte_carlo(name, start, turns, mode) -> None:

@@ -72,6 +72,7 @@ def _run(cls, engine, problem="MG-HU", planner="hybrid", seed=3, iters=120, mode
     return c, res
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("planner", ["rrt", "hybrid"])
 @pytest.mark.parametrize("mode", ["endpoints", "swept"])
 def test_memo_matches_recomputation_from_scratch(planner: str, mode: str) -> None:

@@ -94,6 +94,7 @@ def test_check_missing_file_and_bad_solution(files: tuple[Path, Path], tmp_path:
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_demo_writes_pictures(tmp_path: Path) -> None:
     out = tmp_path / "demo"
     r = run("demo", "--out", str(out))

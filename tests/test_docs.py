@@ -147,6 +147,7 @@ SYBIL = Sybil(parsers=[
 ], path=str(ROOT))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("page", PAGES, ids=[str(p.relative_to(ROOT)) for p in PAGES])
 def test_page_runs(page: Path) -> None:
     """Every example of the page, in order, in one fresh directory (files flow between blocks)."""

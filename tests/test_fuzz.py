@@ -15,6 +15,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+pytestmark = pytest.mark.slow
+
 #: examples per kind in CI (about 0.1 s each; plan and certify cases about 0.3 s)
 EXAMPLES = {"grid": 50, "solution": 50, "false-claim": 60, "scene": 25, "poses": 30,
             "dimacs": 50, "cli": 60}

@@ -158,6 +158,7 @@ def test_footprint_in_region_matches_shapely() -> None:
     assert checked > 2900 and got.any() and not got.all()
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 10**6), m=st.integers(12, 60))
 def test_grid_path_for_many_poses_agrees_with_single_pose_calls(seed: int, m: int) -> None:

@@ -109,3 +109,58 @@ def test_no_file_over_500_lines() -> None:
     long = {str(p.relative_to(ROOT)): n for p in _sources().values()
             if (n := len(p.read_text().splitlines())) > 500}
     assert not long, long
+
+
+#: private names still imported across files, by files another change is splitting (issue 10:
+#: sequential/config.py's validators, imported by sequential/designed.py); empty it when it lands
+PRIVATE_IMPORTS_BEING_REMOVED = {
+    ("muexact.sequential.designed", f"muexact.sequential.config.{name}")
+    for name in ("_as_int", "_at_most", "_error_rate", "_open_unit", "_positive_int")
+}
+
+
+def _private_uses(source: str, me: str, modules: set[str]) -> set[str]:
+    """Private names of other project files that module ``me`` uses: ``from m import _x``, and
+    ``m._x`` on a name bound to a project module (``import a.m as m``, ``from a import m``)."""
+    tree = ast.parse(source)
+    bound: dict[str, str] = {}  # local name -> project module
+    out: set[str] = set()
+
+    def private(name: str) -> bool:
+        return name.startswith("_") and not name.startswith("__")
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and not node.level:
+            for a in node.names:
+                full = f"{node.module}.{a.name}"
+                if full in modules:
+                    bound[a.asname or a.name] = full
+                elif private(a.name) and node.module in modules and node.module != me:
+                    out.add(full)
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name in modules and a.asname:
+                    bound[a.asname] = a.name
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and private(node.attr)
+                and isinstance(node.value, ast.Name) and bound.get(node.value.id, me) != me):
+            out.add(f"{bound[node.value.id]}.{node.attr}")
+    return out
+
+
+def test_the_private_check_sees_both_spellings() -> None:
+    text = ("from muexact.exact.solvers.sat import _Sat\nfrom muexact.exact.solvers import sat\n"
+            "import muexact.planning.kernels as k\nsat._x(); k._separates; k.UNKNOWN\n")
+    found = _private_uses(text, "muexact.probe", set(_sources()))
+    assert found == {"muexact.exact.solvers.sat._Sat", "muexact.exact.solvers.sat._x",
+                     "muexact.planning.kernels._separates"}
+    assert _private_uses(text, "muexact.exact.solvers.sat", set(_sources())) == \
+        {"muexact.planning.kernels._separates"}  # a file's own private names are its business
+
+
+def test_no_private_names_used_across_files() -> None:
+    modules = set(_sources())
+    bad = sorted((m, name) for m, p in _sources().items()
+                 for name in _private_uses(p.read_text(), m, modules)
+                 if (m, name) not in PRIVATE_IMPORTS_BEING_REMOVED)
+    assert not bad, bad

@@ -132,6 +132,7 @@ def test_the_command_writes_a_valid_file_and_exits_130(tmp_path: Path,
     assert not interrupt.requested()  # the command forgets the request it answered
 
 
+@pytest.mark.slow
 def test_sigint_on_a_long_run_exits_130_without_a_traceback(tmp_path: Path) -> None:
     """Real Ctrl-C on real processes, at staggered moments (set-up, search), run side by side."""
     delays = (0.8, 1.4, 2.0, 2.6)

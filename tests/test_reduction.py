@@ -195,6 +195,7 @@ def formulas(draw: st.DrawFn, max_vars: int = 8) -> CNF:
     return CNF(n, tuple(clauses))
 
 
+@pytest.mark.slow
 @settings(max_examples=45, deadline=None)
 @given(formulas(), st.randoms(use_true_random=False))
 def test_satisfiable_iff_feasible(cnf: CNF, rng: random.Random) -> None:
@@ -362,6 +363,7 @@ def satlib(folder: str) -> list[Path]:
                   key=lambda p: int(re.findall(r"\d+", p.stem)[-1]))
 
 
+@pytest.mark.slow
 def test_uf20_all_reduce_to_feasible_checked_instances() -> None:
     files = satlib("uf20-91")
     assert len(files) == 100 and files[0].name == "uf20-01.cnf"
@@ -463,6 +465,7 @@ def test_demo_section(tmp_path: Path) -> None:
     assert (tmp_path / "reduction-example.png").read_bytes()[:4] == b"\x89PNG"
 
 
+@pytest.mark.slow
 def test_reduce_of_15000_variables_round_trips(tmp_path: Path,
                                                 capsys: pytest.CaptureFixture[str]) -> None:
     """p_max = 1 - (1/2)^15000 has 4516 digits below the bar (beyond Python's str() of ints)."""

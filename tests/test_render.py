@@ -64,6 +64,7 @@ def test_auto_panels() -> None:
     assert auto_panels(100, 100) == 1
 
 
+@pytest.mark.slow
 def test_wide_instance_is_cut_into_panels(tmp_path: Path) -> None:
     cnf = load_dimacs(SATLIB / "uf20-91" / "uf20-01.cnf")
     problem = reduce_cnf(cnf)
@@ -90,6 +91,7 @@ def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
                           text=True, timeout=120)
 
 
+@pytest.mark.slow
 def test_cli_render(tmp_path: Path) -> None:
     problem = reduce_cnf(PAPER)
     inst, sol = tmp_path / "ex.json", tmp_path / "sol.json"
@@ -117,6 +119,7 @@ def test_cli_render(tmp_path: Path) -> None:
     assert r.returncode == 2 and "leaves the grid" in r.stderr
 
 
+@pytest.mark.slow
 def test_lone_surrogates_are_drawn_not_a_crash(tmp_path: Path) -> None:
     """A name with a lone surrogate (JSON "\\ud800", or a non-UTF-8 byte in an argument) is
     drawn with U+FFFD in its place; matplotlib cannot draw the surrogate itself."""

@@ -245,6 +245,7 @@ def _naive_ratio(num: Fraction, den: Fraction, prec: int = 3000) -> Decimal:
         return ln(num) / ln(den)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("e", [1, 20, 100, 199])
 def test_ceil_log_ratio_near_one(e: int) -> None:
     p1, p0 = Fraction(1, 2 * 10**e), Fraction(3, 2 * 10**e)
@@ -253,6 +254,7 @@ def test_ceil_log_ratio_near_one(e: int) -> None:
         assert ceil_log_ratio(num, r0) == math.ceil(_naive_ratio(num, r0))
 
 
+@pytest.mark.slow
 def test_ceil_log_ratio_ties_and_huge_exponents() -> None:
     assert ceil_log_ratio(Fraction(1, 2**300), Fraction(1, 2)) == 300
     assert ceil_log_ratio(Fraction(3**200, 7**200), Fraction(3, 7)) == 200

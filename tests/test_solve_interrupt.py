@@ -50,6 +50,7 @@ def _no_leftovers(folder: Path, expected: set[str]) -> None:
     assert {p.name for p in folder.iterdir()} == expected  # no .tmp file beside the output
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("extra", [
     ["--sat-solver", "cadical195"],
     ["--sat-solver", "glucose4", "--time-limit", "60"],
@@ -73,6 +74,7 @@ def test_ctrl_c_exits_130_with_a_whole_answer(php10: Path, tmp_path: Path,
     assert elapsed < 30  # stopped soon after the signal, not when the search ended
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("solver", ["cadical195", "glucose4"])
 def test_time_limit_is_honoured_in_a_long_sat_call(php10: Path, tmp_path: Path,
                                                    solver: str) -> None:

@@ -39,6 +39,7 @@ def _check(problem: GridProblem, sol: object) -> None:
     assert report.valid, [c for c in report.claims if not c.holds]
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(grids(), st.sampled_from(["feasible", "min-cost", "min-risk"]))
 def test_methods_agree_and_check(problem: GridProblem, objective: str) -> None:
@@ -143,6 +144,7 @@ def test_bad_parameters() -> None:
         solve(demo_grid(), time_limit=0)
 
 
+@pytest.mark.slow
 def test_glucose_call_is_interrupted_at_the_deadline() -> None:
     # the reduction of the pigeonhole formula PHP(9): a single long SAT call
     from pysat.examples.genhard import PHP

@@ -96,6 +96,7 @@ def _slow_instance(path: Path) -> None:
     dump_grid(prob, path)
 
 
+@pytest.mark.slow
 def test_ctrl_c_exit_130_writes_best_so_far(tmp_path: Path) -> None:
     inst = tmp_path / "slow.json"
     _slow_instance(inst)
@@ -115,6 +116,7 @@ def test_ctrl_c_exit_130_writes_best_so_far(tmp_path: Path) -> None:
     assert check.returncode == 0
 
 
+@pytest.mark.slow
 def test_p_coll_longer_than_4300_digits_is_printed_and_written(tmp_path: Path) -> None:
     # a corridor through 9 100 maps, each blocking its cell with probability 1/10: the exact
     # p_coll = 1 - (9/10)^9100 has 9 100 digits below the bar (Python's str() stops at 4 300)
