@@ -87,6 +87,13 @@ FORBIDDEN = {
                    "muexact.planning.checker", "muexact.planning.planner_api"),
     "muexact.planning": ("muexact.commands", "muexact.cli", "reductions"),
 }
+#: the shared top-level modules sit below every package (docs/architecture.md)
+SHARED = ("muexact.errors", "muexact.rationals", "muexact.files", "muexact.jsonio",
+          "muexact.interrupt", "muexact.names", "muexact.model", "muexact.mapsio",
+          "muexact.probability", "muexact.interval", "muexact._lazy")
+FORBIDDEN.update({m: ("muexact.exact", "muexact.sequential", "muexact.planning",
+                      "muexact.commands", "muexact.cli", "muexact.pyro_model", "reductions")
+                  for m in SHARED})
 
 
 def test_layers_import_downwards_only() -> None:
