@@ -77,6 +77,7 @@ def test_type_one_holds_at_every_p_above_p0(p_max: str, i: int) -> None:
     assert operating_characteristic(d.table, p).p_safe <= d.config.alpha
 
 
+@pytest.mark.slow
 @settings(max_examples=8, deadline=None)
 @given(p_max=st.sampled_from(["0.05", "0.1", "0.2", "0.3"]),
        d=st.sampled_from(["0.02", "0.04"]), n_max=st.integers(30, 90),
@@ -134,6 +135,7 @@ def test_running_the_designed_table_matches_its_oc() -> None:
         assert lo <= operating_characteristic(d.table, p).p_safe <= hi
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("p_max", ["1e-17", "1e-100"])
 def test_tiny_p_max_designs_without_crashing(p_max: str) -> None:
     """Below float resolution the float search may cross boundaries; the exact check decides."""

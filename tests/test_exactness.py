@@ -93,6 +93,7 @@ SMALL_TABLES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", sorted(SMALL_TABLES))
 def test_exact_oc_equals_an_enumeration_of_every_sequence(kind: str) -> None:
     table = SMALL_TABLES[kind]()

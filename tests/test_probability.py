@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 from fractions import Fraction as F
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -88,6 +89,7 @@ def enumerate_obstacles(model: list[list[tuple[F, list[F]]]]) -> F:
     return total
 
 
+@pytest.mark.slow
 @settings(max_examples=100, deadline=None)
 @given(obstacle_model())
 def test_general_formula_equals_enumeration(model: list[list[tuple[F, list[F]]]]) -> None:
@@ -104,6 +106,7 @@ def test_monotone_in_hit_set(data: tuple[list[list[F]], set[tuple[int, int]]],
     assert p_coll_from_hits(maps, hits) <= p_coll_from_hits(maps, hits | extra)
 
 
+@pytest.mark.slow
 @settings(max_examples=100, deadline=None)
 @given(obstacle_model(), st.randoms(use_true_random=False))
 def test_invariant_under_reordering(model: list[list[tuple[F, list[F]]]], rnd) -> None:  # type: ignore[no-untyped-def]

@@ -11,7 +11,7 @@ from scipy.stats import beta as beta_dist
 
 from muexact.errors import ParameterError
 
-pytestmark = pytest.mark.pyro
+pytestmark = [pytest.mark.pyro, pytest.mark.slow]
 
 
 def _modules() -> tuple:

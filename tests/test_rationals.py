@@ -61,6 +61,7 @@ def test_out_of_range_long_probabilities_are_named_briefly() -> None:
         jsonio.probability("-1/3", "/p")
 
 
+@pytest.mark.slow
 def test_brief_never_converts_a_huge_number_to_text() -> None:
     huge = 7 ** 2_000_000  # about 1.7 million digits; str() would refuse, int_to_str take long
     assert jsonio.brief(huge) == "a number of about 1690197 digits"

@@ -13,6 +13,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 import networkx as nx
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -22,6 +23,8 @@ from muexact.exact.solvers import graph, large
 from muexact.exact.solvers.common import INF
 from muexact.exact.solvers.graph import CellGraph, NodeGraph
 from muexact.exact.solvers.reach import cost_cuts, layered_cuts
+
+pytestmark = pytest.mark.slow  # property tests against networkx
 
 Hits = dict[Cell, frozenset[int]]
 

@@ -193,6 +193,7 @@ def clopper_pearson(successes: int, trials: int, level: float) -> tuple[float, f
     return float(lo), float(hi)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("test, p_max, options, ps", CASES)
 def test_sampler_matches_exact_dp(test: str, p_max: str, options: dict, ps: tuple) -> None:
     level = FAMILY_LEVEL / N_COMPARISONS

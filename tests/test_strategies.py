@@ -80,6 +80,7 @@ def test_grid_problems_refuses_bad_sides(kwargs: dict, field: str) -> None:
     assert info.value.where == field
 
 
+@pytest.mark.slow
 def test_grid_problems_reach_the_cases_tests_need() -> None:
     seen: set[str] = set()
 
