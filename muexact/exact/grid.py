@@ -34,19 +34,26 @@ MOVES: tuple[Cell, ...] = ((1, 0), (-1, 0), (0, 1), (0, -1))
 def check_cells(cells: Iterable[Cell], where: str, grid: tuple[int, int] | None = None) -> None:
     """Refuse a cell listed twice, or (given ``grid = (width, height)``) outside the grid.
 
-    A list names the offending cell by its index (``where/3``); a set, having no order, is
-    checked in sorted order and the error names ``where`` itself.
+    A list names the offending cell by its index (``where/3``); a set, having no order and no
+    repeats, names ``where`` itself and the smallest offending cell (so the error is the same
+    from run to run).
     """
-    indexed = not isinstance(cells, (set, frozenset))
+    if isinstance(cells, (set, frozenset)):
+        if grid is not None:
+            w, h = grid
+            outside = [c for c in cells if not (0 <= c[0] < w and 0 <= c[1] < h)]
+            if outside:
+                x, y = min(outside)
+                raise InputError(where, f"cell {jsonio.show([x, y])} is outside the {w} x {h} grid")
+        return
     seen: set[Cell] = set()
-    for k, c in enumerate(cells if indexed else sorted(cells)):
-        at = f"{where}/{k}" if indexed else where
+    for k, c in enumerate(cells):
         x, y = c
         if grid is not None and not (0 <= x < grid[0] and 0 <= y < grid[1]):
-            raise InputError(at, f"cell {jsonio.show([x, y])} is outside the {grid[0]} x "
-                                 f"{grid[1]} grid")
+            raise InputError(f"{where}/{k}", f"cell {jsonio.show([x, y])} is outside the "
+                                             f"{grid[0]} x {grid[1]} grid")
         if c in seen:
-            raise InputError(at, f"cell {jsonio.show([x, y])} appears twice")
+            raise InputError(f"{where}/{k}", f"cell {jsonio.show([x, y])} appears twice")
         seen.add(c)
 
 
