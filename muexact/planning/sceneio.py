@@ -9,7 +9,10 @@ Interface (stable)::
     dump_scene(scene, path=None) -> str
 
 The built-in problems are rebuilt from the paper's published settings (``paper_scenarios.json``,
-shipped in ``muexact/planning/data/``); the format is documented in ``docs/formats.md``.
+shipped in ``muexact/planning/data/``); the format is documented in ``docs/formats.md``. The maps
+part is :mod:`muexact.mapsio`'s (shared with grids); every rule is checked by the model classes
+(:class:`~muexact.model.Obstacle`, :class:`~muexact.planning.scene.Scene`), and this reader puts
+the JSON path in front of the field they name.
 """
 
 from __future__ import annotations
@@ -125,7 +128,6 @@ def parse_scene(data: Any) -> Scene:
     maps = mapsio.read_maps(doc.get("maps", []), "/maps", _obstacle)
     p_max = (mapsio.read_number(doc["p_max"], "/p_max") if doc.get("p_max") is not None
              else None)
-    name = doc.get("name")
     description = doc.get("description")
     try:
         return Scene(
@@ -140,7 +142,7 @@ def parse_scene(data: Any) -> Scene:
             maps=maps,
             p_max=p_max,
             static=tuple(tuple(p) for p in static),
-            name=name if isinstance(name, str) else None,
+            name=mapsio.name_of(doc),
             description=description if isinstance(description, str) else None,
         )
     except InputError as exc:
