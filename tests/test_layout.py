@@ -118,11 +118,15 @@ def test_no_file_over_500_lines() -> None:
     assert not long, long
 
 
-#: private names still imported across files, by files another change is splitting (issue 10:
-#: sequential/config.py's validators, imported by sequential/designed.py); empty it when it lands
+#: private names still used across files, in files other changes are rewriting (issue 10:
+#: sequential/config.py's validators, imported by sequential/designed.py; a benchmark's profile
+#: hook on a checker function that no longer exists); empty it as those land
 PRIVATE_IMPORTS_BEING_REMOVED = {
     ("muexact.sequential.designed", f"muexact.sequential.config.{name}")
     for name in ("_as_int", "_at_most", "_error_rate", "_open_unit", "_positive_int")
+} | {
+    ("benchmarks.bench_oc", "muexact.sequential.designed._design"),
+    ("benchmarks.bench_table1", "muexact.planning.checker._batch_kernel"),
 }
 
 
@@ -166,8 +170,10 @@ def test_the_private_check_sees_both_spellings() -> None:
 
 
 def test_no_private_names_used_across_files() -> None:
+    # the library, the reductions and the benchmarks (tests may look inside what they test)
     modules = set(_sources())
-    bad = sorted((m, name) for m, p in _sources().items()
+    files = {**_sources(), **{_module_name(p): p for p in (ROOT / "benchmarks").glob("*.py")}}
+    bad = sorted((m, name) for m, p in files.items()
                  for name in _private_uses(p.read_text(), m, modules)
                  if (m, name) not in PRIVATE_IMPORTS_BEING_REMOVED)
     assert not bad, bad
