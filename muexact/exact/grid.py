@@ -93,7 +93,12 @@ class PathEvaluation:
 
 @dataclass(frozen=True)
 class GridProblem:
-    """A MUFPP-S instance (and MUMCPP-S, with cost = number of moves)."""
+    """A MUFPP-S instance (and MUMCPP-S, with cost = number of moves).
+
+    Every rule of an instance is checked here, on construction, with errors naming the field as
+    a JSON pointer (``/goal/1``), so the library API and ``muexact-grid/1`` files get the same
+    checks; ``static`` and ``goal`` given as lists are checked in their order, by index.
+    """
 
     width: int
     height: int
