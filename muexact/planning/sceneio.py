@@ -273,11 +273,8 @@ def builtin_scene(name: str, p_max: Fraction | int | str | None = None) -> Scene
     if p_max is not None:
         import dataclasses
 
-        from muexact.model import check_probability
-
-        exact = (check_probability(p_max, "p_max") if isinstance(p_max, (int, Fraction))
-                 else jsonio.probability(p_max, "p_max"))
-        scene = dataclasses.replace(scene, p_max=exact)
+        exact = p_max if isinstance(p_max, (int, Fraction)) else jsonio.fraction(p_max, "p_max")
+        scene = dataclasses.replace(scene, p_max=exact)  # the Scene checks the range
     return scene
 
 
