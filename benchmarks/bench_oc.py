@@ -21,7 +21,7 @@ from muexact.sequential import (
     operating_characteristic,
     ztest_config,
 )
-from muexact.sequential.designed import _design
+from muexact.sequential.designed import design_uncached
 
 
 def _median_ms(fn: Callable[[], object], repeats: int, bar: tqdm) -> float:
@@ -75,7 +75,7 @@ def main() -> None:
         for name, kw in designs.items():
             kw = dict(kw)
             p_max = kw.pop("p_max")
-            ms = _median_ms(lambda p_max=p_max, kw=kw: _design(p_max, **kw),
+            ms = _median_ms(lambda p_max=p_max, kw=kw: design_uncached(p_max, **kw),
                             args.design_repeats, bar)
             drows.append((name, ms))
     print("| configuration | OC at one float p (ms) | exact Fraction p (ms) | exact / float |")

@@ -24,9 +24,9 @@ from muexact.exact.examples import demo_grid, demo_path
 from muexact.exact.gridio import grid_to_json, parse_grid
 from muexact.exact.solution import Solution
 from muexact.sequential.build import decision_table
-from muexact.sequential.config import as_fraction
 from muexact.sequential.designed import design
 from muexact.sequential.oc import operating_characteristic
+from muexact.sequential.params import as_fraction
 from muexact.sequential.table import DecisionTable
 from reductions import CNF, reduce_cnf
 

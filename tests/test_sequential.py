@@ -30,7 +30,7 @@ from muexact.sequential import (
     ztest,
     ztest_config,
 )
-from muexact.sequential.config import ceil_ln_over, ceil_log_ratio, ln_decimal
+from muexact.sequential.exactlog import ceil_ln_over, ceil_log_ratio, ln_decimal
 
 # --- settings ------------------------------------------------------------------------------
 

@@ -83,8 +83,8 @@ def run(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     from muexact import jsonio
     from muexact.sequential.build import decision_table
-    from muexact.sequential.config import as_fraction, check_exact_size
     from muexact.sequential.oc import operating_characteristic
+    from muexact.sequential.params import as_fraction, check_exact_size
 
     options = _options(args)
     true_p = check_exact_size(as_fraction(args.true_p, "true_p"), "true_p")  # before any work

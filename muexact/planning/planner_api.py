@@ -138,7 +138,7 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     from muexact.planning.sceneio import BUILTIN, load_scene
     from muexact.planning.worlds import MAX_DRAWS, WorldPool
     from muexact.sequential import decision_table
-    from muexact.sequential.config import as_fraction
+    from muexact.sequential.params import as_fraction
 
     t0 = time.perf_counter()
     search = get_planner(planner)  # any registered planner (see muexact.planning.registry)

@@ -19,25 +19,25 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from fractions import Fraction
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
 from muexact import jsonio
 from muexact.errors import ParameterError
-from muexact.sequential.config import (
+from muexact.sequential.binomial import cdf_exact, log_coefficients, pmf_float
+from muexact.sequential.cache import memoised
+from muexact.sequential.config import checkpoints_from, defaults
+from muexact.sequential.oc import operating_characteristic
+from muexact.sequential.params import (
     MAX_SAMPLES,
-    _as_int,
-    _at_most,
-    _error_rate,
-    _open_unit,
-    _positive_int,
     as_fraction,
-    checkpoints_from,
-    defaults,
+    as_int,
+    check_at_most,
+    check_error_rate,
+    check_open_unit,
+    check_positive_int,
 )
-from muexact.sequential.oc import operating_characteristic, over_power
 from muexact.sequential.table import SAFE, UNSAFE, DecisionTable
 
 
@@ -100,8 +100,8 @@ def design_config(
     d = defaults(p_max)
     hw = d.half_width if half_width is None else as_fraction(half_width, "half_width")
     a = d.alpha if alpha is None else as_fraction(alpha, "alpha")
-    n_max = d.max_samples if max_samples is None else _as_int(max_samples, "max_samples")
-    st = d.step if step is None else _as_int(step, "step")
+    n_max = d.max_samples if max_samples is None else as_int(max_samples, "max_samples")
+    st = d.step if step is None else as_int(step, "step")
     if region not in ("around", "below"):
         raise ParameterError("region", f"must be 'around' or 'below', got {region!r}")
     if hw <= 0:
@@ -109,15 +109,15 @@ def design_config(
     frac = as_fraction(power_fraction, "power_fraction")
     if not 0 <= frac <= 1:
         raise ParameterError("power_fraction", f"must lie in [0, 1], got {jsonio.brief(frac)}")
-    _error_rate(a, "alpha")
-    _positive_int(st, "step")
-    _positive_int(n_max, "max_samples")
-    _at_most(n_max, MAX_SAMPLES, "max_samples")
-    fs = st if first_step is None else _as_int(first_step, "first_step")
-    _positive_int(fs, "first_step")
+    check_error_rate(a, "alpha")
+    check_positive_int(st, "step")
+    check_positive_int(n_max, "max_samples")
+    check_at_most(n_max, MAX_SAMPLES, "max_samples")
+    fs = st if first_step is None else as_int(first_step, "first_step")
+    check_positive_int(fs, "first_step")
     cfg = DesignConfig(d.p_max, hw, a, n_max, st, fs, region, frac)
-    _open_unit(cfg.p0, "p0")
-    _open_unit(cfg.p1, "p1")
+    check_open_unit(cfg.p0, "p0")
+    check_open_unit(cfg.p1, "p1")
     if n_max < fs:
         raise ParameterError(
             "max_samples", f"N_max = {n_max} is below the first step ({fs} samples)"
@@ -142,23 +142,14 @@ def most_powerful_fixed(n: int, p0: Fraction, p1: Fraction, alpha: Fraction) -> 
     >>> t.critical, round(float(t.power), 3)
     (19, 0.259)
     """
-    cdf0 = _binom_cdf_exact(n, p0)
+    cdf0 = cdf_exact(n, p0)
     c = -1
     while c + 1 <= n and cdf0[c + 1] <= alpha:
         c += 1
-    cdf1 = _binom_cdf_exact(n, p1)
+    cdf1 = cdf_exact(n, p1)
     return FixedSampleTest(
         n, c, cdf0[c] if c >= 0 else Fraction(0), cdf1[c] if c >= 0 else Fraction(0)
     )
-
-
-def _binom_cdf_exact(n: int, p: Fraction) -> list[Fraction]:
-    a, b = p.numerator, p.denominator
-    acc, out = 0, []
-    for j in range(n + 1):
-        acc += math.comb(n, j) * a**j * (b - a) ** (n - j)
-        out.append(over_power(acc, b, n))
-    return out
 
 
 @dataclass(frozen=True)
@@ -243,8 +234,7 @@ class _Designer:
         for i in range(1, len(self.cps)):
             n, m = self.cps[i - 1], self.cps[i] - self.cps[i - 1]
             kk = np.arange(n + 1)[:, None] + np.arange(m + 1)[None, :]
-            logc = np.array([math.lgamma(m + 1) - math.lgamma(j + 1) - math.lgamma(m - j + 1)
-                             for j in range(m + 1)])
+            logc = log_coefficients(m)
             # predictive probability of j collisions in the next m samples from state (n, k)
             lz_prev = self.log_z[i - 1][:, None]
             self.trans.append(np.exp(logc[None, :] + self.log_z[i][kk] - lz_prev))
@@ -258,16 +248,7 @@ class _Designer:
         for i, n in enumerate(self.cps):
             m = n - (self.cps[i - 1] if i else 0)
             if m not in self.pmf:
-                j = np.arange(m + 1)
-                logc = np.array([math.lgamma(m + 1) - math.lgamma(x + 1) - math.lgamma(m - x + 1)
-                                 for x in range(m + 1)])
-                rows = []
-                for p in self.ps:
-                    if p == 0.0:
-                        rows.append((j == 0).astype(float))
-                    else:
-                        rows.append(np.exp(logc + j * math.log(p) + (m - j) * math.log1p(-p)))
-                self.pmf[m] = np.array(rows)
+                self.pmf[m] = np.array([pmf_float(m, p) for p in self.ps])
 
     def solve(self, lam0: float, lam1: float) -> tuple[tuple[int, ...], tuple[int, ...]]:
         """Bayes-optimal boundaries for the costs ``E_w[N] + lam0 P0(safe) + lam1 P1(unsafe)``."""
@@ -384,7 +365,7 @@ def _canonical(accept: tuple[int, ...]) -> tuple[int, ...]:
 
 
 def design(p_max: Any, **options: Any) -> DesignedTest:
-    """Design boundaries for ``p_max`` (memoised for hashable arguments; see ``_design``).
+    """Design boundaries for ``p_max`` (memoised for hashable arguments; see ``design_uncached``).
 
     >>> design("0.1").table.test
     'designed'
@@ -392,18 +373,10 @@ def design(p_max: Any, **options: Any) -> DesignedTest:
     for key in options:
         if key not in DESIGN_OPTIONS:
             raise ParameterError(key, "is not an option of the designed test")
-    try:
-        return _design_cached(p_max, tuple(sorted(options.items())))
-    except TypeError:  # an unhashable argument
-        return _design(p_max, **options)
+    return memoised(design_uncached, p_max, options)
 
 
-@lru_cache(maxsize=64)
-def _design_cached(p_max: Any, options: tuple[tuple[str, Any], ...]) -> DesignedTest:
-    return _design(p_max, **dict(options))
-
-
-def _design(p_max: Any, **options: Any) -> DesignedTest:
+def design_uncached(p_max: Any, **options: Any) -> DesignedTest:
     """Design boundaries for ``p_max`` (options as ``design_config``) and certify them exactly.
 
     Search: for each ``lambda1`` of a fixed grid, bisect ``lambda0`` to the smallest value whose
@@ -411,7 +384,7 @@ def _design(p_max: Any, **options: Any) -> DesignedTest:
     by single-boundary moves; certify the result with the exact DP (falling back to the next
     candidate, and finally to the curtailed fixed-sample test, which is always feasible).
 
-    >>> t = _design("0.1")
+    >>> t = design_uncached("0.1")
     >>> t.type_one <= t.config.alpha, t.power >= t.config.power_fraction * t.ceiling.power
     (True, True)
     """

@@ -8,7 +8,6 @@ integer arithmetic only; a float ``p`` gives floats (numpy).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -17,7 +16,9 @@ import numpy as np
 
 from muexact import jsonio
 from muexact.errors import ParameterError
-from muexact.sequential.config import check_exact_size
+from muexact.rationals import parse_rational
+from muexact.sequential.binomial import coefficients, over_power, pmf_float
+from muexact.sequential.params import check_exact_size
 from muexact.sequential.table import SAFE, UNSAFE, DecisionTable
 
 
@@ -53,7 +54,7 @@ def _true_p(p: Any) -> Fraction | float:
         value = p
     elif isinstance(p, str):
         try:
-            value = jsonio.rational(p)
+            value = parse_rational(p)
         except (ValueError, ZeroDivisionError):
             raise ParameterError("true_p", f"{jsonio.brief(p)} is not a number") from None
     else:
@@ -62,45 +63,6 @@ def _true_p(p: Any) -> Fraction | float:
         raise ParameterError("true_p", f"must lie in [0, 1], got {jsonio.brief(value)}")
     check_exact_size(value, "true_p")
     return value
-
-
-def over_power(num: int, base: int, exponent: int) -> Fraction:
-    """``Fraction(num, base**exponent)``, reduced without a gcd of two huge integers.
-
-    The exact OC's probabilities all have the denominator ``b^n`` of ``p = a/b``; their common
-    factors with it are found by gcds with ``b`` alone (cheap), and the reduced pair is coprime
-    by construction, so it is not normalised again.
-
-    >>> over_power(12, 10, 3), over_power(0, 7, 5), over_power(2**40, 2, 20)
-    (Fraction(3, 250), Fraction(0, 1), Fraction(1048576, 1))
-    """
-    if num == 0:
-        return Fraction(0)
-    if base == 1 or exponent == 0:
-        return Fraction(num)
-    taken = 1  # the part of base**exponent divided out of num so far
-    rounds = 0
-    while rounds < exponent:
-        g = math.gcd(num, base)  # each round takes at most one base's worth of each prime
-        if g == 1:
-            break
-        num //= g
-        taken *= g
-        rounds += 1
-    # per prime q of base, taken holds min(v_q(num), exponent * v_q(base)) factors of q: the gcd
-    return _coprime(num, base**exponent // taken)
-
-
-def _coprime(num: int, den: int) -> Fraction:
-    """A Fraction from a coprime pair with ``den > 0``, skipping the (costly) normalisation."""
-    make = getattr(Fraction, "_from_coprime_ints", None)  # Python 3.12+
-    if make is not None:
-        result: Fraction = make(num, den)
-        return result
-    try:
-        return Fraction(num, den, _normalize=False)  # type: ignore[call-arg]  # Python <= 3.11
-    except TypeError:  # pragma: no cover - neither private constructor: normalise
-        return Fraction(num, den)
 
 
 def operating_characteristic(table: DecisionTable, p: Any) -> OperatingCharacteristic:
@@ -120,18 +82,6 @@ def operating_characteristic(table: DecisionTable, p: Any) -> OperatingCharacter
     return _oc_float(table, value)
 
 
-def _binom_pmf(m: int, p: float) -> np.ndarray:
-    j = np.arange(m + 1)
-    if p == 0.0:
-        return (j == 0).astype(float)
-    if p == 1.0:
-        return (j == m).astype(float)
-    logc = np.array([math.lgamma(m + 1) - math.lgamma(i + 1) - math.lgamma(m - i + 1)
-                     for i in range(m + 1)])
-    pmf = np.exp(logc + j * math.log(p) + (m - j) * math.log1p(-p))
-    return pmf / pmf.sum()  # removes the lgamma rounding (relative 1e-14)
-
-
 def _oc_float(table: DecisionTable, p: float) -> OperatingCharacteristic:
     live = np.ones(1)
     prev = 0
@@ -141,7 +91,7 @@ def _oc_float(table: DecisionTable, p: float) -> OperatingCharacteristic:
         m = n - prev
         pmf = pmfs.get(m)
         if pmf is None:
-            pmf = pmfs[m] = _binom_pmf(m, p)
+            pmf = pmfs[m] = pmf_float(m, p)
         live = np.convolve(live, pmf)
         live = np.concatenate((live, np.zeros(n + 1 - live.size))) if live.size < n + 1 else live
         safe = float(live[row == SAFE].sum())
@@ -176,7 +126,7 @@ def _oc_exact(table: DecisionTable, p: Fraction) -> OperatingCharacteristic:
         m = n - prev
         w = combs.get(m)
         if w is None:
-            w = combs[m] = [math.comb(m, j) for j in range(m + 1)]
+            w = combs[m] = coefficients(m)
         nxt: dict[int, int] = {}
         for k, x in count.items():
             for j, wj in enumerate(w):

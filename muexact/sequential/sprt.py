@@ -14,7 +14,8 @@ from typing import Any
 import numpy as np
 
 from muexact.errors import ParameterError
-from muexact.sequential.config import SPRTConfig, memoised, sprt_config
+from muexact.sequential.cache import memoised
+from muexact.sequential.config import SPRTConfig, sprt_config
 from muexact.sequential.sampling import Model, collision_counter
 
 

@@ -18,11 +18,8 @@ import numpy as np
 
 from muexact.errors import ParameterError
 from muexact.names import SEQUENTIAL_TESTS
-from muexact.sequential.config import (
-    SPRTConfig,
-    ZTestConfig,
-    ln_decimal,
-)
+from muexact.sequential.config import SPRTConfig, ZTestConfig
+from muexact.sequential.exactlog import ln_decimal
 
 SAFE, UNSAFE, CONTINUE = 1, -1, 0
 

@@ -12,7 +12,8 @@ from typing import Any
 import numpy as np
 
 from muexact.errors import ParameterError
-from muexact.sequential.config import ZTestConfig, memoised, ztest_config
+from muexact.sequential.cache import memoised
+from muexact.sequential.config import ZTestConfig, ztest_config
 from muexact.sequential.sampling import Model, collision_counter
 
 

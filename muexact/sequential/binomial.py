@@ -1,0 +1,108 @@
+"""The binomial distribution, computed once for the whole package: exact and float.
+
+Exact probabilities of ``p = a/b`` are integers over ``b**n`` (:func:`over_power` reduces them
+cheaply); the float pmf is for searches and plots only.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+
+__all__ = ["coefficients", "log_coefficients", "pmf_exact", "cdf_exact", "pmf_float",
+           "over_power"]
+
+
+def coefficients(m: int) -> list[int]:
+    """``[C(m, 0), ..., C(m, m)]``.
+
+    >>> coefficients(4)
+    [1, 4, 6, 4, 1]
+    """
+    return [math.comb(m, j) for j in range(m + 1)]
+
+
+def log_coefficients(m: int) -> np.ndarray:
+    """``log C(m, j)`` for ``j = 0..m`` (floats, via lgamma)."""
+    return np.array([math.lgamma(m + 1) - math.lgamma(j + 1) - math.lgamma(m - j + 1)
+                     for j in range(m + 1)])
+
+
+def pmf_exact(n: int, p: Fraction) -> list[Fraction]:
+    """``P(K = k)`` for ``K ~ Binomial(n, p)``, ``k = 0..n``, as exact Fractions.
+
+    >>> [str(x) for x in pmf_exact(2, Fraction(1, 3))]
+    ['4/9', '4/9', '1/9']
+    """
+    return [over_power(x, p.denominator, n) for x in _numerators(n, p)]
+
+
+def cdf_exact(n: int, p: Fraction) -> list[Fraction]:
+    """``P(K <= k)`` for ``K ~ Binomial(n, p)``, ``k = 0..n``, as exact Fractions.
+
+    >>> [str(x) for x in cdf_exact(2, Fraction(1, 3))]
+    ['4/9', '8/9', '1']
+    """
+    acc, out = 0, []
+    for x in _numerators(n, p):
+        acc += x
+        out.append(over_power(acc, p.denominator, n))
+    return out
+
+
+def _numerators(n: int, p: Fraction) -> list[int]:
+    """``C(n, k) a^k (b-a)^(n-k)`` for ``p = a/b``: the pmf times ``b**n``."""
+    a, b = p.numerator, p.denominator
+    return [w * a**k * (b - a) ** (n - k) for k, w in enumerate(coefficients(n))]
+
+
+def pmf_float(m: int, p: float) -> np.ndarray:
+    """``P(K = j)`` for ``K ~ Binomial(m, p)`` as floats, normalised to sum 1."""
+    j = np.arange(m + 1)
+    if p == 0.0:
+        return (j == 0).astype(float)
+    if p == 1.0:
+        return (j == m).astype(float)
+    pmf = np.exp(log_coefficients(m) + j * math.log(p) + (m - j) * math.log1p(-p))
+    return pmf / pmf.sum()  # removes the lgamma rounding (relative 1e-14)
+
+
+def over_power(num: int, base: int, exponent: int) -> Fraction:
+    """``Fraction(num, base**exponent)``, reduced without a gcd of two huge integers.
+
+    The exact OC's probabilities all have the denominator ``b^n`` of ``p = a/b``; their common
+    factors with it are found by gcds with ``b`` alone (cheap), and the reduced pair is coprime
+    by construction, so it is not normalised again.
+
+    >>> over_power(12, 10, 3), over_power(0, 7, 5), over_power(2**40, 2, 20)
+    (Fraction(3, 250), Fraction(0, 1), Fraction(1048576, 1))
+    """
+    if num == 0:
+        return Fraction(0)
+    if base == 1 or exponent == 0:
+        return Fraction(num)
+    taken = 1  # the part of base**exponent divided out of num so far
+    rounds = 0
+    while rounds < exponent:
+        g = math.gcd(num, base)  # each round takes at most one base's worth of each prime
+        if g == 1:
+            break
+        num //= g
+        taken *= g
+        rounds += 1
+    # per prime q of base, taken holds min(v_q(num), exponent * v_q(base)) factors of q: the gcd
+    return _coprime(num, base**exponent // taken)
+
+
+def _coprime(num: int, den: int) -> Fraction:
+    """A Fraction from a coprime pair with ``den > 0``, skipping the (costly) normalisation."""
+    make = getattr(Fraction, "_from_coprime_ints", None)  # Python 3.12+
+    if make is not None:
+        result: Fraction = make(num, den)
+        return result
+    try:
+        return Fraction(num, den, _normalize=False)  # type: ignore[call-arg]  # Python <= 3.11
+    except TypeError:  # pragma: no cover - neither private constructor: normalise
+        return Fraction(num, den)
