@@ -10,6 +10,7 @@ __all__ = [
     "OBJECTIVES", "STATUSES", "METHODS", "BNB_SHAPES", "SAT_SOLVERS", "CERTIFICATE_CLAIMS",
     "SEQUENTIAL_TESTS", "BASELINE_TESTS", "PLAN_TESTS", "MODES", "ENGINES", "BUILTIN_PROBLEMS",
     "SPRT_OPTIONS", "ZTEST_OPTIONS", "DESIGNED_OPTIONS", "CONSERVATIVE", "REGIONS",
+    "GUARANTEES",
 ]
 
 #: what an exact grid solve asks for
@@ -47,3 +48,7 @@ DESIGNED_OPTIONS = ("half_width", "alpha", "max_samples", "step", "first_step", 
 #: the SPRT's conservative variants, the designed test's indifference-region placements
 CONSERVATIVE = ("I", "II")
 REGIONS = ("around", "below")
+
+#: what a returned path promises: ``certified`` (its p_coll certified <= p_max on fresh samples,
+#: at the stated confidence, repeated certification counted) or ``none`` (the paper's protocol)
+GUARANTEES = ("certified", "none")

@@ -36,6 +36,7 @@ Example::
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -65,6 +66,8 @@ class CheckerStats:
     refused_static: int
     refused_test: int
     repeats: int
+    goal_tries: int = 0
+    refused_goal: int = 0
 
 
 class ChanceConstraintChecker:
@@ -72,7 +75,9 @@ class ChanceConstraintChecker:
 
     ``scene`` gives kinematics, region and goal; ``pool`` answers ``collides(poses, worlds)``;
     ``table`` is the compiled test (``checkpoints``, ``verdict``); ``mode`` is ``"swept"`` or
-    ``"endpoints"``; ``rng`` (a ``numpy.random.Generator``) supplies the world draws.
+    ``"endpoints"``; ``rng`` (a ``numpy.random.Generator``) supplies the world draws;
+    ``goal_gate`` (optional, e.g. :class:`muexact.planning.gate.CertificationGate`) is asked once
+    per goal candidate by :meth:`goal_reached` whether its path may end the search.
 
     Example::
 
@@ -82,7 +87,9 @@ class ChanceConstraintChecker:
 
     def __init__(self, scene: Any, pool: Any, table: Any, *, rng: np.random.Generator,
                  mode: str = "swept", resolution: float | None = None,
-                 engine: str = "compiled") -> None:
+                 engine: str = "compiled",
+                 goal_gate: Callable[[list[tuple[float, float, float]]], bool] | None = None
+                 ) -> None:
         from muexact.planning import geometry, primitives
 
         if mode not in MODES:
@@ -155,6 +162,10 @@ class ChanceConstraintChecker:
         self.refused_static = 0
         self.refused_test = 0
         self.repeats = 0
+        self.goal_gate = goal_gate
+        #: node index -> the gate's answer (False: refused; such a node grows no children)
+        self._gated: dict[int, bool] = {}
+        self.refused_goal = 0
         start = tuple(float(v) for v in scene.start)
         seg = np.asarray([start], dtype=float)
         if not bool(np.all(self._in_region(scene, seg))):
@@ -191,6 +202,23 @@ class ChanceConstraintChecker:
         x0, x1, y0, y1 = self._goal
         return x0 <= pose[0] < x1 and y0 <= pose[1] < y1
 
+    def goal_reached(self, node: Node) -> bool:
+        """Whether ``node`` ends the search: its pose is in the goal box and, with a goal gate,
+        the gate admits its path (asked once per node; a refused node is marked and every
+        extension from it is refused, so the search goes on elsewhere).
+        """
+        if not self.in_goal(node.pose):
+            return False
+        gate = self.goal_gate
+        if gate is None:
+            return True
+        answer = self._gated.get(node.index)
+        if answer is None:
+            answer = self._gated[node.index] = bool(gate(self.path(node)))
+            if not answer:
+                self.refused_goal += 1
+        return answer
+
     def path(self, node: Node) -> list[tuple[float, float, float]]:
         """The configurations from the start to ``node``."""
         out = []
@@ -217,7 +245,7 @@ class ChanceConstraintChecker:
         """The counters so far."""
         return CheckerStats(self.checks, self.memo_misses, self.tests, self.samples,
                             len(self.nodes) - 1, self.refused_static, self.refused_test,
-                            self.repeats)
+                            self.repeats, len(self._gated), self.refused_goal)
 
     def warm_up(self) -> None:
         """Load (or compile) the compiled test now, on copies, leaving the checker unchanged.
@@ -313,6 +341,7 @@ class ChanceConstraintChecker:
         pending = set()
         tested = self._tested
         nidx = node.index
+        dead = self._gated.get(nidx) is False  # a goal candidate the gate refused
         for k in primitives:
             if type(k) is not int:
                 if isinstance(k, bool) or not isinstance(k, (int, np.integer)):
@@ -328,6 +357,8 @@ class ChanceConstraintChecker:
                 later.append((len(out) - 1, key))
             elif not inside[k]:
                 self.refused_static += 1
+                tested[key] = None
+            elif dead:
                 tested[key] = None
             else:
                 pending.add(key)

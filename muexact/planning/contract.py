@@ -65,7 +65,11 @@ class PlannerChecker(Protocol):
     - ``extend(node, k)``: the child by primitive ``k`` if its whole path passes the chance
       constraint, else ``None`` (asking again returns the first answer);
       ``extend_many(node, ks)``: the same for several primitives of one node, in order;
-    - ``in_goal(pose)``: whether a pose's (x, y) lies in the goal box.
+    - ``goal_reached(node)``: whether ``node`` ends the search (its pose is in the goal box
+      and, in the certified mode, fresh samples certify its path: see
+      :mod:`muexact.planning.gate`); the goal test a planner should use;
+    - ``in_goal(pose)``: whether a pose's (x, y) lies in the goal box (geometry only; a planner
+      that stops on it instead of ``goal_reached`` has its goal gated once by ``plan()``).
     """
 
     @property
@@ -89,12 +93,14 @@ class PlannerChecker(Protocol):
 
     def extend_many(self, node: Node, primitives: Iterable[int]) -> list[Node | None]: ...
 
+    def goal_reached(self, node: Node) -> bool: ...
+
     def in_goal(self, pose: Sequence[float]) -> bool: ...
 
 
 #: the members of :class:`PlannerChecker`, for tests that hide everything else
 PLANNER_CHECKER_MEMBERS = ("root", "region", "goal_centre", "n_primitives", "step_cost",
-                           "successors", "extend", "extend_many", "in_goal")
+                           "successors", "extend", "extend_many", "goal_reached", "in_goal")
 
 
 class Planner(Protocol):

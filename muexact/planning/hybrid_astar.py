@@ -7,9 +7,11 @@ to the goal box centre. A child is sent to the checker only if its cell is still
 beats the best known for that cell, so no test is spent on a child the search would throw away;
 of several children of one node in the same cell, the next is tested only if the earlier ones
 were refused (the children of one expansion go to the checker in one batch per round). An
-iteration is one expansion; the search stops when an expanded node lies in the goal box, when the
-queue is empty, after ``max_iterations`` expansions, or on a Ctrl-C inside
-:func:`muexact.interrupt.deferred` (marked ``interrupted``). Ties break on ``h``, then on
+iteration is one expansion; the search stops when an expanded node ends it
+(``checker.goal_reached``: in the goal box and, in the certified mode, admitted by the gate; a
+refused goal candidate is not expanded and its cell reopens), when the queue is empty, after
+``max_iterations`` expansions, or on a Ctrl-C inside :func:`muexact.interrupt.deferred` (marked
+``interrupted``). Ties break on ``h``, then on
 insertion order, so a run is a deterministic function of the checker's answers.
 
 Example::
@@ -86,7 +88,8 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
     closed: set[tuple[int, int, int]] = set()
     iterations = 0
     pop, push, hypot = heapq.heappop, heapq.heappush, math.hypot
-    successors, extend_many, in_goal = checker.successors, checker.extend_many, checker.in_goal
+    successors, extend_many = checker.successors, checker.extend_many
+    goal_reached, in_goal = checker.goal_reached, checker.in_goal
     requested = interrupt.requested
     while open_heap and iterations < max_iterations:
         if requested():  # Ctrl-C inside a deferred region: stop between kernel calls
@@ -96,8 +99,12 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
             continue
         closed.add(cell)
         iterations += 1
-        if in_goal(node.pose):  # type: ignore[attr-defined]
+        if goal_reached(node):
             return SearchResult(True, node, iterations)  # type: ignore[arg-type]
+        if in_goal(node.pose):  # a goal candidate the checker refused: a dead end; another
+            closed.discard(cell)  # path into its cell may still be admitted
+            best_g.pop(cell, None)
+            continue
         g = node.cost + step  # type: ignore[attr-defined]
         ends = successors(node)
         cells, xy = _cells(ends, xy_cell, theta_cell, nth)

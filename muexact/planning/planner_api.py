@@ -9,9 +9,18 @@ the search at its next iteration and the result comes back with ``interrupted`` 
 only if the goal was reached before, ``p_coll`` ``None`` if certification had not finished.
 Outside such a region Ctrl-C raises ``KeyboardInterrupt`` as usual.
 
-Timing follows the paper: ``time_s`` is the search alone (the planner's loop with every test it
-asks for); ``setup_s`` is building the decision table and the pool and loading the compiled
-kernels; certification is timed apart in ``certify_s``.
+Guarantee. With ``guarantee="certified"`` (the default) a goal candidate ends the search only if
+a certification on fresh samples admits it (:mod:`muexact.planning.gate`): every solved result
+then has ``certified_safe`` true, and with probability at least ``confidence`` no admitted path of
+the run has ``p_coll > p_max`` (the repeated tries are counted by a union bound). ``p_coll`` is
+that admitting certification. ``guarantee="none"`` is the paper's protocol: the search's test
+alone decides, and the path is certified afterwards (``certified_unsafe`` then says when its
+certified lower bound is above ``p_max``).
+
+Timing follows the paper: ``time_s`` is the search (the planner's loop with every test it asks
+for, and in the certified mode the gate's certifications, of which ``gate_s`` is the share);
+``setup_s`` is building the decision table and the pool and loading the compiled kernels; the
+certification after the search (mode ``none``) is timed apart in ``certify_s``.
 
 Example::
 
@@ -33,10 +42,11 @@ import numpy as np
 from muexact import interrupt
 from muexact.errors import InputError, ParameterError
 from muexact.jsonio import brief
+from muexact.names import GUARANTEES
 from muexact.names import PLAN_TESTS as TESTS
 from muexact.planning.registry import PLANNERS, get_planner
 
-__all__ = ["plan", "PlanResult", "Tree", "PLANNERS", "TESTS"]
+__all__ = ["plan", "PlanResult", "Tree", "PLANNERS", "TESTS", "GUARANTEES"]
 
 
 @dataclass(frozen=True)
@@ -62,6 +72,11 @@ class PlanResult:
     not asked for, or interrupted); ``interrupted`` says a Ctrl-C stopped the run. ``tree``,
     ``scene`` and ``world_pool`` (the pool planned against; ``None`` for a baseline, whose pool
     belongs to the collapsed scene) are kept for pictures.
+
+    ``guarantee`` is ``"certified"`` or ``"none"`` (see the module docstring); ``gate_tries``
+    counts the goal candidates the gate certified and ``gate_s`` their time (inside ``time_s``).
+    ``certified_safe``: ``p_coll.upper <= p_max``; ``certified_unsafe``: ``p_coll.lower > p_max``
+    (both False without a ``p_coll``).
     """
 
     problem: str
@@ -86,9 +101,23 @@ class PlanResult:
     certify_s: float
     p_coll: Any = None
     interrupted: bool = False
+    guarantee: str = "none"
+    confidence: float = 0.99
+    gate_tries: int = 0
+    gate_s: float = 0.0
     tree: Tree | None = field(default=None, repr=False, compare=False)
     scene: Any = field(default=None, repr=False, compare=False)
     world_pool: Any = field(default=None, repr=False, compare=False)
+
+    @property
+    def certified_safe(self) -> bool:
+        """The reported certified upper bound of ``p_coll`` is at most ``p_max`` (exactly)."""
+        return self.p_coll is not None and Fraction(self.p_coll.upper) <= self.p_max
+
+    @property
+    def certified_unsafe(self) -> bool:
+        """The reported certified lower bound of ``p_coll`` is above ``p_max`` (exactly)."""
+        return self.p_coll is not None and Fraction(self.p_coll.lower) > self.p_max
 
     def to_json(self) -> dict[str, Any]:
         """A JSON-ready dict (the tree left out)."""
@@ -102,7 +131,10 @@ class PlanResult:
             "samples": self.samples, "nodes": self.nodes, "time_s": self.time_s,
             "setup_s": self.setup_s, "certify_s": self.certify_s,
             "p_coll": None if self.p_coll is None else self.p_coll.to_json(),
-            "interrupted": self.interrupted,
+            "interrupted": self.interrupted, "guarantee": self.guarantee,
+            "confidence": self.confidence, "certified_safe": self.certified_safe,
+            "certified_unsafe": self.certified_unsafe, "gate_tries": self.gate_tries,
+            "gate_s": self.gate_s,
         }
 
 
@@ -114,9 +146,13 @@ def _positive_int(value: Any, name: str) -> int:
 
 def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = None,
          seed: int = 0, pool: int = 1000, max_iterations: int = 5000, mode: str = "swept",
-         *, certify: bool = True, confidence: float = 0.99, mc_samples: int = 10000,
-         engine: str = "compiled", **test_options: Any) -> PlanResult:
+         *, guarantee: str = "certified", certify: bool = True, confidence: float = 0.99,
+         mc_samples: int = 10000, engine: str = "compiled", **test_options: Any) -> PlanResult:
     """Plan on ``problem`` (a Scene, a built-in name or a scene file) and certify the path.
+
+    ``guarantee`` is ``"certified"`` (default: the path is admitted only by a certification on
+    fresh samples at ``confidence``) or ``"none"`` (the paper's protocol; ``certify=False``
+    then skips the certification after the search; in the certified mode it is the search's).
 
     ``planner`` is a name of :func:`muexact.planning.registry.planner_names` (the built-ins
     ``rrt``, ``hybrid-astar``, ``greedy``, or one added by ``register_planner``);
@@ -134,6 +170,7 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     from muexact.planning import jitcache
     from muexact.planning.baselines import BASELINES, baseline_scene
     from muexact.planning.contract import SearchResult
+    from muexact.planning.gate import CertificationGate
     from muexact.planning.scene import Scene
     from muexact.planning.sceneio import BUILTIN, load_scene
     from muexact.planning.worlds import MAX_DRAWS, WorldPool
@@ -141,6 +178,13 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     from muexact.sequential.params import as_fraction
 
     t0 = time.perf_counter()
+    if guarantee not in GUARANTEES:
+        raise ParameterError("guarantee", f"unknown guarantee {guarantee!r}; choose one of "
+                                          f"{', '.join(GUARANTEES)}")
+    conf = as_fraction(confidence, "confidence")
+    if not 0 < conf < 1:
+        raise ParameterError("confidence", f"must lie strictly between 0 and 1, got "
+                                           f"{brief(conf)}")
     search = get_planner(planner)  # any registered planner (see muexact.planning.registry)
     if test not in TESTS:
         raise ParameterError("test", f"unknown test {test!r}; choose one of {', '.join(TESTS)}")
@@ -167,10 +211,13 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     plan_scene = baseline_scene(scene, test) if test in BASELINES else scene
     s_pool, s_check, s_plan, s_cert = np.random.SeedSequence(int(seed)).spawn(4)
     worlds = WorldPool(plan_scene, pool_size, np.random.default_rng(s_pool))
+    gate = None
+    if guarantee == "certified":  # about the original scene, also for a baseline
+        gate = CertificationGate(scene, pm, conf, s_cert, mode=mode, mc_samples=mc_samples)
     try:
         checker = checker_mod.ChanceConstraintChecker(plan_scene, worlds, table,
                                                       rng=np.random.default_rng(s_check),
-                                                      mode=mode, engine=engine)
+                                                      mode=mode, engine=engine, goal_gate=gate)
     except InputError as exc:  # e.g. a primitive sweeping too many poses: name the scene file
         if isinstance(problem, (str, os.PathLike)) and str(problem).upper() not in BUILTIN:
             raise type(exc)(f"{problem}: /{exc.where}", exc.problem) from None
@@ -187,6 +234,9 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         found = SearchResult(False, None, 0, interrupted=True)
     else:
         found = search.search(checker, np.random.default_rng(s_plan), int(max_iterations))
+        if gate is not None and found.solved and found.goal is not None \
+                and not checker.goal_reached(found.goal):  # a planner that stopped on in_goal
+            found = SearchResult(False, None, found.iterations, found.interrupted)
     time_s = time.perf_counter() - t1
 
     poses: tuple[tuple[float, float, float], ...] = ()
@@ -196,7 +246,9 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     if found.solved and found.goal is not None:
         poses = tuple(checker.path(found.goal))
         cost = float(found.goal.cost)
-        if certify and not interrupt.requested():
+        if gate is not None:
+            p_coll = gate.admitted
+        elif certify and not interrupt.requested():
             from muexact.planning.certify import certify_path
 
             try:
@@ -220,4 +272,6 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         samples=int(checker.samples), nodes=len(nodes), time_s=time_s, setup_s=setup_s,
         certify_s=certify_s, p_coll=p_coll,
         interrupted=bool(found.interrupted or interrupt.requested()), tree=tree, scene=scene,
-        world_pool=None if test in BASELINES else worlds)
+        world_pool=None if test in BASELINES else worlds, guarantee=guarantee,
+        confidence=float(conf), gate_tries=0 if gate is None else gate.tries,
+        gate_s=0.0 if gate is None else gate.seconds)

@@ -5,10 +5,11 @@ pi/2, else a uniform configuration of the region), picks the tree node nearest t
 protocol's metric (``0.5 d_xy^2 / max d_xy^2 + 0.5 (1 - cos dtheta)^2 / max (1 - cos)^2``, the
 maxima taken over the tree), and asks the checker for that node's child by the primitive whose end
 pose is nearest to the target under the same metric (maxima over the candidates), among the
-primitives of that node not asked yet. The search stops when an accepted child's (x, y) lies in
-the goal box, or after ``max_iterations`` iterations, or at the first iteration after a Ctrl-C
-inside :func:`muexact.interrupt.deferred` (the result is then marked ``interrupted``). No
-probability appears here.
+primitives of that node not asked yet. The search stops when an accepted child ends it
+(``checker.goal_reached``: in the goal box and, in the certified mode, admitted by the gate; a
+refused goal candidate stays out of the tree), or after ``max_iterations`` iterations, or at
+the first iteration after a Ctrl-C inside :func:`muexact.interrupt.deferred` (the result is then
+marked ``interrupted``). No probability appears here.
 
 Example::
 
@@ -148,7 +149,7 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
     if not 0.0 <= goal_bias <= 1.0:
         raise ParameterError("goal_bias", "must lie in [0, 1]")
     root = checker.root
-    if checker.in_goal(root.pose):
+    if checker.goal_reached(root):
         return SearchResult(True, root, 0)
     x0, y0, x1, y1 = checker.region
     gx, gy, gt = checker.goal_centre
@@ -204,6 +205,9 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
         if child is None or child.index in seen:
             continue  # refused, or a repeat of a pair asked before (already in the tree)
         seen.add(child.index)
+        reached = checker.goal_reached(child)
+        if not reached and checker.in_goal(child.pose):
+            continue  # a goal candidate the checker refused: a dead end, kept out of the tree
         if n == cap:
             cap *= 2
             xs, ys, cs, sn = (np.resize(v, cap) for v in (xs, ys, cs, sn))
@@ -215,6 +219,6 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
         xs[n], ys[n], cs[n], sn[n] = px, py, math.cos(pt), math.sin(pt)
         alive[n] = True
         n += 1
-        if checker.in_goal(child.pose):
+        if reached:
             return SearchResult(True, child, it)
     return SearchResult(False, None, max_iterations)

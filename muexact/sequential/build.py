@@ -10,6 +10,7 @@ from typing import Any
 
 from muexact.errors import ParameterError
 from muexact.names import SEQUENTIAL_TESTS as TESTS
+from muexact.names import SPRT_OPTIONS, ZTEST_OPTIONS
 from muexact.sequential.config import sprt_config, ztest_config
 from muexact.sequential.designed import design
 from muexact.sequential.table import DecisionTable, sprt_table, ztest_table
@@ -34,8 +35,8 @@ def decision_table(test: str, p_max: Any, **options: Any) -> DecisionTable:
     raise ParameterError("test", f"unknown test {test!r}; choose one of {', '.join(TESTS)}")
 
 
-_SPRT_KEYS = ("half_width", "alpha", "beta", "max_samples", "step", "first_step", "conservative")
-_ZTEST_KEYS = ("alpha", "max_samples", "step", "initial_samples", "half_width", "beta", "z")
+_SPRT_KEYS = SPRT_OPTIONS
+_ZTEST_KEYS = ZTEST_OPTIONS
 
 
 def _only(options: dict[str, Any], keys: tuple[str, ...], test: str) -> dict[str, Any]:

@@ -25,6 +25,7 @@ import numpy as np
 
 from muexact import jsonio
 from muexact.errors import ParameterError
+from muexact.names import DESIGNED_OPTIONS
 from muexact.sequential.binomial import cdf_exact, log_coefficients, pmf_float
 from muexact.sequential.cache import memoised
 from muexact.sequential.config import checkpoints_from, defaults
@@ -323,8 +324,7 @@ class _Designer:
 
 
 #: the keyword options of ``design_config``
-DESIGN_OPTIONS = ("half_width", "alpha", "max_samples", "step", "first_step", "region",
-                  "power_fraction")
+DESIGN_OPTIONS = DESIGNED_OPTIONS
 
 #: the search's fixed budgets (deterministic: no time-based cut-offs)
 #: log10(lambda1 / N_max) of the grid
