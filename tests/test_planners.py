@@ -111,9 +111,14 @@ def test_baselines() -> None:
                  mode="endpoints")
     assert not blind.solved  # the wall always exists: no path
     naive = plan("BL", planner="hybrid-astar", test="most-likely", p_max=0.1, seed=0,
-                 mode="endpoints")
+                 mode="endpoints", guarantee="none")
     assert naive.solved  # the wall (p = 0.15) is ignored
     assert naive.p_coll.lower > 0.1  # and the path is unsafe at p_max = 0.1
+    assert naive.certified_unsafe and not naive.certified_safe
+    # with the guarantee, no path through the wall (present with probability 0.15 > 0.1) passes
+    gated = plan("BL", planner="hybrid-astar", test="most-likely", p_max=0.1, seed=0,
+                 mode="endpoints")
+    assert not gated.solved and gated.gate_tries > 0 and gated.p_coll is None
     s = baseline_scene(builtin_scene("MG-SU"), "most-likely")
     assert [str(sc.p) for sc in s.maps[0].scenarios] == ["1"]
     assert s.maps[0].scenarios[0].obstacles == builtin_scene("MG-SU").maps[0].scenarios[1].obstacles

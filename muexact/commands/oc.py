@@ -10,7 +10,9 @@ HELP = "exact OC of the SPRT, the z-test or the designed test: P(safe), expected
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--test", choices=("sprt", "ztest", "designed"), default="sprt",
+    from muexact.names import SEQUENTIAL_TESTS
+
+    p.add_argument("--test", choices=SEQUENTIAL_TESTS, default="sprt",
                    help="which test (default: sprt, Algorithm 1)")
     p.add_argument("--p-max", required=True, help="the chance constraint, e.g. 0.1 or 1/10")
     p.add_argument("--true-p", required=True,
@@ -29,6 +31,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="designed: indifference region around p_max or just below it")
     p.add_argument("--power-fraction",
                    help="designed: required share of the fixed-sample power ceiling (0.9)")
+    p.add_argument("--pool", type=int, default=None, metavar="N",
+                   help="the test draws from a pool of N worlds (as a planner does): report the "
+                        "effective OC, and design the designed test for that pool")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -63,7 +68,7 @@ _FLAGS = {
     "conservative": "--conservative", "region": "--region", "power_fraction": "--power-fraction",
     "p0 = p_max + half_width": "--half-width (p0 = p_max + half_width)",
     "p1 = p_max - half_width": "--half-width (p1 = p_max - half_width)",
-    "p0": "--half-width (p0)", "p1": "--half-width (p1)",
+    "p0": "--half-width (p0)", "p1": "--half-width (p1)", "pool": "--pool",
 }
 
 
@@ -85,14 +90,26 @@ def _run(args: argparse.Namespace) -> int:
     from muexact.sequential.build import decision_table
     from muexact.sequential.oc import operating_characteristic
     from muexact.sequential.params import as_fraction, check_exact_size
+    from muexact.sequential.pool import check_pool, design_for_pool, pool_oc
 
     options = _options(args)
     true_p = check_exact_size(as_fraction(args.true_p, "true_p"), "true_p")  # before any work
+    pool = None if args.pool is None else check_pool(args.pool, exact=True)
     extra: dict[str, Any] = {}
     if args.test == "designed":
-        from muexact.sequential.designed import design
+        from muexact.sequential.designed import design, design_config
 
-        designed = design(args.p_max, **options)
+        if pool is None:
+            designed = design(args.p_max, **options)
+        else:
+            made = design_for_pool(args.p_max, pool, **options)
+            designed = made.test
+            extra["pool_design"] = {
+                "alpha": design_config(args.p_max, **options).alpha,
+                "design_alpha": made.design_alpha,
+                "effective_type_one_at_p0": made.effective_type_one,
+                "smallest_pool": made.smallest_pool,
+            }
         table = designed.table
         extra["design"] = {
             "type_one_at_p0": designed.type_one,
@@ -105,8 +122,15 @@ def _run(args: argparse.Namespace) -> int:
     else:
         table = decision_table(args.test, args.p_max, **options)
     oc = operating_characteristic(table, true_p)
+    nominal = oc
+    if pool is not None:
+        oc = pool_oc(table, true_p, pool)  # type: ignore[assignment]
+        extra["nominal"] = {"p_safe": float(nominal.p_safe), "p_safe_exact": nominal.p_safe,
+                            "expected_samples": float(nominal.expected_samples),
+                            "expected_samples_exact": nominal.expected_samples}
     cfg = table.config
-    settings: dict[str, Any] = {"p_max": cfg.p_max, "alpha": cfg.alpha,
+    alpha = extra["pool_design"]["alpha"] if "pool_design" in extra else cfg.alpha
+    settings: dict[str, Any] = {"p_max": cfg.p_max, "alpha": alpha,
                                 "max_samples": cfg.max_samples, "step": cfg.step}
     if hasattr(cfg, "p0"):
         settings.update(p0=cfg.p0, p1=cfg.p1)
@@ -116,6 +140,7 @@ def _run(args: argparse.Namespace) -> int:
     result = {
         "test": args.test,
         "true_p": true_p,
+        "pool": pool,
         "p_safe": float(oc.p_safe),
         "p_safe_exact": oc.p_safe,
         "p_unsafe": float(oc.p_unsafe),
@@ -136,13 +161,17 @@ def _run(args: argparse.Namespace) -> int:
     brief = jsonio.brief
     out.write(f"test {args.test}, p_max = {brief(cfg.p_max)}, true p = {brief(true_p)}\n")
     if hasattr(cfg, "p0"):
-        out.write(f"  p0 = {brief(cfg.p0)}, p1 = {brief(cfg.p1)}, alpha = {brief(cfg.alpha)}, "
+        out.write(f"  p0 = {brief(cfg.p0)}, p1 = {brief(cfg.p1)}, alpha = {brief(alpha)}, "
                   f"N_max = "
                   f"{cfg.max_samples}, step = {cfg.step}, check points {table.checkpoints[0]}"
                   f"..{table.checkpoints[-1]}\n")
     else:
         out.write(f"  alpha = {brief(cfg.alpha)}, z = {cfg.z}, N_max = {cfg.max_samples}, step = "
                   f"{cfg.step}, first batch {cfg.initial_samples}\n")
+    if pool is not None:
+        out.write(f"  on a pool of {pool} worlds (effective OC; nominal P(safe) = "
+                  f"{float(nominal.p_safe):.6g}, E[samples] = "
+                  f"{float(nominal.expected_samples):.6g})\n")
     out.write(f"P(safe)          = {float(oc.p_safe):.12g}\n")
     out.write(f"E[samples]       = {float(oc.expected_samples):.10g}\n")
     mode = max(zip(oc.stop_probability, table.checkpoints, strict=True))
@@ -151,4 +180,9 @@ def _run(args: argparse.Namespace) -> int:
         d = extra["design"]
         out.write(f"designed: type-I at p0 = {float(d['type_one_at_p0']):.6g}, power at p1 = "
                   f"{float(d['power_at_p1']):.6g} (ceiling {float(d['power_ceiling']):.6g})\n")
+    if "pool_design" in extra:
+        d = extra["pool_design"]
+        out.write(f"designed for the pool: nominal alpha {float(d['design_alpha']):.6g}, "
+                  f"effective type-I at p0 = {float(d['effective_type_one_at_p0']):.6g} "
+                  f"(smallest pool that works: {d['smallest_pool']})\n")
     return 0

@@ -13,7 +13,7 @@ HELP = "plan with RRT or Hybrid A* under a chance constraint (exit 0 solved, 1 n
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("problem", help="a built-in problem (MG-HU, MG-SU, HG-HU, BL) or a scene file")
-    from muexact.names import MODES, PLAN_TESTS
+    from muexact.names import GUARANTEES, MODES, PLAN_TESTS
     from muexact.planning.registry import PLANNERS  # plain names: no numpy, no numba
 
     p.add_argument("--planner", choices=PLANNERS, default="rrt",
@@ -35,6 +35,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="iteration cap of the planner (default 5000)")
     p.add_argument("--mode", choices=MODES, default="swept",
                    help="check the swept footprint (default) or end poses only (as the paper)")
+    p.add_argument("--guarantee", choices=GUARANTEES, default="certified",
+                   help="certified (default): a path is returned only if fresh samples certify "
+                        "p_coll <= p_max at --confidence; none: the paper's protocol")
+    p.add_argument("--confidence", default="0.99",
+                   help="confidence of the certification (default 0.99)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("-o", "--output", default=None, metavar="POSES.json",
                    help="write the path as a muexact-poses/1 file (read by muexact certify)")
@@ -46,7 +51,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 FLAGS = {"p_max": "--p-max", "alpha": "--alpha", "beta": "--beta", "half_width": "--half-width",
          "max_samples": "--max-samples", "seed": "--seed", "pool": "--pool",
          "max_iterations": "--max-iterations", "mode": "--mode", "planner": "--planner",
-         "test": "--test"}
+         "test": "--test", "guarantee": "--guarantee", "confidence": "--confidence"}
 
 
 @contextmanager
@@ -61,6 +66,20 @@ def named_flags(flags: dict[str, str]) -> Iterator[None]:
         if flag is None:
             raise
         raise type(exc)(flag, exc.problem) from None
+
+
+def _confidence(text: str) -> float:
+    """``--confidence`` read exactly (``parse_rational``), handed on as the float it rounds to."""
+    from muexact.errors import InputError
+    from muexact.rationals import parse_rational
+
+    try:
+        value = parse_rational(text)
+    except (ValueError, ZeroDivisionError) as exc:
+        raise InputError("--confidence", f"{text!r} is not a number ({exc})") from None
+    if not 0 < value < 1:
+        raise InputError("--confidence", f"must lie strictly between 0 and 1, got {text}")
+    return float(value)
 
 
 def _same_target(a: str, b: str) -> bool:
@@ -121,7 +140,8 @@ def _run(args: argparse.Namespace) -> int:
     with named_flags(FLAGS):
         result = plan(args.problem, planner=args.planner, test=args.test, p_max=args.p_max,
                       seed=args.seed, pool=args.pool, max_iterations=args.max_iterations,
-                      mode=args.mode, **options)
+                      mode=args.mode, guarantee=args.guarantee,
+                      confidence=_confidence(args.confidence), **options)
     if args.output is not None:
         doc = poses_document(result, args.problem.upper() if builtin else args.problem)
         jsonio.write_text(args.output, jsonio.dumps_pretty(doc), protect=inputs)
@@ -149,12 +169,23 @@ def _run(args: argparse.Namespace) -> int:
                     f"   p_coll: estimate {pc.estimate:.4g}, certified [{pc.lower:.4g}, "
                     f"{pc.upper:.4g}] at confidence {pc.confidence:g}, Monte Carlo "
                     f"{pc.mc:.4g}\n")
+                if result.guarantee == "certified":
+                    sys.stdout.write(f"   admitted by the gate at try {result.gate_tries} "
+                                     f"(overall confidence {result.confidence:g}, gate "
+                                     f"{result.gate_s:.3f} s of the search)\n")
         else:
             verb = "interrupted, NOT solved" if result.interrupted else "NOT solved"
             sys.stdout.write(
                 f"{head}: {verb} after {result.iterations} iterations ({result.tests} "
                 f"tests, {result.checks} collision checks, search {result.time_s:.3f} s)\n")
+            if result.gate_tries:
+                sys.stdout.write(f"   {result.gate_tries} goal candidates refused by the gate "
+                                 f"(certified p_coll not <= p_max on fresh samples)\n")
     sys.stdout.flush()
+    if result.solved and result.certified_unsafe:  # only possible with --guarantee none
+        sys.stderr.write(f"muexact plan: the returned path is certified UNSAFE: p_coll >= "
+                         f"{result.p_coll.lower:.4g} > p_max = {result.p_max} at confidence "
+                         f"{result.p_coll.confidence:g} (--guarantee none)\n")
     if result.interrupted or interrupt.requested():
         wrote = [f for f in (args.output, args.plot) if f is not None]
         sys.stderr.write("muexact plan: interrupted" + (f"; wrote {', '.join(wrote)}"

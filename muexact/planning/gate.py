@@ -32,7 +32,7 @@ def try_confidence(confidence: Fraction, t: int) -> float:
     """The confidence of try ``t``: ``1 - (1 - c) / (t (t + 1))``, rounded up to a float.
 
     >>> try_confidence(Fraction(99, 100), 1), try_confidence(Fraction(99, 100), 2)
-    (0.995, 0.9983333333333334)
+    (0.9950000000000001, 0.9983333333333334)
     """
     if t < 1:
         raise ParameterError("try", f"tries count from 1, got {t}")

@@ -207,7 +207,9 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     if not 0 <= pm <= 1:
         raise ParameterError("p_max", f"must lie in [0, 1], got {brief(pm)}")
     kind = "sprt" if test in BASELINES else test
-    table = decision_table(kind, pm, **test_options)
+    # the designed test is designed for the pool it runs on (effective type-I error <= alpha)
+    for_pool = {"pool": pool_size} if kind == "designed" else {}
+    table = decision_table(kind, pm, **for_pool, **test_options)
     plan_scene = baseline_scene(scene, test) if test in BASELINES else scene
     s_pool, s_check, s_plan, s_cert = np.random.SeedSequence(int(seed)).spawn(4)
     worlds = WorldPool(plan_scene, pool_size, np.random.default_rng(s_pool))

@@ -13,15 +13,19 @@ from muexact.names import SEQUENTIAL_TESTS as TESTS
 from muexact.names import SPRT_OPTIONS, ZTEST_OPTIONS
 from muexact.sequential.config import sprt_config, ztest_config
 from muexact.sequential.designed import design
+from muexact.sequential.pool import design_for_pool
 from muexact.sequential.table import DecisionTable, sprt_table, ztest_table
 
 
-def decision_table(test: str, p_max: Any, **options: Any) -> DecisionTable:
+def decision_table(test: str, p_max: Any, *, pool: int | None = None,
+                   **options: Any) -> DecisionTable:
     """Build the decision table of ``test`` ("sprt", "ztest" or "designed") for ``p_max``.
 
     Options default to the paper's settings for ``p_max`` (``muexact.sequential.defaults``):
     ``alpha, beta, half_width, max_samples, step`` and per test ``first_step``, ``conservative``
     (SPRT), ``initial_samples``, ``z`` (z-test), ``region``, ``power_fraction`` (designed).
+    ``pool`` (designed only): design for a planner drawing from that many worlds, so that the
+    *effective* type-I error on the pool is at most ``alpha`` (:mod:`muexact.sequential.pool`).
 
     >>> decision_table("ztest", 0.01).checkpoints
     (300,)
@@ -31,7 +35,12 @@ def decision_table(test: str, p_max: Any, **options: Any) -> DecisionTable:
     if test == "ztest":
         return ztest_table(ztest_config(p_max, **_only(options, _ZTEST_KEYS, test)))
     if test == "designed":
+        if pool is not None:
+            return design_for_pool(p_max, pool, **options).test.table
         return design(p_max, **options).table
+    if pool is not None and test in TESTS:
+        raise ParameterError("pool", f"the {test} test has one table whatever the pool; only "
+                                     "the designed test is designed for a pool")
     raise ParameterError("test", f"unknown test {test!r}; choose one of {', '.join(TESTS)}")
 
 

@@ -8,6 +8,7 @@ integer arithmetic only; a float ``p`` gives floats (numpy).
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -40,7 +41,9 @@ class OperatingCharacteristic:
     safe_probability: tuple[Any, ...]
 
 
-def _true_p(p: Any) -> Fraction | float:
+def true_probability(p: Any) -> Fraction | float:
+    """A true collision probability: a Fraction in [0, 1] (exact input) or a float (float input).
+    """
     if isinstance(p, bool):
         raise ParameterError("true_p", f"expected a probability, got {p!r}")
     if isinstance(p, (float, np.floating)):
@@ -76,7 +79,7 @@ def operating_characteristic(table: DecisionTable, p: Any) -> OperatingCharacter
     >>> operating_characteristic(decision_table("sprt", "0.1"), Fraction(0)).expected_samples
     Fraction(128, 1)
     """
-    value = _true_p(p)
+    value = true_probability(p)
     if isinstance(value, Fraction):
         return _oc_exact(table, value)
     return _oc_float(table, value)
@@ -108,20 +111,24 @@ def _oc_float(table: DecisionTable, p: float) -> OperatingCharacteristic:
     )
 
 
-def _oc_exact(table: DecisionTable, p: Fraction) -> OperatingCharacteristic:
-    """The exact OC by counting: which (n, k) a run reaches does not depend on ``p``.
+def stopping_counts(table: DecisionTable) -> tuple[tuple[dict[int, int], dict[int, int]], ...]:
+    """Per check point, ``(safe, unsafe)``: collision count ``k`` -> number of sample sequences.
 
-    ``count[k]`` is the number of sample sequences of length ``n`` with ``k`` collisions and no
-    stop before ``n`` (small integers); each has probability ``a^k (b-a)^(n-k) / b^n``, so the
-    probabilities are polynomials in ``a`` and ``b - a`` evaluated once per check point.
+    A sequence of ``n = checkpoints[i]`` samples with ``k`` collisions that reaches check point
+    ``i`` undecided and stops there safe (unsafe) has probability ``p^k (1-p)^(n-k)``; how many
+    there are does not depend on ``p``, so this table is the whole OC (memoised per table).
+
+    >>> from muexact.sequential import table_from_boundaries
+    >>> stopping_counts(table_from_boundaries((1, 2), (-1, 0), (1, 1)))
+    (({}, {1: 1}), ({0: 1}, {1: 1}))
     """
-    a, b = p.numerator, p.denominator
-    c = b - a
+    cached = _COUNTS.get(table)
+    if cached is not None:
+        return cached
     count: dict[int, int] = {0: 1}
     prev = 0
     combs: dict[int, list[int]] = {}
-    stop_nums: list[int] = []
-    safe_nums: list[int] = []
+    out = []
     for n, row in zip(table.checkpoints, table.verdict, strict=True):
         m = n - prev
         w = combs.get(m)
@@ -143,10 +150,32 @@ def _oc_exact(table: DecisionTable, p: Fraction) -> OperatingCharacteristic:
                 unsafe[k] = x
             else:
                 count[k] = x
-        safe_num = _homogeneous(safe, n, a, c)
-        stop_nums.append(safe_num + _homogeneous(unsafe, n, a, c))  # over b**n
-        safe_nums.append(safe_num)
+        out.append((safe, unsafe))
         prev = n
+    result = tuple(out)
+    _COUNTS[table] = result
+    return result
+
+
+#: table -> its stopping counts, forgotten with the table
+_COUNTS: weakref.WeakKeyDictionary[DecisionTable, Any] = weakref.WeakKeyDictionary()
+
+
+def _oc_exact(table: DecisionTable, p: Fraction) -> OperatingCharacteristic:
+    """The exact OC by counting: which (n, k) a run reaches does not depend on ``p``.
+
+    ``count[k]`` is the number of sample sequences of length ``n`` with ``k`` collisions and no
+    stop before ``n`` (small integers); each has probability ``a^k (b-a)^(n-k) / b^n``, so the
+    probabilities are polynomials in ``a`` and ``b - a`` evaluated once per check point.
+    """
+    a, b = p.numerator, p.denominator
+    c = b - a
+    stop_nums: list[int] = []
+    safe_nums: list[int] = []
+    for n, (safe, unsafe) in zip(table.checkpoints, stopping_counts(table), strict=True):
+        safe_num = homogeneous(safe, n, a, c)
+        stop_nums.append(safe_num + homogeneous(unsafe, n, a, c))  # over b**n
+        safe_nums.append(safe_num)
     cps = table.checkpoints
     stop_total = _over_common(stop_nums, cps, b)
     safe_total = _over_common(safe_nums, cps, b)
@@ -168,8 +197,11 @@ def _over_common(nums: list[int], cps: tuple[int, ...], b: int) -> Fraction:
     return over_power(total, b, top)
 
 
-def _homogeneous(coeffs: dict[int, int], n: int, a: int, c: int) -> int:
+def homogeneous(coeffs: dict[int, int], n: int, a: int, c: int) -> int:
     """``sum(coeffs[k] * a**k * c**(n - k))`` by Horner's rule over the range of ``k``.
+
+    >>> homogeneous({0: 1, 2: 3}, 2, 5, 7)
+    124
 
     Each step multiplies by ``a`` or a power of ``c`` of one factor, never two large numbers,
     so a 200-digit ``p`` costs little more than a short one.
@@ -198,5 +230,5 @@ def oc_curve(table: DecisionTable, ps: Any) -> tuple[np.ndarray, np.ndarray]:
     >>> float(en[0])
     128.0
     """
-    ocs = [_oc_float(table, float(_true_p(float(p)))) for p in ps]
+    ocs = [_oc_float(table, float(true_probability(float(p)))) for p in ps]
     return (np.array([o.p_safe for o in ocs]), np.array([o.expected_samples for o in ocs]))
