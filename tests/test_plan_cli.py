@@ -106,6 +106,12 @@ def test_bad_scene_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[st
     (["plan", "BL", "--p-max", "0.25", "--seed", "-1"], "--seed"),
     (["plan", "BL", "--p-max", "0.25", "--half-width", "0"], "--half-width"),
     (["plan", "BL", "--p-max", "0.25", "--max-samples", "100000000"], "--max-samples"),
+    (["plan", "BL", "--p-max", "0.25", "--confidence", "1.5"], "--confidence"),
+    (["plan", "BL", "--p-max", "0.25", "--confidence", "x"], "--confidence"),
+    (["plan", "BL", "--p-max", "0.01", "--test", "designed", "--pool", "50"], "--pool"),
+    (["oc", "--test", "designed", "--p-max", "0.01", "--true-p", "0.01", "--pool", "50"],
+     "--pool"),
+    (["oc", "--p-max", "0.01", "--true-p", "0.01", "--pool", "0"], "--pool"),
     (["certify", "BL", "{poses}", "--mc-samples", "0"], "--mc-samples"),
     (["certify", "BL", "{poses}", "--samples", "0"], "--samples"),
     (["certify", "BL", "{poses}", "--confidence", "1.5"], "--confidence"),
@@ -144,3 +150,22 @@ def test_a_5000_digit_p_max_is_one_line(capsys: pytest.CaptureFixture[str]) -> N
     assert main(["plan", "MG-SU", "--p-max", "1" * 5000, "--max-iterations", "10"]) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "(5000 digits)" in err, err
+
+
+def test_guarantee_fields_in_json_and_the_unsafe_line(capsys: pytest.CaptureFixture[str]) -> None:
+    # the paper's protocol: the most-likely baseline ignores BL's wall (present in 15 % of the
+    # worlds), so its path is certified above p_max = 0.1; solved, exit 0, and said so on stderr
+    rc = main(["plan", "BL", "--p-max", "0.1", *FAST, "--test", "most-likely",
+               "--guarantee", "none", "--json"])
+    captured = capsys.readouterr()
+    doc = json.loads(captured.out)
+    assert rc == 0 and doc["solved"] and doc["guarantee"] == "none"
+    assert doc["certified_unsafe"] is True and doc["certified_safe"] is False
+    assert doc["p_coll"]["lower"] > 0.1
+    assert captured.err.count("\n") == 1 and "certified UNSAFE" in captured.err
+    # the default guarantee: a solved path is certified safe by the gate that admitted it
+    rc = main(["plan", "MG-SU", "--p-max", "0.1", *FAST, "--seed", "2", "--json"])
+    doc = json.loads(capsys.readouterr().out)
+    assert rc == 0 and doc["guarantee"] == "certified" and doc["gate_tries"] >= 1
+    assert doc["certified_safe"] is True and doc["certified_unsafe"] is False
+    assert doc["p_coll"]["upper"] <= 0.1

@@ -30,6 +30,9 @@ def decision_table(test: str, p_max: Any, *, pool: int | None = None,
     >>> decision_table("ztest", 0.01).checkpoints
     (300,)
     """
+    if pool is not None and test != "designed" and test in TESTS:
+        raise ParameterError("pool", f"the {test} test has one table whatever the pool; only "
+                                     "the designed test is designed for a pool")
     if test == "sprt":
         return sprt_table(sprt_config(p_max, **_only(options, _SPRT_KEYS, test)))
     if test == "ztest":
@@ -38,9 +41,7 @@ def decision_table(test: str, p_max: Any, *, pool: int | None = None,
         if pool is not None:
             return design_for_pool(p_max, pool, **options).test.table
         return design(p_max, **options).table
-    if pool is not None and test in TESTS:
-        raise ParameterError("pool", f"the {test} test has one table whatever the pool; only "
-                                     "the designed test is designed for a pool")
+
     raise ParameterError("test", f"unknown test {test!r}; choose one of {', '.join(TESTS)}")
 
 
