@@ -65,7 +65,8 @@ class CertificationGate:
         self.tries = 0
         self.seconds = 0.0
         self.admitted: Any = None
-        self.refused: list[Any] = []
+        #: every try's certification, in order
+        self.certifications: list[Any] = []
 
     def __call__(self, poses: Any) -> bool:
         """Certify the path through ``poses`` (try ``tries + 1``); True iff upper <= p_max."""
@@ -84,8 +85,8 @@ class CertificationGate:
             return False
         finally:
             self.seconds += time.perf_counter() - t0
+        self.certifications.append(cert)
         if Fraction(cert.upper) <= self.p_max:
             self.admitted = cert
             return True
-        self.refused.append(cert)
         return False
