@@ -1,7 +1,8 @@
 """Benchmark: are returned paths within their budget? The paper's protocol against a shapely truth.
 
 Run: ``python benchmarks/bench_calibration.py [--seeds 30] [--worlds 100000] [--out DIR]
-[--docs docs/ground-truth.md]``. Per cell of the paper's protocol (MG-HU, MG-SU, HG-HU at
+[--docs docs/ground-truth.md]`` (``--alternatives``: the variants of the guarantee compared in
+docs/planning.md instead). Per cell of the paper's protocol (MG-HU, MG-SU, HG-HU at
 ``p_max`` 0.01, 0.1, 0.25; BL at 0.25; RRT and Hybrid A*; the SPRT, the z-test and the designed
 test; ``--guarantee none`` and ``certified``), one plan per seed (end poses, a pool of 1000
 worlds, 5000 iterations), and for every returned path its true ``p_coll`` from ``--worlds``
@@ -61,11 +62,12 @@ def cells(quick: bool = False) -> list[tuple[str, str, str, str, str]]:
     return out
 
 
-def run_one(cell: tuple[str, str, str, str, str], seed: int, worlds: int) -> dict[str, Any]:
-    """One plan of a cell and, if solved, its path's truth."""
+def run_one(cell: tuple[str, str, str, str, str], seed: int, worlds: int,
+            **variant: Any) -> dict[str, Any]:
+    """One plan of a cell (``variant``: more ``plan`` options) and, if solved, its truth."""
     p_max, problem, planner, test, g = cell
     r = plan(problem, planner=planner, test=test, p_max=p_max, seed=seed, mode="endpoints",
-             guarantee=g, confidence=CONFIDENCE)
+             guarantee=g, confidence=CONFIDENCE, **variant)
     row: dict[str, Any] = {"p_max": p_max, "problem": problem, "planner": planner, "test": test,
                            "guarantee": g, "seed": seed, "solved": int(r.solved),
                            "time_s": r.time_s, "gate_s": r.gate_s, "certify_s": r.certify_s,
@@ -78,6 +80,48 @@ def run_one(cell: tuple[str, str, str, str, str], seed: int, worlds: int) -> dic
         row.update(upper=r.p_coll.upper, lower=r.p_coll.lower, truth=t.estimate,
                    truth_se=t.stderr, violation=int(t.estimate > float(p_max)))
     return row
+
+
+#: the alternatives measured for the choice of the guarantee (docs/planning.md, "The guarantee")
+VARIANTS = {
+    "none (the paper)": ("none", {}),
+    "none, pool of 10 000": ("none", {"pool": 10_000}),
+    "gate": ("certified", {}),
+    "gate, search margin 0.2": ("certified", {"margin": "0.2"}),
+    "gate, search margin 0.4": ("certified", {"margin": "0.4"}),
+}
+HARD = [(p, prob, pl, t) for p, t in (("0.01", "sprt"), ("0.01", "designed"), ("0.1", "designed"))
+        for prob in ("MG-HU", "HG-HU") for pl in PLANNERS]
+
+
+def alternatives(seeds: int, worlds: int, out: Path) -> str:
+    """Violation share, solved share and time of each variant on the hard cells (markdown)."""
+    todo = [(c, name, s) for s in range(seeds) for c in HARD for name in VARIANTS]
+    rows = []
+    for (p_max, problem, planner, test), name, seed in tqdm(todo, desc="alternatives",
+                                                             unit="plan"):
+        g, opts = VARIANTS[name]
+        row = run_one((p_max, problem, planner, test, g), seed, worlds, **opts)
+        row["variant"] = name
+        rows.append(row)
+    out.mkdir(parents=True, exist_ok=True)
+    with (out / "alternatives_runs.csv").open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    lines = ["| variant | runs | solved % | violating runs | of returned | median s | "
+             "mean gate tries |", "|" + " --- |" * 7]
+    for name in VARIANTS:
+        rs = [r for r in rows if r["variant"] == name]
+        solved = sum(r["solved"] for r in rs)
+        bad = sum(r["violation"] for r in rs)
+        lines.append(f"| {name} | {len(rs)} | {100 * solved / len(rs):.0f} | {bad} "
+                     f"({_pct(bad, len(rs))}) | {_pct(bad, solved)} | "
+                     f"{statistics.median(r['time_s'] for r in rs):.3f} | "
+                     f"{statistics.fmean(r['gate_tries'] for r in rs):.1f} |")
+    text = "\n".join(lines) + "\n"
+    (out / "alternatives.md").write_text(text)
+    return text
 
 
 def paper_solved() -> dict[tuple[str, str, str, str], float]:
@@ -252,10 +296,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--worlds", type=int, default=100_000,
                     help="fresh truth worlds per returned path (default 100000)")
     ap.add_argument("--quick", action="store_true", help="a small slice of the cells")
+    ap.add_argument("--alternatives", action="store_true",
+                    help="instead: the guarantee's alternatives on the hard cells")
     ap.add_argument("--out", type=Path, default=Path("calibration-out"))
     ap.add_argument("--docs", type=Path, default=None,
                     help="the page whose calibration section (and plot) to rewrite")
     args = ap.parse_args(argv)
+    if args.alternatives:
+        print(alternatives(args.seeds, args.worlds, args.out))
+        return 0
     todo = [(c, s) for s in range(args.seeds) for c in cells(args.quick)]
     rows = []
     t0 = time.perf_counter()

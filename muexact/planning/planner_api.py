@@ -105,6 +105,7 @@ class PlanResult:
     confidence: float = 0.99
     gate_tries: int = 0
     gate_s: float = 0.0
+    margin: Fraction = Fraction(0)
     tree: Tree | None = field(default=None, repr=False, compare=False)
     scene: Any = field(default=None, repr=False, compare=False)
     world_pool: Any = field(default=None, repr=False, compare=False)
@@ -134,7 +135,7 @@ class PlanResult:
             "interrupted": self.interrupted, "guarantee": self.guarantee,
             "confidence": self.confidence, "certified_safe": self.certified_safe,
             "certified_unsafe": self.certified_unsafe, "gate_tries": self.gate_tries,
-            "gate_s": self.gate_s,
+            "gate_s": self.gate_s, "margin": str(self.margin),
         }
 
 
@@ -147,12 +148,15 @@ def _positive_int(value: Any, name: str) -> int:
 def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = None,
          seed: int = 0, pool: int = 1000, max_iterations: int = 5000, mode: str = "swept",
          *, guarantee: str = "certified", certify: bool = True, confidence: float = 0.99,
-         mc_samples: int = 10000, engine: str = "compiled", **test_options: Any) -> PlanResult:
+         mc_samples: int = 10000, engine: str = "compiled", margin: Any = 0,
+         **test_options: Any) -> PlanResult:
     """Plan on ``problem`` (a Scene, a built-in name or a scene file) and certify the path.
 
     ``guarantee`` is ``"certified"`` (default: the path is admitted only by a certification on
     fresh samples at ``confidence``) or ``"none"`` (the paper's protocol; ``certify=False``
     then skips the certification after the search; in the certified mode it is the search's).
+    ``margin`` (default 0) runs the search's tests at ``p_max (1 - margin)`` (their settings the
+    defaults for that bound), so that fewer goal candidates fail the gate at ``p_max``.
 
     ``planner`` is a name of :func:`muexact.planning.registry.planner_names` (the built-ins
     ``rrt``, ``hybrid-astar``, ``greedy``, or one added by ``register_planner``);
@@ -206,10 +210,13 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     pm = as_fraction(p_max, "p_max")
     if not 0 <= pm <= 1:
         raise ParameterError("p_max", f"must lie in [0, 1], got {brief(pm)}")
+    mg = as_fraction(margin, "margin")
+    if not 0 <= mg < 1:
+        raise ParameterError("margin", f"must lie in [0, 1), got {brief(mg)}")
     kind = "sprt" if test in BASELINES else test
     # the designed test is designed for the pool it runs on (effective type-I error <= alpha)
     for_pool = {"pool": pool_size} if kind == "designed" else {}
-    table = decision_table(kind, pm, **for_pool, **test_options)
+    table = decision_table(kind, pm * (1 - mg), **for_pool, **test_options)
     plan_scene = baseline_scene(scene, test) if test in BASELINES else scene
     s_pool, s_check, s_plan, s_cert = np.random.SeedSequence(int(seed)).spawn(4)
     worlds = WorldPool(plan_scene, pool_size, np.random.default_rng(s_pool))
@@ -276,4 +283,4 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         interrupted=bool(found.interrupted or interrupt.requested()), tree=tree, scene=scene,
         world_pool=None if test in BASELINES else worlds, guarantee=guarantee,
         confidence=float(conf), gate_tries=0 if gate is None else gate.tries,
-        gate_s=0.0 if gate is None else gate.seconds)
+        gate_s=0.0 if gate is None else gate.seconds, margin=mg)

@@ -1,7 +1,8 @@
 """Plots of the exact OC of the paper's three configurations (the figures of docs/sprt.md).
 
 Run ``python -m muexact.sequential.plots OUT_DIR`` to (re)write ``sprt_oc.png``,
-``sprt_samples.png`` and ``sprt_boundaries.png`` there. matplotlib is imported inside functions.
+``sprt_samples.png``, ``sprt_boundaries.png`` and ``sprt_pool_oc.png`` there. matplotlib is
+imported inside functions.
 """
 
 from __future__ import annotations
@@ -93,6 +94,48 @@ def write_plots(out_dir: str | Path) -> list[Path]:
     return paths
 
 
+def write_pool_plot(out_dir: str | Path, pool: int = 1000, points: int = 121) -> Path:
+    """``sprt_pool_oc.png``: nominal against effective OC on a pool of ``pool`` worlds.
+
+    For each of the paper's ``p_max``: each test's nominal P(safe) (solid) and its effective
+    P(safe) when it draws from ``pool`` worlds (dashed), and the designed test made for the pool
+    (:func:`muexact.sequential.pool.design_for_pool`, dotted).
+    """
+    from matplotlib.figure import Figure
+
+    from muexact.sequential.pool import design_for_pool, pool_oc
+
+    fig = Figure(figsize=(13, 3.8))
+    axes = fig.subplots(1, 3)
+    for ax, p_max in zip(axes, PAPER, strict=True):
+        pm = float(Fraction(p_max))
+        ps = np.linspace(0.0, 2.0 * pm, points)
+        cfg = decision_table("sprt", p_max).config
+        for i, (test, label) in enumerate(TESTS):
+            table = decision_table(test, p_max)
+            nominal, _ = oc_curve(table, ps)
+            effective = [pool_oc(table, float(p), pool).p_safe for p in ps]
+            ax.plot(ps, nominal, color=f"C{i}", label=f"{label}, nominal")
+            ax.plot(ps, effective, color=f"C{i}", ls="--", label=f"{label}, pool of {pool}")
+        made = design_for_pool(p_max, pool).test.table
+        ax.plot(ps, [pool_oc(made, float(p), pool).p_safe for p in ps], color="C3", ls=":",
+                lw=2, label=f"designed for the pool, pool of {pool}")
+        ax.axvline(float(cfg.p0), color="grey", ls="--", lw=0.8, label="p0")
+        ax.axhline(float(cfg.alpha), color="red", lw=0.6, ls="--", label="alpha = 0.05")
+        ax.set_xlim(float(cfg.p_max) * 0.8, 2.0 * pm)
+        ax.set_ylim(-0.005, 0.2)
+        ax.set_xlabel("true collision probability p")
+        ax.set_ylabel("P(declare safe)")
+        ax.set_title(f"p_max = {p_max}: type-I region")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    path = Path(out_dir) / "sprt_pool_oc.png"
+    with files.open_output(path) as f:
+        fig.savefig(f, format="png", dpi=110)
+    return path
+
+
 if __name__ == "__main__":  # pragma: no cover
-    for p in write_plots(sys.argv[1] if len(sys.argv) > 1 else "docs"):
+    out = sys.argv[1] if len(sys.argv) > 1 else "docs"
+    for p in [*write_plots(out), write_pool_plot(out)]:
         print(p)
