@@ -84,3 +84,40 @@ def test_none_mode_is_the_paper_protocol_unchanged() -> None:
     assert a.certified_unsafe == (a.p_coll.lower > 0.1)
     doc = a.to_json()
     assert doc["guarantee"] == "none" and doc["certified_safe"] == a.certified_safe
+
+
+def _checker(gate):  # noqa: ANN001, ANN202
+    from muexact.planning.checker import ChanceConstraintChecker
+    from muexact.planning.worlds import WorldPool
+    from muexact.sequential import decision_table
+
+    scene = builtin_scene("MG-SU")
+    rng = np.random.default_rng(3)
+    return ChanceConstraintChecker(scene, WorldPool(scene, 300, rng), decision_table("sprt", 0.1),
+                                   rng=rng, mode="endpoints", goal_gate=gate)
+
+
+@pytest.mark.parametrize("planner", ["rrt", "hybrid-astar"])
+def test_the_gate_is_only_a_goal_test(planner: str) -> None:
+    from muexact.planning.registry import get_planner
+
+    search = get_planner(planner).search
+    plain = search(_checker(None), np.random.default_rng(1), 3000)
+    asked: list[int] = []
+    admit = search(_checker(lambda poses: asked.append(len(poses)) or True),
+                   np.random.default_rng(1), 3000)
+    # a gate that admits everything changes nothing, and is asked exactly once, at the end
+    assert plain.solved and (admit.solved, admit.goal, admit.iterations) == \
+        (plain.solved, plain.goal, plain.iterations)
+    assert asked == [admit.goal.depth + 1]
+    refuse_calls: list[int] = []
+    checker = _checker(lambda poses: refuse_calls.append(1) and False)
+    res = search(checker, np.random.default_rng(1), 3000)
+    stats = checker.stats()
+    # refusing everything: never solved, each goal candidate asked once, none grows children
+    assert not res.solved and stats.goal_tries == stats.refused_goal == len(refuse_calls) >= 1
+    for node in checker.nodes:
+        if checker.in_goal(node.pose):
+            assert not checker.goal_reached(node)
+            assert all(c is None for c in checker.extend_many(node, range(checker.n_primitives)))
+    assert checker.stats().goal_tries == len(refuse_calls)  # asking again asks the gate no more
