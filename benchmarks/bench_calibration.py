@@ -179,7 +179,8 @@ def report(rows: list[dict[str, Any]], args: argparse.Namespace, wall: float) ->
     worst_cell = min(cell_p) if cell_p else (1.0, ())
     lines.append(f"Command (from the repository root; {args.seeds} seeds per cell, "
                  f"{args.worlds} truth worlds per returned path; run "
-                 f"{datetime.now(timezone.utc):%Y-%m-%d}, {len(rows)} plans in {wall:.0f} s "
+                 f"{args.date or datetime.now(timezone.utc).strftime('%Y-%m-%d')}, {len(rows)} "
+                 f"plans in {wall:.0f} s "
                  "wall on 2 shared cores):")
     lines.append("")
     lines.append("<!-- not-run: long benchmark -->")
@@ -243,12 +244,42 @@ def report(rows: list[dict[str, Any]], args: argparse.Namespace, wall: float) ->
             f" | {v['unsafe']} | {worst} | {v['time']:.3f} | {v['search']:.3f} | "
             f"{v['tries']:.1f} |")
     lines.append("")
+    lines.extend(solved_vs_paper(s, paper))
+    lines.append("")
     lines.append("![calibration](calibration.png)")
     lines.append("")
     lines.append("The plot: true `p_coll` of every returned path over its `p_max` (1 = on "
                  "budget; the bars are two standard errors), per `p_max`, without and with the "
                  "guarantee.")
     return "\n".join(lines) + "\n"
+
+
+def solved_vs_paper(s: dict[tuple[str, ...], dict[str, Any]],
+                    paper: dict[tuple[str, str, str, str], float]) -> list[str]:
+    """Solved share of the designed test with the guarantee against the paper's SPRT, with z."""
+    lines = ["Solved share at `p_max` 0.1 and 0.25: the designed test with the guarantee against "
+             "the paper's SPRT (200 runs per cell in the paper; `z` is the two-sample z-score, "
+             "|z| <= 2 within sampling error), and our SPRT without the guarantee:", "",
+             "| p_max | problem | planner | designed, certified | paper's SPRT | z | "
+             "SPRT, none (ours) |", "|" + " --- |" * 7]
+    for key in sorted(s, key=lambda k: (float(k[0]), k[1], k[2])):
+        p_max, problem, planner, test, g = key
+        if p_max == "0.01" or test != "designed" or g != "certified":
+            continue
+        ref = paper.get((p_max, problem, planner, "sprt"))
+        v = s[key]
+        ours = v["solved"] / v["runs"]
+        sprt = s.get((p_max, problem, planner, "sprt", "none"))
+        z = "-"
+        if ref is not None:
+            q = ref / 100
+            pooled = (v["solved"] + 200 * q) / (v["runs"] + 200)
+            se = math.sqrt(max(pooled * (1 - pooled), 1e-12) * (1 / v["runs"] + 1 / 200))
+            z = f"{(ours - q) / se:+.1f}"
+        mine = "-" if sprt is None else f"{100 * sprt['solved'] / sprt['runs']:.0f} %"
+        lines.append(f"| {p_max} | {problem} | {SHORT[planner]} | {100 * ours:.0f} % | "
+                     f"{'-' if ref is None else f'{ref:.0f} %'} | {z} | {mine} |")
+    return lines
 
 
 def plot(rows: list[dict[str, Any]], path: Path) -> None:
@@ -290,12 +321,33 @@ def write_section(page: Path, body: str) -> None:
     page.write_text(new)
 
 
+def read_runs(path: Path) -> tuple[list[dict[str, Any]], float]:
+    """The rows of a ``calibration_runs.csv`` with their types back, and the wall time noted."""
+    ints = ("seed", "solved", "gate_tries", "certified_safe", "certified_unsafe", "violation")
+    floats = ("time_s", "gate_s", "certify_s")
+    rows = []
+    with path.open() as fh:
+        for r in csv.DictReader(fh):
+            row: dict[str, Any] = dict(r)
+            for k in ints:
+                row[k] = int(r[k])
+            for k in floats:
+                row[k] = float(r[k])
+            rows.append(row)
+    wall_file = path.with_name("wall_s.txt")
+    wall = float(wall_file.read_text()) if wall_file.exists() else float("nan")
+    return rows, wall
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=30, help="plans per cell (default 30)")
     ap.add_argument("--worlds", type=int, default=100_000,
                     help="fresh truth worlds per returned path (default 100000)")
     ap.add_argument("--quick", action="store_true", help="a small slice of the cells")
+    ap.add_argument("--date", default=None, help="the run's date for the report (default today)")
+    ap.add_argument("--from-csv", type=Path, default=None,
+                    help="rebuild the report from a calibration_runs.csv instead of planning")
     ap.add_argument("--alternatives", action="store_true",
                     help="instead: the guarantee's alternatives on the hard cells")
     ap.add_argument("--out", type=Path, default=Path("calibration-out"))
@@ -305,17 +357,21 @@ def main(argv: list[str] | None = None) -> int:
     if args.alternatives:
         print(alternatives(args.seeds, args.worlds, args.out))
         return 0
-    todo = [(c, s) for s in range(args.seeds) for c in cells(args.quick)]
-    rows = []
-    t0 = time.perf_counter()
-    for cell, seed in tqdm(todo, desc="calibration", unit="plan"):
-        rows.append(run_one(cell, seed, args.worlds))
-    wall = time.perf_counter() - t0
+    if args.from_csv is not None:
+        rows, wall = read_runs(args.from_csv)
+    else:
+        todo = [(c, s) for s in range(args.seeds) for c in cells(args.quick)]
+        rows = []
+        t0 = time.perf_counter()
+        for cell, seed in tqdm(todo, desc="calibration", unit="plan"):
+            rows.append(run_one(cell, seed, args.worlds))
+        wall = time.perf_counter() - t0
     args.out.mkdir(parents=True, exist_ok=True)
     with (args.out / "calibration_runs.csv").open("w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
+    (args.out / "wall_s.txt").write_text(f"{wall:.1f}\n")
     body = report(rows, args, wall)
     (args.out / "calibration.md").write_text(SECTION + "\n\n" + body)
     if args.docs is not None:
