@@ -33,6 +33,7 @@ from tqdm import tqdm
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from shapely_truth import true_p_coll  # noqa: E402
 
+from muexact.errors import ParameterError  # noqa: E402
 from muexact.planning.planner_api import plan  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent
@@ -98,10 +99,15 @@ def alternatives(seeds: int, worlds: int, out: Path) -> str:
     """Violation share, solved share and time of each variant on the hard cells (markdown)."""
     todo = [(c, name, s) for s in range(seeds) for c in HARD for name in VARIANTS]
     rows = []
+    skipped: set[tuple[str, str, str]] = set()
     for (p_max, problem, planner, test), name, seed in tqdm(todo, desc="alternatives",
                                                              unit="plan"):
         g, opts = VARIANTS[name]
-        row = run_one((p_max, problem, planner, test, g), seed, worlds, **opts)
+        try:
+            row = run_one((p_max, problem, planner, test, g), seed, worlds, **opts)
+        except ParameterError:  # e.g. no designed test of 300 draws at p_max 0.01 (1 - 0.4)
+            skipped.add((name, p_max, test))
+            continue
         row["variant"] = name
         rows.append(row)
     out.mkdir(parents=True, exist_ok=True)
@@ -119,6 +125,8 @@ def alternatives(seeds: int, worlds: int, out: Path) -> str:
                      f"({_pct(bad, len(rs))}) | {_pct(bad, solved)} | "
                      f"{statistics.median(r['time_s'] for r in rs):.3f} | "
                      f"{statistics.fmean(r['gate_tries'] for r in rs):.1f} |")
+    for name, p_max, test in sorted(skipped):
+        lines.append(f"\n{name}: no {test} test exists at p_max {p_max} (refused, not run)")
     text = "\n".join(lines) + "\n"
     (out / "alternatives.md").write_text(text)
     return text

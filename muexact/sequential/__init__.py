@@ -25,6 +25,7 @@ from muexact.sequential.oc import (
     operating_characteristic,
     p_safe,
 )
+from muexact.sequential.pool import PoolDesign, PoolOC, design_for_pool, pool_oc, smallest_pool
 from muexact.sequential.sampling import (
     BatchSampler,
     Bernoulli,
@@ -62,6 +63,11 @@ __all__ = [
     "oc_curve",
     "operating_characteristic",
     "p_safe",
+    "PoolDesign",
+    "PoolOC",
+    "design_for_pool",
+    "pool_oc",
+    "smallest_pool",
     "sprt_config",
     "ztest_config",
 ]
