@@ -1,7 +1,8 @@
 """Benchmark: exact OC of one configuration at one p, and the designed boundaries, N_max = 300.
 
-Run: ``python benchmarks/bench_oc.py [--repeats R]``. Prints medians (ms) as a
-Markdown table; targets: OC at one float p < 10 ms, designed boundaries < 1 s.
+Run: ``python benchmarks/bench_oc.py [--repeats R] [--pool 1000]``. Prints medians (ms) as
+Markdown tables; targets: OC at one float p < 10 ms, designed boundaries < 1 s; with ``--pool``
+also the effective OC on a pool (exact and float) and the design for the pool.
 """
 
 from __future__ import annotations
@@ -46,6 +47,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeats", type=int, default=200, help="repeats of each OC timing")
     ap.add_argument("--design-repeats", type=int, default=7, help="repeats of each design")
+    ap.add_argument("--pool", type=int, default=1000,
+                    help="also time the effective OC on a pool of this size (0: skip)")
+    ap.add_argument("--pool-repeats", type=int, default=3, help="repeats of each pool timing")
     args = ap.parse_args()
     tables = {
         "sprt p_max=0.01 (paper, N=300)": decision_table("sprt", "0.01"),
@@ -87,6 +91,37 @@ def main() -> None:
     print("| --- | ---: |")
     for name, ms in drows:
         print(f"| {name} | {ms:.0f} |")
+    if args.pool:
+        pool_rows(args.pool, args.pool_repeats)
+
+
+def pool_rows(n_pool: int, repeats: int) -> None:
+    """The effective OC on a pool at p0 (exact and float) and the design for the pool."""
+    from muexact.sequential import cache
+    from muexact.sequential.pool import design_for_pool, pool_oc
+
+    cases = [(t, p) for p in ("0.01", "0.1", "0.25") for t in ("sprt", "designed")]
+    with tqdm(total=len(cases) * repeats * 3, desc="pool OC") as bar:
+        out = []
+        for test, p_max in cases:
+            t = decision_table(test, p_max)
+            p0 = Fraction(p_max) * Fraction(3, 2) if p_max == "0.01" else \
+                Fraction(p_max) + Fraction(1, 100)
+            ex = _median_ms(lambda t=t, p0=p0: pool_oc(t, p0, n_pool), repeats, bar)
+            fl = _median_ms(lambda t=t, p0=p0: pool_oc(t, float(p0), n_pool), repeats, bar)
+
+            def fresh(p_max: str = p_max) -> object:
+                cache.clear()
+                return design_for_pool(p_max, n_pool)
+
+            ds = _median_ms(fresh, repeats, bar) if test == "designed" else float("nan")
+            out.append((f"{test} p_max={p_max}", ex, fl, ds))
+    print()
+    print(f"| configuration, pool of {n_pool} | effective OC at p0, exact (ms) | float (ms) | "
+          "design for the pool (ms) |")
+    print("| --- | ---: | ---: | ---: |")
+    for name, ex, fl, ds in out:
+        print(f"| {name} | {ex:.0f} | {fl:.1f} | {'-' if ds != ds else f'{ds:.0f}'} |")
 
 
 if __name__ == "__main__":
