@@ -354,8 +354,10 @@ def main(argv: list[str] | None = None) -> int:
                     help="fresh truth worlds per returned path (default 100000)")
     ap.add_argument("--quick", action="store_true", help="a small slice of the cells")
     ap.add_argument("--date", default=None, help="the run's date for the report (default today)")
-    ap.add_argument("--from-csv", type=Path, default=None,
-                    help="rebuild the report from a calibration_runs.csv instead of planning")
+    ap.add_argument("--first-seed", type=int, default=0, help="seeds first-seed.. (default 0)")
+    ap.add_argument("--from-csv", type=Path, nargs="+", default=None,
+                    help="rebuild the report from calibration_runs.csv files (their runs "
+                         "together, wall times added) instead of planning")
     ap.add_argument("--alternatives", action="store_true",
                     help="instead: the guarantee's alternatives on the hard cells")
     ap.add_argument("--out", type=Path, default=Path("calibration-out"))
@@ -366,9 +368,14 @@ def main(argv: list[str] | None = None) -> int:
         print(alternatives(args.seeds, args.worlds, args.out))
         return 0
     if args.from_csv is not None:
-        rows, wall = read_runs(args.from_csv)
+        rows, wall = [], 0.0
+        for path in args.from_csv:
+            more, w = read_runs(path)
+            rows += more
+            wall += w
     else:
-        todo = [(c, s) for s in range(args.seeds) for c in cells(args.quick)]
+        seeds = range(args.first_seed, args.first_seed + args.seeds)
+        todo = [(c, s) for s in seeds for c in cells(args.quick)]
         rows = []
         t0 = time.perf_counter()
         for cell, seed in tqdm(todo, desc="calibration", unit="plan"):
