@@ -121,3 +121,21 @@ def test_the_gate_is_only_a_goal_test(planner: str) -> None:
             assert not checker.goal_reached(node)
             assert all(c is None for c in checker.extend_many(node, range(checker.n_primitives)))
     assert checker.stats().goal_tries == len(refuse_calls)  # asking again asks the gate no more
+
+
+def test_the_gate_admits_on_the_upper_bound_only() -> None:
+    scene = builtin_scene("BL")
+    path = [(4.7, 1.6, 0.3), (5.0, 2.1, 0.0)]  # through the wall (present in 15 % of worlds)
+    c = Fraction(99, 100)
+    first = certify_path(scene, path, mode="endpoints", confidence=try_confidence(c, 1),
+                         rng=np.random.default_rng(np.random.SeedSequence(8).spawn(1)[0]),
+                         mc_samples=200)
+    assert first.lower < first.upper
+    for p_max, admitted in ((Fraction(first.upper), True),
+                            ((Fraction(first.lower) + Fraction(first.upper)) / 2, False),
+                            (Fraction(first.lower) / 2, False)):
+        gate = CertificationGate(scene, p_max, c, np.random.SeedSequence(8), mode="endpoints",
+                                 mc_samples=200)
+        assert gate(path) is admitted
+        assert gate.certifications[0].upper == first.upper
+        assert (gate.admitted is not None) is admitted
