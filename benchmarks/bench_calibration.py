@@ -198,7 +198,8 @@ def report(rows: list[dict[str, Any]], args: argparse.Namespace, wall: float) ->
     lines.append("```")
     lines.append("")
     lines.append("The full protocol (30 seeds per cell, as the issue's measurement) is the same "
-                 "command with `--seeds 30` (about 12 times longer).")
+                 f"command with `--seeds 30` (about {30 / args.seeds:.0f} times longer; the "
+                 "seeds are the same, so this run's plans are its first ones).")
     lines.append("")
     lines.append("Truth: `tests/shapely_truth.py` draws fresh worlds with numpy and decides "
                  "collisions with shapely (closed polygons, the scene's pose convention), sharing "
