@@ -8,7 +8,7 @@ integer arithmetic only; a float ``p`` gives floats (numpy).
 
 from __future__ import annotations
 
-import math
+import weakref
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -17,7 +17,9 @@ import numpy as np
 
 from muexact import jsonio
 from muexact.errors import ParameterError
-from muexact.sequential.config import check_exact_size
+from muexact.rationals import parse_rational
+from muexact.sequential.binomial import coefficients, over_power, pmf_float
+from muexact.sequential.params import check_exact_size
 from muexact.sequential.table import SAFE, UNSAFE, DecisionTable
 
 
@@ -39,7 +41,9 @@ class OperatingCharacteristic:
     safe_probability: tuple[Any, ...]
 
 
-def _true_p(p: Any) -> Fraction | float:
+def true_probability(p: Any) -> Fraction | float:
+    """A true collision probability: a Fraction in [0, 1] (exact input) or a float (float input).
+    """
     if isinstance(p, bool):
         raise ParameterError("true_p", f"expected a probability, got {p!r}")
     if isinstance(p, (float, np.floating)):
@@ -53,7 +57,7 @@ def _true_p(p: Any) -> Fraction | float:
         value = p
     elif isinstance(p, str):
         try:
-            value = jsonio.rational(p)
+            value = parse_rational(p)
         except (ValueError, ZeroDivisionError):
             raise ParameterError("true_p", f"{jsonio.brief(p)} is not a number") from None
     else:
@@ -62,45 +66,6 @@ def _true_p(p: Any) -> Fraction | float:
         raise ParameterError("true_p", f"must lie in [0, 1], got {jsonio.brief(value)}")
     check_exact_size(value, "true_p")
     return value
-
-
-def over_power(num: int, base: int, exponent: int) -> Fraction:
-    """``Fraction(num, base**exponent)``, reduced without a gcd of two huge integers.
-
-    The exact OC's probabilities all have the denominator ``b^n`` of ``p = a/b``; their common
-    factors with it are found by gcds with ``b`` alone (cheap), and the reduced pair is coprime
-    by construction, so it is not normalised again.
-
-    >>> over_power(12, 10, 3), over_power(0, 7, 5), over_power(2**40, 2, 20)
-    (Fraction(3, 250), Fraction(0, 1), Fraction(1048576, 1))
-    """
-    if num == 0:
-        return Fraction(0)
-    if base == 1 or exponent == 0:
-        return Fraction(num)
-    taken = 1  # the part of base**exponent divided out of num so far
-    rounds = 0
-    while rounds < exponent:
-        g = math.gcd(num, base)  # each round takes at most one base's worth of each prime
-        if g == 1:
-            break
-        num //= g
-        taken *= g
-        rounds += 1
-    # per prime q of base, taken holds min(v_q(num), exponent * v_q(base)) factors of q: the gcd
-    return _coprime(num, base**exponent // taken)
-
-
-def _coprime(num: int, den: int) -> Fraction:
-    """A Fraction from a coprime pair with ``den > 0``, skipping the (costly) normalisation."""
-    make = getattr(Fraction, "_from_coprime_ints", None)  # Python 3.12+
-    if make is not None:
-        result: Fraction = make(num, den)
-        return result
-    try:
-        return Fraction(num, den, _normalize=False)  # type: ignore[call-arg]  # Python <= 3.11
-    except TypeError:  # pragma: no cover - neither private constructor: normalise
-        return Fraction(num, den)
 
 
 def operating_characteristic(table: DecisionTable, p: Any) -> OperatingCharacteristic:
@@ -114,22 +79,10 @@ def operating_characteristic(table: DecisionTable, p: Any) -> OperatingCharacter
     >>> operating_characteristic(decision_table("sprt", "0.1"), Fraction(0)).expected_samples
     Fraction(128, 1)
     """
-    value = _true_p(p)
+    value = true_probability(p)
     if isinstance(value, Fraction):
         return _oc_exact(table, value)
     return _oc_float(table, value)
-
-
-def _binom_pmf(m: int, p: float) -> np.ndarray:
-    j = np.arange(m + 1)
-    if p == 0.0:
-        return (j == 0).astype(float)
-    if p == 1.0:
-        return (j == m).astype(float)
-    logc = np.array([math.lgamma(m + 1) - math.lgamma(i + 1) - math.lgamma(m - i + 1)
-                     for i in range(m + 1)])
-    pmf = np.exp(logc + j * math.log(p) + (m - j) * math.log1p(-p))
-    return pmf / pmf.sum()  # removes the lgamma rounding (relative 1e-14)
 
 
 def _oc_float(table: DecisionTable, p: float) -> OperatingCharacteristic:
@@ -141,7 +94,7 @@ def _oc_float(table: DecisionTable, p: float) -> OperatingCharacteristic:
         m = n - prev
         pmf = pmfs.get(m)
         if pmf is None:
-            pmf = pmfs[m] = _binom_pmf(m, p)
+            pmf = pmfs[m] = pmf_float(m, p)
         live = np.convolve(live, pmf)
         live = np.concatenate((live, np.zeros(n + 1 - live.size))) if live.size < n + 1 else live
         safe = float(live[row == SAFE].sum())
@@ -158,25 +111,29 @@ def _oc_float(table: DecisionTable, p: float) -> OperatingCharacteristic:
     )
 
 
-def _oc_exact(table: DecisionTable, p: Fraction) -> OperatingCharacteristic:
-    """The exact OC by counting: which (n, k) a run reaches does not depend on ``p``.
+def stopping_counts(table: DecisionTable) -> tuple[tuple[dict[int, int], dict[int, int]], ...]:
+    """Per check point, ``(safe, unsafe)``: collision count ``k`` -> number of sample sequences.
 
-    ``count[k]`` is the number of sample sequences of length ``n`` with ``k`` collisions and no
-    stop before ``n`` (small integers); each has probability ``a^k (b-a)^(n-k) / b^n``, so the
-    probabilities are polynomials in ``a`` and ``b - a`` evaluated once per check point.
+    A sequence of ``n = checkpoints[i]`` samples with ``k`` collisions that reaches check point
+    ``i`` undecided and stops there safe (unsafe) has probability ``p^k (1-p)^(n-k)``; how many
+    there are does not depend on ``p``, so this table is the whole OC (memoised per table).
+
+    >>> from muexact.sequential import table_from_boundaries
+    >>> stopping_counts(table_from_boundaries((1, 2), (-1, 0), (1, 1)))
+    (({}, {1: 1}), ({0: 1}, {1: 1}))
     """
-    a, b = p.numerator, p.denominator
-    c = b - a
+    cached = _COUNTS.get(table)
+    if cached is not None:
+        return cached
     count: dict[int, int] = {0: 1}
     prev = 0
     combs: dict[int, list[int]] = {}
-    stop_nums: list[int] = []
-    safe_nums: list[int] = []
+    out = []
     for n, row in zip(table.checkpoints, table.verdict, strict=True):
         m = n - prev
         w = combs.get(m)
         if w is None:
-            w = combs[m] = [math.comb(m, j) for j in range(m + 1)]
+            w = combs[m] = coefficients(m)
         nxt: dict[int, int] = {}
         for k, x in count.items():
             for j, wj in enumerate(w):
@@ -193,10 +150,32 @@ def _oc_exact(table: DecisionTable, p: Fraction) -> OperatingCharacteristic:
                 unsafe[k] = x
             else:
                 count[k] = x
-        safe_num = _homogeneous(safe, n, a, c)
-        stop_nums.append(safe_num + _homogeneous(unsafe, n, a, c))  # over b**n
-        safe_nums.append(safe_num)
+        out.append((safe, unsafe))
         prev = n
+    result = tuple(out)
+    _COUNTS[table] = result
+    return result
+
+
+#: table -> its stopping counts, forgotten with the table
+_COUNTS: weakref.WeakKeyDictionary[DecisionTable, Any] = weakref.WeakKeyDictionary()
+
+
+def _oc_exact(table: DecisionTable, p: Fraction) -> OperatingCharacteristic:
+    """The exact OC by counting: which (n, k) a run reaches does not depend on ``p``.
+
+    ``count[k]`` is the number of sample sequences of length ``n`` with ``k`` collisions and no
+    stop before ``n`` (small integers); each has probability ``a^k (b-a)^(n-k) / b^n``, so the
+    probabilities are polynomials in ``a`` and ``b - a`` evaluated once per check point.
+    """
+    a, b = p.numerator, p.denominator
+    c = b - a
+    stop_nums: list[int] = []
+    safe_nums: list[int] = []
+    for n, (safe, unsafe) in zip(table.checkpoints, stopping_counts(table), strict=True):
+        safe_num = homogeneous(safe, n, a, c)
+        stop_nums.append(safe_num + homogeneous(unsafe, n, a, c))  # over b**n
+        safe_nums.append(safe_num)
     cps = table.checkpoints
     stop_total = _over_common(stop_nums, cps, b)
     safe_total = _over_common(safe_nums, cps, b)
@@ -218,8 +197,11 @@ def _over_common(nums: list[int], cps: tuple[int, ...], b: int) -> Fraction:
     return over_power(total, b, top)
 
 
-def _homogeneous(coeffs: dict[int, int], n: int, a: int, c: int) -> int:
+def homogeneous(coeffs: dict[int, int], n: int, a: int, c: int) -> int:
     """``sum(coeffs[k] * a**k * c**(n - k))`` by Horner's rule over the range of ``k``.
+
+    >>> homogeneous({0: 1, 2: 3}, 2, 5, 7)
+    124
 
     Each step multiplies by ``a`` or a power of ``c`` of one factor, never two large numbers,
     so a 200-digit ``p`` costs little more than a short one.
@@ -248,5 +230,5 @@ def oc_curve(table: DecisionTable, ps: Any) -> tuple[np.ndarray, np.ndarray]:
     >>> float(en[0])
     128.0
     """
-    ocs = [_oc_float(table, float(_true_p(float(p)))) for p in ps]
+    ocs = [_oc_float(table, float(true_probability(float(p)))) for p in ps]
     return (np.array([o.p_safe for o in ocs]), np.array([o.expected_samples for o in ocs]))
