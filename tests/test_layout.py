@@ -122,10 +122,6 @@ def test_no_file_over_500_lines() -> None:
 #: sequential/config.py's validators, imported by sequential/designed.py; a benchmark's profile
 #: hook on a checker function that no longer exists); empty it as those land
 PRIVATE_IMPORTS_BEING_REMOVED = {
-    ("muexact.sequential.designed", f"muexact.sequential.config.{name}")
-    for name in ("_as_int", "_at_most", "_error_rate", "_open_unit", "_positive_int")
-} | {
-    ("benchmarks.bench_oc", "muexact.sequential.designed._design"),
     ("benchmarks.bench_table1", "muexact.planning.checker._batch_kernel"),
 }
 
