@@ -99,4 +99,10 @@ def _run(args: argparse.Namespace) -> int:
             f"({result.samples} pose samples per obstacle, {result.random_obstacles} "
             f"uncertain obstacles); Monte Carlo over {result.mc_samples} fresh worlds: "
             f"{result.mc:.6g}\n")
+        if result.exact_lower is not None:
+            lo, hi = result.exact_lower, result.exact_upper
+            exact = (f"exactly {lo}" if lo == hi else
+                     f"in [{lo}, {hi}] ({result.band_obstacles} fixed obstacles within the "
+                     f"touching band)")
+            sys.stdout.write(f"deterministic scene: p_coll {exact}\n")
     return 0

@@ -14,8 +14,14 @@ Clopper-Pearson interval at level ``1 - (1 - confidence) / K`` (Bonferroni over 
 obstacles), so all ``K`` intervals hold together with probability at least ``confidence``. Eqs.
 (1)-(2) are monotone in each ``p^k_ij`` (and use each once), so evaluating them on the intervals
 (exactly, in rationals, rounded outwards) gives ``[lower, upper]`` holding at ``confidence``.
-An obstacle with a zero covariance is placed once and counts exactly (0 or 1). Beside it, ``mc``
-is the paper's plain Monte Carlo estimate: the fraction of ``mc_samples`` fresh worlds hit.
+An obstacle with a zero covariance is placed once and counts exactly (0 or 1), decided with a
+tolerance band (:data:`BAND`): the footprint must touch the obstacle shrunk by ``BAND`` to count
+in the lower bound, and misses it only if it misses the obstacle grown by ``BAND`` (upper bound);
+a footprint within the band of touching counts out for the lower and in for the upper bound, so
+floating-point geometry never silently decides a touching case. When every obstacle is fixed,
+``exact_lower`` / ``exact_upper`` are Eqs. (1)-(2) on those hit sets as exact fractions. Beside
+it, ``mc`` is the paper's plain Monte Carlo estimate: the fraction of ``mc_samples`` fresh worlds
+hit.
 
 Inside :func:`muexact.interrupt.deferred`, a Ctrl-C makes :func:`certify_path` raise
 ``KeyboardInterrupt`` at its next obstacle (between compiled calls, never inside one).
@@ -47,6 +53,12 @@ MAX_CHECKED_POSES = 1_000_000
 
 MODES = ("swept", "endpoints")
 
+#: The touching tolerance (m) of fixed obstacles: a footprint closer than this to touching, or
+#: overlapping by less, is "in the band" (out for the lower bound, in for the upper one). It is
+#: the geometry's own epsilon, far above the rounding error of placing polygons (coordinates up to
+#: 1e3 m; beyond that the band still holds but with relatively fewer digits to spare).
+BAND = 1e-8
+
 
 @dataclass(frozen=True)
 class CertifiedPCollision:
@@ -67,14 +79,31 @@ class CertifiedPCollision:
     mc_samples: int
     random_obstacles: int
     checked_poses: int
+    exact_lower: Fraction | None = None
+    exact_upper: Fraction | None = None
+    band_obstacles: int = 0
 
     def to_json(self) -> dict[str, Any]:
-        """The JSON object (the ``p_coll`` field of ``muexact plan --json``)."""
-        return {"estimate": self.estimate, "lower": self.lower, "upper": self.upper,
-                "confidence": self.confidence, "mc": self.mc, "mode": self.mode,
-                "samples": self.samples, "mc_samples": self.mc_samples,
-                "random_obstacles": self.random_obstacles,
-                "checked_poses": self.checked_poses}
+        """The JSON object (the ``p_coll`` field of ``muexact plan --json``).
+
+        ``exact_lower`` / ``exact_upper`` (fraction strings) appear only when every obstacle is
+        fixed; ``band_obstacles`` counts the fixed obstacles within :data:`BAND` of touching.
+        """
+        doc: dict[str, Any] = {
+            "estimate": self.estimate, "lower": self.lower, "upper": self.upper,
+            "confidence": self.confidence, "mc": self.mc, "mode": self.mode,
+            "samples": self.samples, "mc_samples": self.mc_samples,
+            "random_obstacles": self.random_obstacles, "checked_poses": self.checked_poses,
+            "band_obstacles": self.band_obstacles}
+        if self.exact_lower is not None and self.exact_upper is not None:
+            doc["exact_lower"] = str(self.exact_lower)
+            doc["exact_upper"] = str(self.exact_upper)
+        return doc
+
+    @property
+    def exact(self) -> bool:
+        """Whether the scene is deterministic, so ``exact_lower`` / ``exact_upper`` are set."""
+        return self.exact_lower is not None
 
 
 def checked_poses(scene: Scene, poses: Any, mode: str = "swept",
@@ -172,6 +201,39 @@ def obstacle_hits(scene: Scene, poses: np.ndarray, ob: PreparedObstacle, n: int,
                                    ob.centroid))
 
 
+def _offset(ob: PreparedObstacle, distance: float) -> list[PreparedObstacle]:
+    """A fixed obstacle grown (``distance > 0``) or shrunk by ``|distance|``, in the world frame.
+
+    Mitre joins: the grown polygon contains every point within ``distance`` of the obstacle and
+    the shrunk one only points at least ``|distance|`` deep inside it, so both are conservative.
+    A shrink may leave several pieces (a non-convex obstacle with a thin neck) or none.
+    """
+    from shapely.geometry import Polygon
+    from shapely.geometry.polygon import orient
+
+    from muexact.model import Obstacle
+    from muexact.planning.polygons import place_points
+
+    o = ob.obstacle
+    local = np.asarray(o.polygon, dtype=np.float64) - ob.centroid
+    placed = place_points(local, np.asarray(o.mean, dtype=np.float64)[None], ob.centroid)[0]
+    shape = Polygon(placed).buffer(distance, join_style="mitre", mitre_limit=10.0)
+    parts = [g for g in getattr(shape, "geoms", [shape]) if not g.is_empty and g.area > 0]
+    return [PreparedObstacle.of(Obstacle(tuple(list(orient(g).exterior.coords)[:-1]),
+                                         (0.0, 0.0, 0.0))) for g in parts]
+
+
+def fixed_hit_band(scene: Scene, poses: np.ndarray, ob: PreparedObstacle) -> tuple[int, int]:
+    """``(lower, upper)`` hit of a fixed obstacle: touches it shrunk / grown by :data:`BAND`.
+
+    ``lower <= upper``; they differ only when the footprint is within the band of touching.
+    """
+    rng = np.random.default_rng(0)  # a fixed obstacle's sample is its mean: nothing is drawn
+    lo = int(any(obstacle_hits(scene, poses, q, 1, rng) for q in _offset(ob, -BAND)))
+    hi = int(any(obstacle_hits(scene, poses, q, 1, rng) for q in _offset(ob, BAND)))
+    return lo, max(lo, hi)
+
+
 def _down(x: Fraction) -> float:
     f = float(x)
     return max(0.0, math.nextafter(f, -math.inf)) if Fraction(f) > x else f
@@ -213,6 +275,7 @@ def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: floa
     alpha = (1 - confidence) / max(1, n_random)
     point: dict[tuple[int, int, int], Fraction] = {}
     bounds: dict[tuple[int, int, int], Interval] = {}
+    band = 0
     for i, j, k, ob in prepared:
         if interrupt.requested():  # Ctrl-C inside a deferred region: stop between kernel calls
             raise KeyboardInterrupt
@@ -222,9 +285,11 @@ def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: floa
             point[(i, j, k)] = Fraction(h, int(samples))
             bounds[(i, j, k)] = Interval(Fraction(lo), Fraction(hi))
         else:
-            h = obstacle_hits(scene, pts, ob, 1, g_obst)
-            point[(i, j, k)] = Fraction(h)
-            bounds[(i, j, k)] = Interval(Fraction(h), Fraction(h))
+            h = obstacle_hits(scene, pts, ob, 1, g_obst)  # (drawn as before: same streams)
+            lo_hit, hi_hit = fixed_hit_band(scene, pts, ob)
+            band += lo_hit != hi_hit
+            point[(i, j, k)] = Fraction(min(max(h, lo_hit), hi_hit))
+            bounds[(i, j, k)] = Interval(Fraction(lo_hit), Fraction(hi_hit))
     est_terms = []
     int_terms = []
     for i, m in enumerate(scene.maps):
@@ -236,6 +301,9 @@ def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: floa
     interval = collision_probability(int_terms, Interval(Fraction(1), Fraction(1)))
     if not isinstance(interval, Interval):  # no maps at all
         interval = Interval(Fraction(interval), Fraction(interval))
+    exact_lower = exact_upper = None
+    if n_random == 0:  # deterministic scene: the interval is exact (zero-width but for the band)
+        exact_lower, exact_upper = Fraction(interval.lower), Fraction(interval.upper)
     if interrupt.requested():
         raise KeyboardInterrupt
     mc_pool = WorldPool(scene, int(mc_samples), g_mc)
@@ -244,4 +312,5 @@ def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: floa
         estimate=float(estimate), lower=_down(Fraction(interval.lower)),
         upper=_up(Fraction(interval.upper)), confidence=float(confidence), mc=mc, mode=mode,
         samples=int(samples), mc_samples=int(mc_samples), random_obstacles=n_random,
-        checked_poses=len(pts))
+        checked_poses=len(pts), exact_lower=exact_lower, exact_upper=exact_upper,
+        band_obstacles=band)
