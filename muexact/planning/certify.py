@@ -234,6 +234,20 @@ def fixed_hit_band(scene: Scene, poses: np.ndarray, ob: PreparedObstacle) -> tup
     return lo, max(lo, hi)
 
 
+def fixed_hits(scene: Scene, poses: np.ndarray) -> dict[tuple[int, int, int], tuple[int, int]]:
+    """``(map, scenario, obstacle) -> (lower, upper)`` hits of every fixed obstacle at ``poses``.
+
+    ``poses`` are checked poses (:func:`checked_poses`); see :func:`fixed_hit_band`.
+    """
+    pts = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3)
+    out = {}
+    for i, j, k, o in scene.obstacles():
+        ob = PreparedObstacle.of(o)
+        if not ob.random:
+            out[(i, j, k)] = fixed_hit_band(scene, pts, ob)
+    return out
+
+
 def _down(x: Fraction) -> float:
     f = float(x)
     return max(0.0, math.nextafter(f, -math.inf)) if Fraction(f) > x else f
