@@ -26,6 +26,7 @@ SUBCOMMANDS: dict[str, str] = {
     "solve": "solve",
     "reduce": "reduce",
     "decode": "decode",
+    "witness": "witness",
     "render": "render",
     "oc": "oc",
     "plan": "plan",

@@ -13,6 +13,7 @@ Interface (stable)::
     reduce_cnf_to_scene(cnf, name=None) -> ReducedScene     # .scene, .record, .document()
     scene_probabilities(n) -> Probabilities                 # q, p_max, witness/nonwitness risk
     scene_witness(reduced, assignment) -> np.ndarray (k, 3) # primitive path, swept-safe
+    scene_route(reduced, lanes) -> np.ndarray (k, 3)        # through door lanes[t] of strip t
     scene_reduction(doc) -> ReducedScene                    # read back (and re-checked) from JSON
     decode_scene_path(scene, record, poses) -> Decoding     # the model a safe path encodes
 """
@@ -248,25 +249,21 @@ def reduce_cnf_to_scene(cnf: CNF, name: str | None = None) -> ReducedScene:
     return ReducedScene(scene, cnf, tuple(strips), lanes, pr)
 
 
-def scene_witness(reduced: ReducedScene,
-                  assignment: Assignment | Sequence[bool] | Iterable[int]) -> np.ndarray:
-    """The witness path of a model: poses of a chain of primitives from the start to the goal.
+def scene_route(reduced: ReducedScene, lanes: Sequence[int]) -> np.ndarray:
+    """The path of primitives through door ``lanes[t]`` of strip ``t``, from start to goal.
 
-    Through each variable strip it takes the door of the true literal, through each clause strip
-    the door of the clause's first true literal; between strips it changes lanes with the
-    :data:`UP` / :data:`DOWN` manoeuvres. ParameterError if the assignment falsifies a clause.
+    Between strips it changes lanes with the :data:`UP` / :data:`DOWN` manoeuvres, then drives
+    straight through the door and on until it clears the strip. ParameterError if a lane holds
+    no door of its strip.
     """
-    cnf = reduced.cnf
-    a = as_assignment(assignment, cnf.num_vars)
-    bad = cnf.first_falsified(a.values)
-    if bad is not None:
-        raise ParameterError("assignment", f"falsifies clause {bad + 1} {list(cnf.clauses[bad])}")
+    if len(lanes) != len(reduced.strips):
+        raise ParameterError("lanes", f"expected one lane per strip ({len(reduced.strips)})")
     scene = reduced.scene
-    pose = np.asarray(scene.start, dtype=np.float64)
-    poses = [pose]
+    poses = [np.asarray(scene.start, dtype=np.float64)]
     lane = 0
-    for s in reduced.strips:
-        target = next(t for t, lit in s.doors if a.is_true(lit))
+    for t, (s, target) in enumerate(zip(reduced.strips, lanes)):
+        if target not in {d for d, _ in s.doors}:
+            raise ParameterError(f"lanes/{t}", f"strip {t} has no door on lane {target}")
         seq = (UP if target > lane else DOWN) * abs(target - lane)
         poses += _drive(scene, poses[-1], seq)
         lane = target
@@ -275,6 +272,23 @@ def scene_witness(reduced: ReducedScene,
     while not scene.in_goal(float(poses[-1][0]), float(poses[-1][1])):
         poses += _drive(scene, poses[-1], (STRAIGHT,))
     return np.array(poses)
+
+
+def scene_witness(reduced: ReducedScene,
+                  assignment: Assignment | Sequence[bool] | Iterable[int]) -> np.ndarray:
+    """The witness path of a model: poses of a chain of primitives from the start to the goal.
+
+    Through each variable strip it takes the door of the true literal, through each clause strip
+    the door of the clause's first true literal (:func:`scene_route`), so it hits exactly one
+    literal scenario per map. ParameterError if the assignment falsifies a clause.
+    """
+    cnf = reduced.cnf
+    a = as_assignment(assignment, cnf.num_vars)
+    bad = cnf.first_falsified(a.values)
+    if bad is not None:
+        raise ParameterError("assignment", f"falsifies clause {bad + 1} {list(cnf.clauses[bad])}")
+    return scene_route(reduced, [next(t for t, lit in s.doors if a.is_true(lit))
+                                 for s in reduced.strips])
 
 
 def _literal(value: Any, where: str, n: int) -> int:
