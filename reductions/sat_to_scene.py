@@ -1,4 +1,4 @@
-"""The CNF -> continuous-scene reduction: the 3-SAT gadgets as walls the paper's robot drives through.
+"""The CNF -> continuous-scene reduction: 3-SAT as walls the paper's robot must drive through.
 
 The scene is a long corridor (heading east) crossed by *strips*, one per variable and then one per
 clause. A strip is a wall from the region's bottom to its top, static except its *doors*; a door
@@ -124,7 +124,7 @@ class Strip:
 
 @dataclass(frozen=True)
 class ReducedScene:
-    """A reduced scene and its ``extra["reduction"]`` record; ``strips`` and ``lanes`` its layout."""
+    """A reduced scene, its formula and layout (``strips``, ``lanes``) and its probabilities."""
 
     scene: Scene
     cnf: CNF
@@ -261,7 +261,7 @@ def scene_route(reduced: ReducedScene, lanes: Sequence[int]) -> np.ndarray:
     scene = reduced.scene
     poses = [np.asarray(scene.start, dtype=np.float64)]
     lane = 0
-    for t, (s, target) in enumerate(zip(reduced.strips, lanes)):
+    for t, (s, target) in enumerate(zip(reduced.strips, lanes, strict=True)):
         if target not in {d for d, _ in s.doors}:
             raise ParameterError(f"lanes/{t}", f"strip {t} has no door on lane {target}")
         seq = (UP if target > lane else DOWN) * abs(target - lane)
