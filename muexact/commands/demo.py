@@ -58,8 +58,9 @@ def grid_section(out: Path, write) -> int:  # type: ignore[no-untyped-def]
 
 
 def scene_reduction_section(out: Path, write) -> int:  # type: ignore[no-untyped-def]
-    """Reduce ``(x1 ∨ x2) ∧ (¬x1)`` to a scene, let Hybrid A* find a safe path (the witness
-    path if it does not), decode it back to ``x1 = 0, x2 = 1`` and draw it; 0 when all checks pass.
+    """Reduce ``(¬x1 ∨ x2) ∧ (x1 ∨ ¬x2)`` to a scene, let Hybrid A* (z-test) find a safe path
+    (the witness map's path if it finds none), decode it back to a model and draw it; 0 when the
+    path is exactly within ``p_max`` and decodes to a model.
     """
     from muexact import jsonio
     from muexact.planning.certify import certify_path
@@ -68,30 +69,32 @@ def scene_reduction_section(out: Path, write) -> int:  # type: ignore[no-untyped
     from reductions.sat_to_scene import decode_scene_path, reduce_cnf_to_scene, scene_witness
     from reductions.scene_picture import render_scene
 
-    cnf = CNF(2, ((1, 2), (-1,)))
-    reduced = reduce_cnf_to_scene(cnf, name="(x1 ∨ x2) ∧ (¬x1) as a scene")
+    cnf = CNF(2, ((-1, 2), (1, -2)))
+    title = "(¬x1 ∨ x2) ∧ (x1 ∨ ¬x2)"
+    reduced = reduce_cnf_to_scene(cnf, name=f"{title} as a scene")
     scene = reduced.scene
     x0, y0, x1, y1 = scene.region
-    write(f"== 3-SAT -> scene: (x1 ∨ x2) ∧ (¬x1) -> {x1 - x0:.1f} x {y1 - y0:.1f} m, "
-          f"{len(reduced.strips)} walls, p_max = {scene.p_max} (witness risk "
-          f"{reduced.probabilities.witness})\n")
-    found = plan(scene, planner="hybrid-astar", test="sprt", seed=0, max_iterations=3000,
+    write(f"== 3-SAT -> scene: {title} -> {x1 - x0:.1f} x {y1 - y0:.1f} m, "
+          f"{len(reduced.strips)} walls, p_max = {scene.p_max} (a witness has exact risk "
+          f"{reduced.probabilities.witness}, any other path >= "
+          f"{reduced.probabilities.nonwitness})\n")
+    found = plan(scene, planner="hybrid-astar", test="ztest", seed=0, max_iterations=3000,
                  mc_samples=1000)
     if found.solved and found.poses:
-        poses, who = found.poses, f"Hybrid A* ({found.iterations} iterations)"
+        poses, who = found.poses, f"Hybrid A* with the z-test ({found.iterations} iterations)"
     else:
-        poses, who = tuple(map(tuple, scene_witness(reduced, [-1, 2]))), \
-            f"the witness map (Hybrid A* found no path in {found.iterations} iterations)"
+        poses = tuple(tuple(p) for p in scene_witness(reduced, [1, 2]))
+        who = f"the witness map (Hybrid A* found no path in {found.iterations} iterations)"
     r = certify_path(scene, poses, mode="swept", mc_samples=1000)
     d = decode_scene_path(reduced, poses)
     write(f"   path by {who}: {len(poses) - 1} primitives, exact p_coll (swept) = "
           f"{r.exact_upper}\n")
-    write(f"   the path decodes to {d.assignment.dimacs() if d.ok and d.assignment else d.reason}"
-          "\n")
+    decoded = d.assignment.dimacs() if d.ok and d.assignment else f"nothing: {d.reason}"
+    write(f"   the path decodes to {decoded}\n")
     jsonio.write_text(out / "reduction-scene.json", jsonio.dumps_pretty(reduced.document()))
-    render_scene(reduced, out / "reduction-scene.png", poses=poses)
+    render_scene(reduced, out / "reduction-scene.png", poses=poses, title=f"{title}: {who}")
     write(f"   wrote {out / 'reduction-scene.json'}, {out / 'reduction-scene.png'}\n")
-    ok = d.ok and d.assignment is not None and d.assignment.values == (False, True)
+    ok = d.ok and d.assignment is not None and cnf.first_falsified(d.assignment.values) is None
     return 0 if ok and r.exact_upper is not None and r.exact_upper <= scene.p_max else 1
 
 
