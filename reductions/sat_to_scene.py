@@ -325,6 +325,10 @@ def scene_reduction(doc: Any) -> tuple[ReducedScene, Scene]:
         if not isinstance(c, list):
             raise InputError(f"/extra/reduction/clauses/{k}", "expected an array of literals")
         clauses.append(tuple(_literal(x, f"/extra/reduction/clauses/{k}", n) for x in c))
+    if len(scene.maps) != n or len(scene.static) < n + len(clauses):  # before rebuilding it
+        raise InputError("/extra/reduction", f"the scene is not the reduction of its recorded "
+                                             f"formula ({len(scene.maps)} maps for {n} variables, "
+                                             f"{len(scene.static)} static pieces)")
     reduced = reduce_cnf_to_scene(CNF(n, tuple(clauses)), name=scene.name)
     mine = scene_to_json(reduced.scene)
     theirs = scene_to_json(scene)

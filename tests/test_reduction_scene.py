@@ -161,3 +161,32 @@ def test_every_path_hits_each_wall() -> None:
         door_h = sum(1 for _ in s.doors) * 0.9
         wall_h = sum(p[2][1] - p[0][1] for p in pieces)
         assert np.isclose(wall_h + door_h, y1 - y0)
+
+
+def test_command_line_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    cnf, scene, pic = tmp_path / "f.cnf", tmp_path / "s.json", tmp_path / "s.png"
+    cnf.write_text("p cnf 2 1\n1 2 0\n")
+    assert main(["reduce", str(cnf), "--scene", "-o", str(scene), "--render", str(pic)]) == 0
+    assert pic.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    plain = tmp_path / "plain.json"
+    doc = json.loads(scene.read_text())
+    del doc["extra"]
+    plain.write_text(json.dumps(doc))
+    model = tmp_path / "m.txt"
+    model.write_text("c a comment\ns SATISFIABLE\nv -1 2 0\n")
+    out = str(tmp_path / "o.json")
+    for argv in (["witness", str(plain), str(model), "-o", out],
+                 ["witness", str(scene), str(tmp_path / "none.txt"), "-o", out],
+                 ["witness", str(scene), str(cnf), "-o", out],
+                 ["witness", str(scene), str(model), "-o", str(scene)],
+                 ["decode", str(plain), str(scene)],
+                 ["decode", str(scene), str(cnf)]):
+        capsys.readouterr()
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "Traceback" not in err
+    assert json.loads(scene.read_text())["extra"]["reduction"]["variables"] == 2  # not overwritten
+    assert main(["witness", str(scene), str(model), "-o", str(tmp_path / "w.json")]) == 0
+    capsys.readouterr()
+    assert main(["decode", str(scene), str(tmp_path / "w.json")]) == 0
+    assert capsys.readouterr().out == "v -1 2 0\n"
