@@ -68,8 +68,8 @@ def main(argv: list[str] | None = None) -> int:
 
     sat, unsat = formulas(args.formulas, args.seed)
     combos = [(p, t) for p in ("rrt", "hybrid-astar") for t in ("sprt", "ztest", "designed")]
-    stats = {c: {"sat_runs": 0, "sat_ok": 0, "unsat_runs": 0, "unsat_err": 0, "bad_decode": 0,
-                 "time": []} for c in combos}
+    stats = {c: {"sat_runs": 0, "sat_ok": 0, "sat_err": 0, "unsat_runs": 0, "unsat_err": 0,
+                 "bad_decode": 0, "exhausted": 0, "time": []} for c in combos}
     calib: list[tuple[float, float, float, float, str]] = []  # exact, lower, upper, mc, kind
     t0 = time.time()
     jobs = [(cnf, verdict) for verdict, fs in (("sat", sat), ("unsat", unsat)) for cnf in fs]
@@ -93,6 +93,7 @@ def main(argv: list[str] | None = None) -> int:
                 st["time"].append(time.time() - t)
                 bar.update()
                 exact = None
+                st["exhausted"] += not res.solved and res.iterations < args.max_iterations
                 if res.solved and res.p_coll is not None:
                     exact = res.p_coll.exact_upper
                     calib.append((float(exact), res.p_coll.lower, res.p_coll.upper,
@@ -102,6 +103,7 @@ def main(argv: list[str] | None = None) -> int:
                     st["unsat_err"] += bool(res.solved)
                     continue
                 st["sat_runs"] += 1
+                st["sat_err"] += bool(res.solved and (exact is None or exact > scene.p_max))
                 if res.solved and exact is not None and exact <= scene.p_max:
                     d = decode_scene_path(reduced, res.poses)
                     with Solver(name="glucose4",
@@ -120,27 +122,50 @@ def main(argv: list[str] | None = None) -> int:
     print(f"Formulas: {len(sat)} satisfiable, {len(unsat)} unsatisfiable; variables "
           f"{min(s[0] for s in sizes)}-{max(s[0] for s in sizes)}, clauses "
           f"{min(s[1] for s in sizes)}-{max(s[1] for s in sizes)}.\n")
-    print("| planner | test | success on sat (runs) | planning errors on unsat (runs) | "
-          "bad decodes | median s per run |")
-    print("| --- | --- | --- | --- | --- | --- |")
+    print("| planner | test | success on sat | unsafe path returned, sat | planning errors on "
+          "unsat | bad decodes | search ended before the budget | median s per run |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for (p, t), st in stats.items():
-        print(f"| {p} | {t} | {st['sat_ok']}/{st['sat_runs']} | {st['unsat_err']}/"
-              f"{st['unsat_runs']} | {st['bad_decode']} | {statistics.median(st['time']):.2f} |")
+        runs = st["sat_runs"] + st["unsat_runs"]
+        print(f"| {p} | {t} | {st['sat_ok']}/{st['sat_runs']} | {st['sat_err']}/{st['sat_runs']} "
+              f"| {st['unsat_err']}/{st['unsat_runs']} | {st['bad_decode']} | "
+              f"{st['exhausted']}/{runs} | {statistics.median(st['time']):.2f} |")
+    _oc_table(sorted({c.num_vars for c in sat + unsat}))
     inside = sum(lo <= e <= hi for e, lo, hi, _, _ in calib)
     worst = max((abs(mc - e) for e, _, _, mc, _ in calib), default=0.0)
     print(f"\nCertified interval contains the exact risk: {inside}/{len(calib)} paths; largest "
           f"|Monte Carlo (2000 worlds) - exact|: {worst:.4f}.")
     if args.out:
-        _plot(calib, Path(args.out) / "ground_truth_continuous.png", today)
+        _plot(calib, stats, Path(args.out) / "ground_truth_continuous.png", today)
         print(f"\nPlot: {Path(args.out) / 'ground_truth_continuous.png'}")
     return 0
 
 
-def _plot(calib: list, path: Path, today: str) -> None:  # noqa: ANN001
+def _oc_table(sizes: list[int]) -> None:
+    """One test's exact probability of deciding "safe" at a witness's and a non-witness's risk."""
+    from muexact.sequential import decision_table
+    from muexact.sequential.oc import p_safe
+    from reductions.sat_to_scene import scene_probabilities
+
+    print("\nOne test of one path (exact operating characteristic, paper's settings for p_max):\n")
+    print("| variables | p_max | witness risk | P(safe) sprt / ztest / designed | non-witness "
+          "risk | P(safe) sprt / ztest / designed |")
+    print("| ---: | ---: | ---: | --- | ---: | --- |")
+    for n in sizes:
+        pr = scene_probabilities(n)
+        tables = [decision_table(t, pr.p_max) for t in ("sprt", "ztest", "designed")]
+        good = " / ".join(f"{p_safe(tb, float(pr.witness)):.3f}" for tb in tables)
+        bad = " / ".join(f"{p_safe(tb, float(pr.nonwitness)):.4f}" for tb in tables)
+        print(f"| {n} | {float(pr.p_max):.3f} | {float(pr.witness):.4f} | {good} | "
+              f"{float(pr.nonwitness):.4f} | {bad} |")
+
+
+def _plot(calib: list, stats: dict, path: Path, today: str) -> None:  # noqa: ANN001
+    """Left: certify's interval and Monte Carlo against the exact risk; right: success rates."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(5.5, 5.0))
-    ax = fig.add_subplot(1, 1, 1)
+    fig = Figure(figsize=(11.0, 4.6))
+    ax, bx = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     for kind, colour in (("witness", "tab:blue"), ("planned", "tab:red")):
         rows = [c for c in calib if c[4] == kind]
         if rows:
@@ -149,12 +174,26 @@ def _plot(calib: list, path: Path, today: str) -> None:  # noqa: ANN001
             ax.errorbar([r[0] for r in rows], [(r[1] + r[2]) / 2 for r in rows],
                         yerr=[[(r[2] - r[1]) / 2 for r in rows]] * 2, fmt="none",
                         color=colour, alpha=0.5, lw=2)
-    lim = [0, max([c[0] for c in calib] + [0.01]) * 1.15]
-    ax.plot(lim, lim, color="0.4", lw=1, ls="--", label="exact")
+    lo = min([c[0] for c in calib] + [0.2]) * 0.9
+    hi = max([c[0] for c in calib] + [0.3]) * 1.05
+    ax.plot([lo, hi], [lo, hi], color="0.4", lw=1, ls="--", label="exact")
     ax.set_xlabel("exact p_coll (Eqs. (1)-(2) on geometric hit sets)")
-    ax.set_ylabel("certify: interval (bars) and Monte Carlo (dots)")
-    ax.set_title(f"certify on reduced 3-SAT scenes ({today})", fontsize=9)
+    ax.set_ylabel("certify: interval (bars, exact here) and Monte Carlo (dots)")
+    ax.set_title("certify on reduced 3-SAT scenes", fontsize=9)
     ax.legend(fontsize=7)
+    names = [f"{p}\n{t}" for p, t in stats]
+    ok = [st["sat_ok"] / max(1, st["sat_runs"]) for st in stats.values()]
+    err = [st["unsat_err"] / max(1, st["unsat_runs"]) for st in stats.values()]
+    xs = range(len(names))
+    bx.bar([x - 0.2 for x in xs], ok, width=0.4, color="tab:green",
+           label="success rate, satisfiable")
+    bx.bar([x + 0.2 for x in xs], err, width=0.4, color="tab:red",
+           label="planning-error rate, unsatisfiable")
+    bx.set_xticks(list(xs), names, fontsize=7)
+    bx.set_ylim(0, 1)
+    bx.set_ylabel("fraction of runs")
+    bx.set_title(f"planners on reduced scenes ({today})", fontsize=9)
+    bx.legend(fontsize=7)
     fig.savefig(path, dpi=110, bbox_inches="tight")
 
 
