@@ -14,7 +14,7 @@ Interface (stable)::
     scene_probabilities(n) -> Probabilities                 # q, p_max, witness/nonwitness risk
     scene_witness(reduced, assignment) -> np.ndarray (k, 3) # primitive path, swept-safe
     scene_route(reduced, lanes) -> np.ndarray (k, 3)        # through door lanes[t] of strip t
-    scene_reduction(doc) -> ReducedScene                    # read back (and re-checked) from JSON
+    scene_reduction(doc) -> (ReducedScene, Scene)           # read back (re-checked) from JSON
     decode_scene_path(scene, record, poses) -> Decoding     # the model a safe path encodes
 """
 
