@@ -181,7 +181,8 @@ def _plot(calib: list, stats: dict, path: Path, today: str) -> None:  # noqa: AN
     ax.set_ylabel("certify: interval (bars, exact here) and Monte Carlo (dots)")
     ax.set_title("certify on reduced 3-SAT scenes", fontsize=9)
     ax.legend(fontsize=7)
-    names = [f"{p}\n{t}" for p, t in stats]
+    label = {"hybrid-astar": "Hybrid A*", "rrt": "RRT"}
+    names = [f"{label.get(p, p)}\n{t}" for p, t in stats]
     ok = [st["sat_ok"] / max(1, st["sat_runs"]) for st in stats.values()]
     err = [st["unsat_err"] / max(1, st["unsat_runs"]) for st in stats.values()]
     xs = range(len(names))
