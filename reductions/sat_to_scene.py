@@ -205,7 +205,8 @@ def reduce_cnf_to_scene(cnf: CNF, name: str | None = None) -> ReducedScene:
     lanes = tuple(LANE0 + t * geo.lane_step for t in range(k_lanes))
     height = lanes[-1] + 0.3 + TOP  # the footprint is 0.3 m wide at heading 0
     # room before a strip: one straight step of slack, k - 1 manoeuvres, clearance both sides
-    run_up = CLEAR + 0.48 + (k_lanes - 2) * geo.advance + geo.reach + CLEAR + 0.05
+    step = robot.forward_speed * robot.duration  # 0.48 m, one straight primitive
+    run_up = CLEAR + step + (k_lanes - 2) * geo.advance + geo.reach + CLEAR + 0.05
     n = cnf.num_vars
     strips: list[Strip] = []
     x = START_X + (k_lanes - 2) * geo.advance + geo.reach + CLEAR + 0.05
