@@ -1,5 +1,8 @@
 """Formal reductions with witness maps both ways (the 3-SAT to MUFPP-S reduction of the Appendix).
 
+``reductions.sat_to_grid`` (exported here) builds the grid instance; ``reductions.sat_to_scene``
+the continuous scene for the paper's robot (imported on its own: it loads the planning model).
+
 >>> from reductions import parse_dimacs, reduce_cnf, assignment_to_path, path_to_assignment
 >>> cnf = parse_dimacs("p cnf 3 2\\n1 -2 -3 0\\n-1 -2 3 0\\n")
 >>> prob = reduce_cnf(cnf)
