@@ -229,9 +229,11 @@ def fixed_hit_band(scene: Scene, poses: np.ndarray, ob: PreparedObstacle) -> tup
     ``lower <= upper``; they differ only when the footprint is within the band of touching.
     """
     rng = np.random.default_rng(0)  # a fixed obstacle's sample is its mean: nothing is drawn
-    lo = int(any(obstacle_hits(scene, poses, q, 1, rng) for q in _offset(ob, -BAND)))
     hi = int(any(obstacle_hits(scene, poses, q, 1, rng) for q in _offset(ob, BAND)))
-    return lo, max(lo, hi)
+    if not hi:  # clear of the grown obstacle: clear of the obstacle (the common case)
+        return 0, 0
+    lo = int(any(obstacle_hits(scene, poses, q, 1, rng) for q in _offset(ob, -BAND)))
+    return lo, 1
 
 
 def fixed_hits(scene: Scene, poses: np.ndarray) -> dict[tuple[int, int, int], tuple[int, int]]:
