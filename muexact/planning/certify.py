@@ -223,17 +223,21 @@ def _offset(ob: PreparedObstacle, distance: float) -> list[PreparedObstacle]:
                                          (0.0, 0.0, 0.0))) for g in parts]
 
 
-def fixed_hit_band(scene: Scene, poses: np.ndarray, ob: PreparedObstacle) -> tuple[int, int]:
+def fixed_hit_band(scene: Scene, poses: np.ndarray, ob: PreparedObstacle,
+                   hit: int | None = None) -> tuple[int, int]:
     """``(lower, upper)`` hit of a fixed obstacle: touches it shrunk / grown by :data:`BAND`.
 
-    ``lower <= upper``; they differ only when the footprint is within the band of touching.
+    ``hit`` is the plain kernel answer on the obstacle itself (computed when not given). A miss
+    is confirmed on the obstacle grown by the band, a hit on the obstacle shrunk by it; so
+    ``lower <= upper`` and they differ only when the footprint is within the band of touching
+    (rounding can move the plain answer only within it).
     """
     rng = np.random.default_rng(0)  # a fixed obstacle's sample is its mean: nothing is drawn
-    hi = int(any(obstacle_hits(scene, poses, q, 1, rng) for q in _offset(ob, BAND)))
-    if not hi:  # clear of the grown obstacle: clear of the obstacle (the common case)
-        return 0, 0
-    lo = int(any(obstacle_hits(scene, poses, q, 1, rng) for q in _offset(ob, -BAND)))
-    return lo, 1
+    if hit is None:
+        hit = obstacle_hits(scene, poses, ob, 1, rng)
+    if hit:
+        return int(any(obstacle_hits(scene, poses, q, 1, rng) for q in _offset(ob, -BAND))), 1
+    return 0, int(any(obstacle_hits(scene, poses, q, 1, rng) for q in _offset(ob, BAND)))
 
 
 def fixed_hits(scene: Scene, poses: np.ndarray) -> dict[tuple[int, int, int], tuple[int, int]]:
@@ -302,9 +306,9 @@ def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: floa
             bounds[(i, j, k)] = Interval(Fraction(lo), Fraction(hi))
         else:
             h = obstacle_hits(scene, pts, ob, 1, g_obst)  # (drawn as before: same streams)
-            lo_hit, hi_hit = fixed_hit_band(scene, pts, ob)
+            lo_hit, hi_hit = fixed_hit_band(scene, pts, ob, h)
             band += lo_hit != hi_hit
-            point[(i, j, k)] = Fraction(min(max(h, lo_hit), hi_hit))
+            point[(i, j, k)] = Fraction(h)
             bounds[(i, j, k)] = Interval(Fraction(lo_hit), Fraction(hi_hit))
     est_terms = []
     int_terms = []
