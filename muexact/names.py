@@ -10,6 +10,7 @@ __all__ = [
     "OBJECTIVES", "STATUSES", "METHODS", "BNB_SHAPES", "SAT_SOLVERS", "CERTIFICATE_CLAIMS",
     "SEQUENTIAL_TESTS", "BASELINE_TESTS", "PLAN_TESTS", "MODES", "ENGINES", "BUILTIN_PROBLEMS",
     "SPRT_OPTIONS", "ZTEST_OPTIONS", "DESIGNED_OPTIONS", "CONSERVATIVE", "REGIONS",
+    "GUARANTEES", "SWEEP_PLANNERS", "SWEEP_TESTS", "SWEEP_PRESETS", "EXECUTORS",
 ]
 
 #: what an exact grid solve asks for
@@ -47,3 +48,12 @@ DESIGNED_OPTIONS = ("half_width", "alpha", "max_samples", "step", "first_step", 
 #: the SPRT's conservative variants, the designed test's indifference-region placements
 CONSERVATIVE = ("I", "II")
 REGIONS = ("around", "below")
+
+#: what a plan promises about its returned path: nothing beyond the test, or a certified bound
+GUARANTEES = ("none", "certified")
+#: ``muexact bench table1``: the paper's planners, its tests and ours, the cell presets and the
+#: executors the plans run on
+SWEEP_PLANNERS = ("rrt", "hybrid-astar")
+SWEEP_TESTS = SEQUENTIAL_TESTS
+SWEEP_PRESETS = ("none", "paper")
+EXECUTORS = ("local", "dask")

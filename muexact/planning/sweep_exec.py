@@ -1,0 +1,200 @@
+"""Running a sweep's plans: in this process, on local worker processes, or on a Dask cluster.
+
+:func:`run_sweep` keeps a small window of plans in flight, appends each finished plan's row to
+``runs.csv`` at once (one writer: this process) and shows plans done, plans per second and the
+time left. Ctrl-C (inside :func:`muexact.interrupt.deferred`, as the command runs it) stops
+submitting, lets the plans in flight finish or drops them, and returns with ``interrupted`` set;
+the files hold whole rows only. Workers ignore SIGINT (the parent decides) and load the compiled
+kernels once each before their first plan (:func:`~muexact.planning.sweep.warm_up`).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from muexact import interrupt
+from muexact.errors import ParameterError
+from muexact.planning.sweep import PlanSpec, RunsFile, SweepSpec, prepare, run_plan, warm_up
+
+__all__ = ["SweepOutcome", "run_sweep"]
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    """What a call of :func:`run_sweep` did: plans there before, run now, still missing."""
+
+    before: int
+    ran: int
+    missing: int
+    wall_s: float
+    interrupted: bool
+
+
+def _worker_init(planners: tuple[str, ...], mode: str) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    warm_up(planners, mode)
+
+
+def _in_process(plans: list[PlanSpec], workers: int, spec: SweepSpec,
+                scheduler: str | None) -> Iterator[dict[str, str]]:
+    warm_up(spec.planners, spec.mode)
+    for p in plans:
+        if interrupt.requested():
+            return
+        row = run_plan(p)
+        if row is None:  # stopped by Ctrl-C inside the plan: not a finished plan
+            return
+        yield row
+
+
+def _local(plans: list[PlanSpec], workers: int, spec: SweepSpec,
+           scheduler: str | None) -> Iterator[dict[str, str]]:
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+
+    ctx = multiprocessing.get_context("spawn")  # no inherited threads or signal state
+    ex = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init,
+                             initargs=(spec.planners, spec.mode))
+    todo = iter(plans)
+    running: set[Future[dict[str, str] | None]] = set()
+    try:
+        while True:
+            while not interrupt.requested() and len(running) < 2 * workers:
+                nxt = next(todo, None)
+                if nxt is None:
+                    break
+                running.add(ex.submit(run_plan, nxt))
+            if not running:
+                return
+            finished, running = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
+            for f in finished:
+                row = f.result()
+                if row is not None:
+                    yield row
+            if interrupt.requested():
+                for f in running:
+                    f.cancel()
+                for f in running:  # let the plans already started finish: nothing lost
+                    if not f.cancelled():
+                        row = f.result()
+                        if row is not None:
+                            yield row
+                return
+    finally:
+        ex.shutdown(wait=True, cancel_futures=True)
+
+
+def _dask(plans: list[PlanSpec], workers: int, spec: SweepSpec,
+          scheduler: str | None) -> Iterator[dict[str, str]]:
+    try:
+        import logging
+
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise ParameterError("--executor", "dask needs dask.distributed (pip install "
+                                           "'muexact[sweep]')") from None
+    cluster = None
+    try:
+        if scheduler is None:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.ERROR)
+            client = Client(cluster)
+        else:
+            client = Client(scheduler, timeout="10s")
+    except (OSError, TimeoutError) as exc:
+        if cluster is not None:
+            cluster.close()
+        raise ParameterError("--scheduler", f"cannot reach {scheduler or 'a LocalCluster'}: "
+                                            f"{exc}") from None
+    try:
+        client.run(_worker_init, spec.planners, spec.mode)
+        window = 2 * max(1, len(client.scheduler_info()["workers"]))
+        todo = iter(plans)
+        first = [client.submit(run_plan, p, pure=False) for p in _take(todo, window)]
+        pending = as_completed(first)
+        for f in pending:
+            row = f.result()
+            if row is not None:
+                yield row
+            if interrupt.requested():
+                for g in first:
+                    g.cancel()
+                return
+            nxt = next(todo, None)
+            if nxt is not None:
+                g = client.submit(run_plan, nxt, pure=False)
+                first.append(g)
+                pending.add(g)
+            first = [g for g in first if not g.done()]
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _take(it: Iterator[PlanSpec], n: int) -> list[PlanSpec]:
+    out = []
+    for _ in range(n):
+        nxt = next(it, None)
+        if nxt is None:
+            break
+        out.append(nxt)
+    return out
+
+
+Runner = Callable[[list[PlanSpec], int, SweepSpec, "str | None"], Iterable[dict[str, str]]]
+_EXECUTORS: dict[str, Runner] = {"local": _local, "dask": _dask}
+
+
+def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], *, workers: int = 1,
+              executor: str = "local", scheduler: str | None = None,
+              progress: bool = True) -> SweepOutcome:
+    """Run what is missing of ``spec`` in folder ``out`` (see the module's docstring).
+
+    ``workers`` 1 with the local executor runs the plans in this process; more starts that many
+    worker processes. With ``executor="dask"`` the plans go to the cluster at ``scheduler`` (a
+    ``LocalCluster`` of ``workers`` processes when ``None``).
+    """
+    if executor not in _EXECUTORS:
+        raise ParameterError("--executor", f"unknown executor {executor!r}; choose from "
+                                           f"{', '.join(_EXECUTORS)}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ParameterError("--workers", f"must be a positive integer, got {workers!r}")
+    if scheduler is not None and executor != "dask":
+        raise ParameterError("--scheduler", "needs --executor dask")
+    runs, todo = prepare(spec, out)
+    before = len(runs.rows)
+    runner = _in_process if executor == "local" and workers == 1 else _EXECUTORS[executor]
+    t0 = time.perf_counter()
+    ran = 0
+    bar = _bar(len(todo), before, progress)
+    try:
+        if todo:
+            for row in runner(todo, workers, spec, scheduler):
+                runs.append(row)
+                ran += 1
+                bar.update(1)
+    finally:
+        runs.close()
+        bar.close()
+    return SweepOutcome(before=before, ran=ran, missing=len(todo) - ran,
+                        wall_s=time.perf_counter() - t0,
+                        interrupted=interrupt.requested() and ran < len(todo))
+
+
+def _bar(total: int, before: int, show: bool) -> Any:
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=f"Table I ({before} done before)" if before else "Table I",
+                unit="plan", disable=not show, smoothing=0.05)
+
+
+def runs_path(out: str | os.PathLike[str]) -> Path:
+    """Where a sweep folder keeps its per-plan rows."""
+    return Path(out) / "runs.csv"
