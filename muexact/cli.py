@@ -30,6 +30,7 @@ SUBCOMMANDS: dict[str, str] = {
     "oc": "oc",
     "plan": "plan",
     "certify": "certify",
+    "bench": "bench",
 }
 
 
