@@ -308,7 +308,7 @@ class RunsFile:
             if len(fields) != len(RUN_COLUMNS):
                 raise FormatError(str(self.path), f"line {line} has {len(fields)} fields, "
                                                   f"expected {len(RUN_COLUMNS)}")
-            self.rows.append(dict(zip(RUN_COLUMNS, fields)))
+            self.rows.append(dict(zip(RUN_COLUMNS, fields, strict=True)))
 
     def done(self) -> set[tuple[str, ...]]:
         """The keys of the plans already there."""
@@ -376,7 +376,10 @@ def _difference(have: Any, wanted: dict[str, Any]) -> str:
     a, b = have.get("arguments", {}), wanted["arguments"]
     for k in b:
         if a.get(k) != b[k]:
-            show = (lambda v: ",".join(map(str, v)) if isinstance(v, list) else str(v))
             flag = {"guarantees": "guarantee"}.get(k, k).replace("_", "-")
-            return f"--{flag} {show(a.get(k))} there, {show(b[k])} here"
+            return f"--{flag} {_show(a.get(k))} there, {_show(b[k])} here"
     return "another protocol"
+
+
+def _show(v: Any) -> str:
+    return ",".join(map(str, v)) if isinstance(v, list) else str(v)

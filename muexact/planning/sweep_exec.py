@@ -20,7 +20,7 @@ from typing import Any
 
 from muexact import interrupt
 from muexact.errors import ParameterError
-from muexact.planning.sweep import PlanSpec, RunsFile, SweepSpec, prepare, run_plan, warm_up
+from muexact.planning.sweep import PlanSpec, SweepSpec, prepare, run_plan, warm_up
 
 __all__ = ["SweepOutcome", "run_sweep"]
 

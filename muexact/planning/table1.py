@@ -144,7 +144,8 @@ def aggregate(runs: Iterable[dict[str, str]]) -> list[dict[str, Any]]:
         c["colour_certified"] = colour(c["p_coll_upper_mean"], c["p_coll_upper_std"], pm)
         a = paper.get((pm, problem, spelled[0], spelled[1]))
         for k in ("paper_solved_percent", "paper_p_coll_mean", "paper_p_coll_std",
-                  "paper_checks_1e6_mean", "paper_time_s_mean", "solved_z", "p_coll_z", "agrees", "speedup"):
+                  "paper_checks_1e6_mean", "paper_time_s_mean", "solved_z", "p_coll_z",
+                  "agrees", "speedup"):
             c[k] = None
         c["paper_colour"] = "-"
         if a is not None:
