@@ -18,8 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from muexact import interrupt
-from muexact.errors import ParameterError
+from muexact import errors, interrupt
+from muexact.errors import InputError, ParameterError
 from muexact.planning.sweep import PlanSpec, SweepSpec, prepare, run_plan, warm_up
 
 __all__ = ["SweepOutcome", "run_sweep"]
@@ -39,6 +39,22 @@ class SweepOutcome:
 def _worker_init(planners: tuple[str, ...], mode: str) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
     warm_up(planners, mode)
+
+
+def _task(spec: PlanSpec) -> dict[str, str] | None:
+    """:func:`run_plan` in a worker: our errors travel back as plain fields (their two-argument
+    constructors do not survive pickling) and are raised again by :func:`_row`."""
+    try:
+        return run_plan(spec)
+    except InputError as exc:
+        return {"__error__": type(exc).__name__, "where": exc.where, "problem": exc.problem}
+
+
+def _row(result: dict[str, str] | None) -> dict[str, str] | None:
+    if result is not None and "__error__" in result:
+        cls = getattr(errors, result["__error__"], InputError)
+        raise cls(result["where"], result["problem"])
+    return result
 
 
 def _in_process(plans: list[PlanSpec], workers: int, spec: SweepSpec,
@@ -69,12 +85,12 @@ def _local(plans: list[PlanSpec], workers: int, spec: SweepSpec,
                 nxt = next(todo, None)
                 if nxt is None:
                     break
-                running.add(ex.submit(run_plan, nxt))
+                running.add(ex.submit(_task, nxt))
             if not running:
                 return
             finished, running = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
             for f in finished:
-                row = f.result()
+                row = _row(f.result())
                 if row is not None:
                     yield row
             if interrupt.requested():
@@ -82,7 +98,7 @@ def _local(plans: list[PlanSpec], workers: int, spec: SweepSpec,
                     f.cancel()
                 for f in running:  # let the plans already started finish: nothing lost
                     if not f.cancelled():
-                        row = f.result()
+                        row = _row(f.result())
                         if row is not None:
                             yield row
                 return
@@ -116,10 +132,15 @@ def _dask(plans: list[PlanSpec], workers: int, spec: SweepSpec,
         client.run(_worker_init, spec.planners, spec.mode)
         window = 2 * max(1, len(client.scheduler_info()["workers"]))
         todo = iter(plans)
-        first = [client.submit(run_plan, p, pure=False) for p in _take(todo, window)]
+        first = [client.submit(_task, p, pure=False) for p in _take(todo, window)]
         pending = as_completed(first)
         for f in pending:
-            row = f.result()
+            try:
+                row = _row(f.result())
+            except Exception:
+                if interrupt.requested():  # Ctrl-C reached the workers too: they went away
+                    return
+                raise
             if row is not None:
                 yield row
             if interrupt.requested():
@@ -128,7 +149,7 @@ def _dask(plans: list[PlanSpec], workers: int, spec: SweepSpec,
                 return
             nxt = next(todo, None)
             if nxt is not None:
-                g = client.submit(run_plan, nxt, pure=False)
+                g = client.submit(_task, nxt, pure=False)
                 first.append(g)
                 pending.add(g)
             first = [g for g in first if not g.done()]
