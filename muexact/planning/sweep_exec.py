@@ -57,6 +57,18 @@ def _row(result: dict[str, str] | None) -> dict[str, str] | None:
     return result
 
 
+def _outcome(future: Any) -> dict[str, str] | None:
+    """A finished future's row; ``None`` when Ctrl-C broke it (a worker hit while starting)."""
+    try:
+        return _row(future.result())
+    except InputError:
+        raise
+    except Exception:
+        if interrupt.requested():
+            return None
+        raise
+
+
 def _in_process(plans: list[PlanSpec], workers: int, spec: SweepSpec,
                 scheduler: str | None) -> Iterator[dict[str, str]]:
     warm_up(spec.planners, spec.mode)
@@ -90,7 +102,7 @@ def _local(plans: list[PlanSpec], workers: int, spec: SweepSpec,
                 return
             finished, running = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
             for f in finished:
-                row = _row(f.result())
+                row = _outcome(f)
                 if row is not None:
                     yield row
             if interrupt.requested():
@@ -98,7 +110,7 @@ def _local(plans: list[PlanSpec], workers: int, spec: SweepSpec,
                     f.cancel()
                 for f in running:  # let the plans already started finish: nothing lost
                     if not f.cancelled():
-                        row = _row(f.result())
+                        row = _outcome(f)
                         if row is not None:
                             yield row
                 return
@@ -135,12 +147,7 @@ def _dask(plans: list[PlanSpec], workers: int, spec: SweepSpec,
         first = [client.submit(_task, p, pure=False) for p in _take(todo, window)]
         pending = as_completed(first)
         for f in pending:
-            try:
-                row = _row(f.result())
-            except Exception:
-                if interrupt.requested():  # Ctrl-C reached the workers too: they went away
-                    return
-                raise
+            row = _outcome(f)  # None also when Ctrl-C reached the workers and they went away
             if row is not None:
                 yield row
             if interrupt.requested():
