@@ -37,7 +37,10 @@ class SweepOutcome:
 
 
 def _worker_init(planners: tuple[str, ...], mode: str) -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    except ValueError:  # not the main thread (a Dask worker running it on another thread)
+        pass
     warm_up(planners, mode)
 
 
