@@ -25,7 +25,7 @@ import hashlib
 import inspect
 import io
 import os
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 from fractions import Fraction
 from functools import lru_cache
@@ -337,8 +337,8 @@ def _line(fields: Iterable[str]) -> str:
     return buf.getvalue()
 
 
-def prepare(spec: SweepSpec, out: str | os.PathLike[str],
-            check: Callable[[], None] | None = None) -> tuple[RunsFile, list[PlanSpec]]:
+def prepare(spec: SweepSpec,
+            out: str | os.PathLike[str]) -> tuple[RunsFile, list[PlanSpec]]:
     """Make ``out`` a sweep folder for ``spec`` (refusing one made with other arguments) and
     return its runs file with the plans still to run."""
     if "certified" in {g for *_, g in spec.cells()} and not has_guarantee():
@@ -359,8 +359,6 @@ def prepare(spec: SweepSpec, out: str | os.PathLike[str],
     elif runs.exists():
         raise InputError(str(folder), "has a runs.csv but no manifest.json; refusing to mix "
                                       "sweeps (use another --out)")
-    if check is not None:
-        check()
     folder.mkdir(parents=True, exist_ok=True)
     if not manifest.exists():
         jsonio.write_text(manifest, jsonio.dumps_pretty(wanted))
