@@ -73,7 +73,7 @@ def _outcome(future: Any) -> dict[str, str] | None:
 
 
 def _in_process(plans: list[PlanSpec], workers: int, spec: SweepSpec,
-                scheduler: str | None) -> Iterator[dict[str, str]]:
+                session: Any) -> Iterator[dict[str, str]]:
     warm_up(spec.planners, spec.mode)
     for p in plans:
         if interrupt.requested():
@@ -85,7 +85,7 @@ def _in_process(plans: list[PlanSpec], workers: int, spec: SweepSpec,
 
 
 def _local(plans: list[PlanSpec], workers: int, spec: SweepSpec,
-           scheduler: str | None) -> Iterator[dict[str, str]]:
+           session: Any) -> Iterator[dict[str, str]]:
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 
@@ -121,12 +121,12 @@ def _local(plans: list[PlanSpec], workers: int, spec: SweepSpec,
         ex.shutdown(wait=True, cancel_futures=True)
 
 
-def _dask(plans: list[PlanSpec], workers: int, spec: SweepSpec,
-          scheduler: str | None) -> Iterator[dict[str, str]]:
+def _connect(workers: int, scheduler: str | None) -> tuple[Any, Any]:
+    """A Dask client on ``scheduler`` (or on a new LocalCluster) and the cluster it owns."""
     try:
         import logging
 
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, LocalCluster
     except ImportError:
         raise ParameterError("--executor", "dask needs dask.distributed (pip install "
                                            "'muexact[sweep]')") from None
@@ -135,38 +135,39 @@ def _dask(plans: list[PlanSpec], workers: int, spec: SweepSpec,
         if scheduler is None:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=logging.ERROR)
-            client = Client(cluster)
-        else:
-            client = Client(scheduler, timeout="10s")
+            return Client(cluster), cluster
+        return Client(scheduler, timeout="10s"), None
     except (OSError, TimeoutError) as exc:
         if cluster is not None:
             cluster.close()
         raise ParameterError("--scheduler", f"cannot reach {scheduler or 'a LocalCluster'}: "
                                             f"{exc}") from None
-    try:
-        client.run(_worker_init, spec.planners, spec.mode)
-        window = 2 * max(1, len(client.scheduler_info()["workers"]))
-        todo = iter(plans)
-        first = [client.submit(_task, p, pure=False) for p in _take(todo, window)]
-        pending = as_completed(first)
-        for f in pending:
-            row = _outcome(f)  # None also when Ctrl-C reached the workers and they went away
-            if row is not None:
-                yield row
-            if interrupt.requested():
-                for g in first:
-                    g.cancel()
-                return
-            nxt = next(todo, None)
-            if nxt is not None:
-                g = client.submit(_task, nxt, pure=False)
-                first.append(g)
-                pending.add(g)
-            first = [g for g in first if not g.done()]
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+
+
+def _dask(plans: list[PlanSpec], workers: int, spec: SweepSpec,
+          session: Any) -> Iterator[dict[str, str]]:
+    from distributed import as_completed
+
+    client = session[0]
+    client.run(_worker_init, spec.planners, spec.mode)
+    window = 2 * max(1, len(client.scheduler_info()["workers"]))
+    todo = iter(plans)
+    first = [client.submit(_task, p, pure=False) for p in _take(todo, window)]
+    pending = as_completed(first)
+    for f in pending:
+        row = _outcome(f)  # None also when Ctrl-C reached the workers and they went away
+        if row is not None:
+            yield row
+        if interrupt.requested():
+            for g in first:
+                g.cancel()
+            return
+        nxt = next(todo, None)
+        if nxt is not None:
+            g = client.submit(_task, nxt, pure=False)
+            first.append(g)
+            pending.add(g)
+        first = [g for g in first if not g.done()]
 
 
 def _take(it: Iterator[PlanSpec], n: int) -> list[PlanSpec]:
@@ -179,7 +180,7 @@ def _take(it: Iterator[PlanSpec], n: int) -> list[PlanSpec]:
     return out
 
 
-Runner = Callable[[list[PlanSpec], int, SweepSpec, "str | None"], Iterable[dict[str, str]]]
+Runner = Callable[[list[PlanSpec], int, SweepSpec, Any], Iterable[dict[str, str]]]
 _EXECUTORS: dict[str, Runner] = {"local": _local, "dask": _dask}
 
 
@@ -199,21 +200,40 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], *, workers: int = 1,
         raise ParameterError("--workers", f"must be a positive integer, got {workers!r}")
     if scheduler is not None and executor != "dask":
         raise ParameterError("--scheduler", "needs --executor dask")
-    runs, todo = prepare(spec, out)
-    before = len(runs.rows)
-    runner = _in_process if executor == "local" and workers == 1 else _EXECUTORS[executor]
+    # a scheduler named by the user is reached before anything is written (a bad address is
+    # bad input); a LocalCluster is started only when there is something to run
+    if executor == "dask":
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise ParameterError("--executor", "dask needs dask.distributed (pip install "
+                                               "'muexact[sweep]')") from None
+    session = _connect(workers, scheduler) if executor == "dask" and scheduler else None
     t0 = time.perf_counter()
     ran = 0
-    bar = _bar(len(todo), before, progress)
+    bar = None
+    runs = None
     try:
+        runs, todo = prepare(spec, out)
+        before = len(runs.rows)
+        if executor == "dask" and session is None and todo:
+            session = _connect(workers, None)
+        runner = _in_process if executor == "local" and workers == 1 else _EXECUTORS[executor]
+        bar = _bar(len(todo), before, progress)
         if todo:
-            for row in runner(todo, workers, spec, scheduler):
+            for row in runner(todo, workers, spec, session):
                 runs.append(row)
                 ran += 1
                 bar.update(1)
     finally:
-        runs.close()
-        bar.close()
+        if runs is not None:
+            runs.close()
+        if bar is not None:
+            bar.close()
+        if session is not None:
+            session[0].close()
+            if session[1] is not None:
+                session[1].close()
     return SweepOutcome(before=before, ran=ran, missing=len(todo) - ran,
                         wall_s=time.perf_counter() - t0,
                         interrupted=interrupt.requested() and ran < len(todo))
