@@ -253,6 +253,10 @@ def test_aggregation_colours_and_blanks() -> None:
     assert su["paper_solved_percent"] == float(paper[("MG-SU", "RRT", "SPRT")]["solved_percent"])
     assert su["speedup"] == pytest.approx(float(paper[("MG-SU", "RRT", "SPRT")]["time_s_mean"])
                                           / 0.5)
+    designed = aggregate([{**_run("MG-SU", 1, "0.05", "0.06"), "test": "designed"}])[0]
+    assert designed["test"] == "DESIGNED" and designed["paper_solved_percent"] is None
+    assert designed["paper_sprt_solved_percent"] == float(
+        paper[("MG-SU", "RRT", "SPRT")]["solved_percent"])
     md = table_markdown(list(cells.values()))
     assert "nan" not in md and "| 0.1 | MG-HU | RRT | SPRT | none | 2 | 0 (" in md
     assert "- (" in md  # the empty cell beside the paper's value

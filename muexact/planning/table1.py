@@ -40,7 +40,8 @@ TABLE_COLUMNS = ANCHOR_COLUMNS[:4] + ("guarantee",) + ANCHOR_COLUMNS[4:] + (
     "instances", "solved", "certified_unsafe", "time_s_median", "cost_mean",
     "p_coll_upper_mean", "p_coll_upper_std", "colour", "colour_certified",
     "paper_solved_percent", "paper_p_coll_mean", "paper_p_coll_std", "paper_checks_1e6_mean",
-    "paper_time_s_mean", "paper_colour", "solved_z", "p_coll_z", "agrees", "speedup")
+    "paper_time_s_mean", "paper_colour", "solved_z", "p_coll_z", "agrees", "speedup",
+    "paper_sprt_solved_percent", "vs_paper_sprt_z")
 #: the two-sided 1 % point of the standard normal (|z| above it: outside sampling error)
 Z_1PCT = 2.5758293035489
 
@@ -143,6 +144,10 @@ def aggregate(runs: Iterable[dict[str, str]]) -> list[dict[str, Any]]:
         c["colour"] = colour(c["p_coll_mean"], c["p_coll_std"], pm)
         c["colour_certified"] = colour(c["p_coll_upper_mean"], c["p_coll_upper_std"], pm)
         a = paper.get((pm, problem, spelled[0], spelled[1]))
+        sprt = paper.get((pm, problem, spelled[0], "SPRT"))  # the share the designed test beats
+        c["paper_sprt_solved_percent"] = None if sprt is None else float(sprt["solved_percent"])
+        c["vs_paper_sprt_z"] = None if sprt is None else _two_proportions(
+            len(solved), len(rows), float(sprt["solved_percent"]) / 100, paper_n)
         for k in ("paper_solved_percent", "paper_p_coll_mean", "paper_p_coll_std",
                   "paper_checks_1e6_mean", "paper_time_s_mean", "solved_z", "p_coll_z",
                   "agrees", "speedup"):
@@ -203,8 +208,9 @@ RULE = ("Colours, the paper's rule: **green** when `p_coll` mean + std <= `p_max
         "`p_coll` (the paper's reference), `certified` to the certified upper bound (what the "
         "designed test with the guarantee promises). `-`: no solved plan in the cell. `z`: "
         "two-sample z-scores against the paper's 200 instances (solved share; mean `p_coll`), "
-        f"|z| <= {Z_1PCT:.3f} is within sampling error at the 1 % level (`ok`). Speed-up: the "
-        "paper's mean search time / ours.")
+        f"|z| <= {Z_1PCT:.3f} is within sampling error at the 1 % level (`ok`). The designed "
+        "test, which the paper has not, is set beside the paper's SPRT share in the same cell "
+        "(`SPRT 61, z +1.2`). Speed-up: the paper's mean search time / ours.")
 
 
 def table_markdown(cells: Sequence[dict[str, Any]], title: str = "Table I") -> str:
@@ -223,7 +229,7 @@ def table_markdown(cells: Sequence[dict[str, Any]], title: str = "Table I") -> s
         lines.append(
             f"| {c['p_max']} | {c['problem']} | {c['planner']} | {c['test']} | "
             f"{c['guarantee']} | {c['instances']} | {c['solved_percent']:.0f} "
-            f"({_num(c['paper_solved_percent'], '.0f')}) | "
+            f"({_paper_share(c)}) | "
             f"{_pm(c['p_coll_mean'], c['p_coll_std'])} ({paper_pc}) | "
             f"{c['colour']} ({c['paper_colour']}) | "
             f"{_pm(c['p_coll_upper_mean'], c['p_coll_upper_std'])} | {c['colour_certified']} | "
@@ -237,6 +243,15 @@ def table_markdown(cells: Sequence[dict[str, Any]], title: str = "Table I") -> s
               + (" (" + ", ".join(f"{c['problem']} {c['planner']} {c['test']} {c['p_max']}"
                                   for c in outside) + ")" if outside else "") + "."]
     return "\n".join(lines) + "\n"
+
+
+def _paper_share(c: dict[str, Any]) -> str:
+    """The paper's solved % of the cell; for the designed test, the paper's SPRT's."""
+    if c["paper_solved_percent"] is not None:
+        return f"{c['paper_solved_percent']:.0f}"
+    if c["paper_sprt_solved_percent"] is not None:
+        return f"SPRT {c['paper_sprt_solved_percent']:.0f}, z {c['vs_paper_sprt_z']:+.1f}"
+    return "-"
 
 
 def write_tables(out: str | os.PathLike[str],

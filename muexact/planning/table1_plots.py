@@ -49,7 +49,9 @@ def write_table1_plot(path: str | os.PathLike[str], cells: Sequence[dict[str, An
                                                 / c["instances"]))
         label = "DESIGNED (against the paper's SPRT)" if test == "DESIGNED" else test
         if xs:
-            ax1.errorbar(xs, ys, yerr=err, fmt=marker, color=col, label=label, ms=5,
+            below = [min(e, y) for e, y in zip(err, ys, strict=True)]  # clipped to [0, 100]
+            above = [min(e, 100 - y) for e, y in zip(err, ys, strict=True)]
+            ax1.errorbar(xs, ys, yerr=[below, above], fmt=marker, color=col, label=label, ms=5,
                          capsize=2, alpha=0.8)
         pts = [(c["paper_p_coll_mean"], c["p_coll_mean"], c["p_coll_std"]) for c in mine
                if c["paper_p_coll_mean"] is not None and c["p_coll_mean"] is not None]
