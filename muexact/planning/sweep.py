@@ -254,17 +254,20 @@ def run_plan(spec: PlanSpec) -> dict[str, str] | None:
         return None
     pc = r.p_coll
     pm = Fraction(spec.p_max)
-    if "guarantee" in kwargs:
-        safe = bool(getattr(r, "certified_safe", False))
-        unsafe = bool(getattr(r, "certified_unsafe", False))
-    else:  # exact comparisons of the certified interval's float ends with p_max
+    # the result's own verdicts where it has them (the guarantee issue), else exact comparisons
+    # of the certified interval's float ends with p_max
+    safe = getattr(r, "certified_safe", None)
+    unsafe = getattr(r, "certified_unsafe", None)
+    if safe is None:
         safe = pc is not None and Fraction(pc.upper) <= pm
+    if unsafe is None:
         unsafe = pc is not None and Fraction(pc.lower) > pm
     values = {
         "problem": spec.problem, "planner": spec.planner, "test": spec.test,
         "guarantee": spec.guarantee, "p_max": spec.p_max, "mode": spec.mode,
         "instance": spec.instance, "seed": spec.seed, "solved": r.solved,
-        "certified_safe": safe and r.solved, "certified_unsafe": unsafe and r.solved,
+        "certified_safe": bool(safe) and r.solved,
+        "certified_unsafe": bool(unsafe) and r.solved,
         "iterations": r.iterations, "checks": r.checks, "memo_misses": r.memo_misses,
         "tests": r.tests, "samples": r.samples, "nodes": r.nodes, "cost": r.cost,
         "p_coll_lower": None if pc is None else pc.lower,
