@@ -97,8 +97,11 @@ def _table1(args: argparse.Namespace) -> int:
 
         write_table1_plot(os.path.join(args.out, "table1.png"), cells)
     rate = outcome.ran / outcome.wall_s if outcome.wall_s > 0 and outcome.ran else 0.0
+    outside = sum(c["agrees"] == 0 for c in cells)
+    compared = sum(c["agrees"] is not None for c in cells)
     sys.stdout.write(
         f"table1: {outcome.ran} plans run now ({rate:.1f} plans/s over {outcome.wall_s:.1f} s "
         f"wall), {outcome.before} there before, {outcome.missing} missing; {len(cells)} cells "
-        f"in {os.path.join(args.out, 'table1.md')}\n")
+        f"in {os.path.join(args.out, 'table1.md')} ({outside} of {compared} outside the "
+        "paper's sampling error)\n")
     return 0
