@@ -22,7 +22,7 @@ from muexact import errors, interrupt
 from muexact.errors import InputError, ParameterError
 from muexact.planning.sweep import PlanSpec, SweepSpec, prepare, run_plan, warm_up
 
-__all__ = ["SweepOutcome", "run_sweep"]
+__all__ = ["SweepOutcome", "run_sweep", "runs_path"]
 
 
 @dataclass(frozen=True)
