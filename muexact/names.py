@@ -10,7 +10,8 @@ __all__ = [
     "OBJECTIVES", "STATUSES", "METHODS", "BNB_SHAPES", "SAT_SOLVERS", "CERTIFICATE_CLAIMS",
     "SEQUENTIAL_TESTS", "BASELINE_TESTS", "PLAN_TESTS", "MODES", "ENGINES", "BUILTIN_PROBLEMS",
     "SPRT_OPTIONS", "ZTEST_OPTIONS", "DESIGNED_OPTIONS", "CONSERVATIVE", "REGIONS",
-    "CERTIFICATE_FORMAT", "GUARANTEES",
+    "CERTIFICATE_FORMAT", "GUARANTEES", "SWEEP_PLANNERS", "SWEEP_TESTS", "SWEEP_PRESETS",
+    "EXECUTORS",
 ]
 
 #: what an exact grid solve asks for
@@ -54,3 +55,9 @@ REGIONS = ("around", "below")
 #: what a returned path promises: ``certified`` (its p_coll certified <= p_max on fresh samples,
 #: at the stated confidence, repeated certification counted) or ``none`` (the paper's protocol)
 GUARANTEES = ("certified", "none")
+#: ``muexact bench table1``: the paper's planners, its tests and ours, the cell presets and the
+#: executors the plans run on
+SWEEP_PLANNERS = ("rrt", "hybrid-astar")
+SWEEP_TESTS = SEQUENTIAL_TESTS
+SWEEP_PRESETS = ("none", "paper")
+EXECUTORS = ("local", "dask")
