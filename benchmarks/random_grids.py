@@ -20,24 +20,15 @@ import numpy as np
 from muexact.exact.grid import GridObstacle, GridProblem
 from muexact.exact.gridio import dump_grid
 from muexact.model import Map, Scenario
+from muexact.oracle.generate import blob
 
 SIDE = 64
-MOVES = ((1, 0), (-1, 0), (0, 1), (0, -1))
 
 
 def _blob(rng: np.random.Generator, size: int) -> frozenset[tuple[int, int]]:
     """A random 4-connected set of ``size`` cells grown from a uniform seed cell."""
     x, y = (int(v) for v in rng.integers(0, SIDE, size=2))
-    cells = [(x, y)]
-    seen = {(x, y)}
-    while len(cells) < size:
-        cx, cy = cells[int(rng.integers(len(cells)))]
-        dx, dy = MOVES[int(rng.integers(4))]
-        c = (cx + dx, cy + dy)
-        if 0 <= c[0] < SIDE and 0 <= c[1] < SIDE and c not in seen:
-            seen.add(c)
-            cells.append(c)
-    return frozenset(cells)
+    return blob(rng, size, (x, y), (SIDE, SIDE))
 
 
 def random_grid(seed: int) -> GridProblem:

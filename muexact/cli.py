@@ -30,6 +30,8 @@ SUBCOMMANDS: dict[str, str] = {
     "oc": "oc",
     "plan": "plan",
     "certify": "certify",
+    "suite": "suite",
+    "oracle": "oracle",
 }
 
 

@@ -10,6 +10,7 @@ __all__ = [
     "OBJECTIVES", "STATUSES", "METHODS", "BNB_SHAPES", "SAT_SOLVERS", "CERTIFICATE_CLAIMS",
     "SEQUENTIAL_TESTS", "BASELINE_TESTS", "PLAN_TESTS", "MODES", "ENGINES", "BUILTIN_PROBLEMS",
     "SPRT_OPTIONS", "ZTEST_OPTIONS", "DESIGNED_OPTIONS", "CONSERVATIVE", "REGIONS",
+    "SUITE_KINDS", "RUN_OUTCOMES", "VERDICTS",
 ]
 
 #: what an exact grid solve asks for
@@ -47,3 +48,10 @@ DESIGNED_OPTIONS = ("half_width", "alpha", "max_samples", "step", "first_step", 
 #: the SPRT's conservative variants, the designed test's indifference-region placements
 CONSERVATIVE = ("I", "II")
 REGIONS = ("around", "below")
+
+#: the instance kinds of ``muexact suite`` (random grids, reduced random 3-SAT formulas)
+SUITE_KINDS = ("random", "reduced")
+#: what one planner run of ``muexact oracle`` ends in
+RUN_OUTCOMES = ("path", "none", "infeasible", "failed")
+#: the oracle's verdicts
+VERDICTS = ("pass", "fail")

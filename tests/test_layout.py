@@ -78,14 +78,16 @@ def test_no_import_cycles_between_files() -> None:
 #: what each layer may not import (the layers above it)
 FORBIDDEN = {
     "muexact.exact": ("muexact.sequential", "muexact.planning", "muexact.commands",
-                      "muexact.cli", "muexact.pyro_model", "reductions"),
+                      "muexact.cli", "muexact.pyro_model", "reductions", "muexact.oracle"),
     "muexact.sequential": ("muexact.planning", "muexact.commands", "muexact.cli",
-                           "muexact.exact", "reductions"),
+                           "muexact.exact", "reductions", "muexact.oracle"),
     # a reduction builds on the models it reduces to (grids; scenes and primitives), never on
     # the samplers or the command line
     "reductions": ("muexact.sequential", "muexact.commands", "muexact.cli",
-                   "muexact.planning.checker", "muexact.planning.planner_api"),
-    "muexact.planning": ("muexact.commands", "muexact.cli", "reductions"),
+                   "muexact.planning.checker", "muexact.planning.planner_api", "muexact.oracle"),
+    "muexact.planning": ("muexact.commands", "muexact.cli", "reductions", "muexact.oracle"),
+    # the oracle sits on top of the library (nothing above imports it), under the command line
+    "muexact.oracle": ("muexact.commands", "muexact.cli"),
 }
 
 
@@ -102,7 +104,7 @@ def test_layers_import_downwards_only() -> None:
 def test_top_level_reads_as_the_architecture() -> None:
     subpackages = {p.name for p in (ROOT / "muexact").iterdir()
                    if p.is_dir() and (p / "__init__.py").exists()}
-    assert subpackages == {"exact", "sequential", "planning", "commands", "schemas"}
+    assert subpackages == {"exact", "sequential", "planning", "commands", "schemas", "oracle"}
 
 
 def test_no_file_over_500_lines() -> None:

@@ -1,0 +1,1 @@
+"""The oracle: check planners and sequential tests against exact ground truth (docs/oracle.md)."""

@@ -1,0 +1,262 @@
+"""Certified instance suites: seeded grids with their exact answers (``muexact suite``).
+
+An instance's answers are ``feasible``, ``min_cost`` (moves of the cheapest path with ``p_coll <=
+p_max``) and ``min_risk`` (the least ``p_coll`` of any legal path), from ``muexact.exact.solvers``;
+with ``certify`` the two solutions that prove them (min-cost, min-risk) carry certificates and are
+checked with ``muexact.exact.check`` before they are kept. See docs/oracle.md for the budget rule.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from muexact import jsonio
+from muexact.errors import FormatError, InputError, ParameterError
+from muexact.exact.check import check_solution
+from muexact.exact.grid import GridProblem
+from muexact.exact.gridio import dump_grid, load_grid
+from muexact.exact.solution import Solution
+from muexact.exact.solvers import solve
+from muexact.names import SUITE_KINDS
+from muexact.oracle.generate import random_cnf, random_grid
+from muexact.rationals import fraction_to_str
+from reductions import reduce_cnf
+
+FORMAT = "muexact-suite/1"
+#: the answers file inside a suite folder
+ANSWERS = "answers.json"
+#: budgets are hundredths when the rule of :func:`budget_for` picks them
+STEP = Fraction(1, 100)
+#: draws of one instance before the generator gives up on its target (never reached in practice)
+MAX_ATTEMPTS = 200
+
+
+@dataclass(frozen=True)
+class Answers:
+    """The exact answers of one instance at its ``p_max``."""
+
+    feasible: bool
+    min_cost: int | None
+    min_risk: Fraction | None
+
+
+@dataclass(frozen=True)
+class SuiteInstance:
+    """One instance of a suite: its problem, kind, answers and (when certified) proofs."""
+
+    name: str
+    kind: str
+    problem: GridProblem
+    answers: Answers
+    solutions: dict[str, Solution] = field(default_factory=dict, compare=False, repr=False)
+
+
+def exact_answers(problem: GridProblem, *, certify: bool = False,
+                  check: bool = False) -> tuple[Answers, dict[str, Solution]]:
+    """Solve ``problem`` for min-cost and min-risk; the answers and the two solutions.
+
+    ``certify`` asks for certificates; ``check`` re-verifies both solutions with the independent
+    checker and raises ``AssertionError`` if one does not pass (a solver bug, never bad input).
+    """
+    sols = {obj: solve(problem, obj, "auto", certify=certify) for obj in ("min-cost", "min-risk")}
+    for obj, sol in sols.items():
+        if sol.status == "unknown":
+            raise AssertionError(f"the exact {obj} solve stopped: {sol.stats.get('stopped')}")
+        if check:
+            rep = check_solution(problem, sol)
+            if not rep.valid:
+                bad = [c.claim for c in rep.claims if not c.holds]
+                raise AssertionError(f"the {obj} solution does not check: {bad}")
+    mc, mr = sols["min-cost"], sols["min-risk"]
+    ans = Answers(
+        feasible=mc.status == "feasible",
+        min_cost=mc.cost if mc.status == "feasible" else None,
+        min_risk=mr.p_coll if mr.status == "feasible" else None,
+    )
+    return ans, sols
+
+
+def budget_for(min_risk: Fraction | None, feasible: bool) -> Fraction | None:
+    """The budget rule: the hundredth just at or above ``min_risk`` (at least 1/100) for a
+    feasible target, the hundredth just below it (or half of it, under 1/100) for an infeasible
+    one; None when the target cannot be met strictly inside (0, 1)."""
+    if min_risk is None:
+        return None
+    if feasible:
+        p = max(STEP, Fraction(-((-min_risk * 100) // 1), 100))
+        return p if p < 1 else None
+    if min_risk == 0:
+        return None
+    p = Fraction(-((-min_risk * 100) // 1) - 1, 100)
+    return p if p > 0 else min_risk / 2
+
+
+def _rng(seed: int, index: int, attempt: int) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence([seed, index, attempt]))
+
+
+def make_instance(index: int, kind: str, *, seed: int = 0, max_side: int = 8,
+                  max_scenarios: int = 12, p_max: Fraction | None = None,
+                  certify: bool = False, check: bool = False,
+                  target: bool | None = None) -> SuiteInstance:
+    """Instance ``index`` of the suite of ``seed`` (a pure function of its arguments).
+
+    Without ``p_max`` the instance aims at ``target`` (True: feasible; default: even ``index``);
+    an attempt that cannot meet it is redrawn from the next sub-seed ``(seed, index, attempt)``.
+    """
+    if kind not in SUITE_KINDS:
+        raise ParameterError("kinds", f"unknown kind {kind!r}; choose from "
+                                      f"{', '.join(SUITE_KINDS)}")
+    want = index % 2 == 0 if target is None else target
+    for attempt in range(MAX_ATTEMPTS):
+        rng = _rng(seed, index, attempt)
+        if kind == "random":
+            prob = random_grid(rng, max_side, max_scenarios)
+            ans, _ = exact_answers(prob)  # uncertified: only to place the budget
+            budget = p_max if p_max is not None else budget_for(ans.min_risk, want)
+            if budget is None or ans.min_risk is None:
+                continue
+        else:
+            nv = 3 + index % 3
+            if 2 * nv > max_scenarios:
+                nv = max(1, max_scenarios // 2)
+            prob = reduce_cnf(random_cnf(rng, nv))
+            budget = p_max
+            if budget is None:
+                ans, _ = exact_answers(prob)
+                if ans.feasible != want:
+                    continue
+        name = f"{index:04d}-{kind}"
+        extra = dict(prob.extra)
+        extra["name"] = f"muexact suite seed {seed}, instance {index} ({kind}, attempt {attempt})"
+        prob = dataclasses.replace(prob, p_max=prob.p_max if budget is None else budget,
+                                   extra=extra)
+        ans, sols = exact_answers(prob, certify=certify, check=check)
+        return SuiteInstance(name, kind, prob, ans, sols)
+    raise AssertionError(f"instance {index} ({kind}): no draw met its target")  # pragma: no cover
+
+
+def generate(count: int, *, seed: int = 0, kinds: Sequence[str] = SUITE_KINDS,
+             max_side: int = 8, max_scenarios: int = 12, p_max: Fraction | None = None,
+             certify: bool = False, check: bool = False,
+             progress: Callable[[], None] | None = None) -> list[SuiteInstance]:
+    """``count`` instances; instance ``k`` has kind ``kinds[k % len(kinds)]`` and aims at feasible
+    when ``k // len(kinds)`` is even, infeasible when odd (so each kind gets both halves)."""
+    check_settings(count, seed, kinds, max_side, max_scenarios, p_max)
+    out = []
+    for k in range(count):
+        out.append(make_instance(k, kinds[k % len(kinds)], seed=seed, max_side=max_side,
+                                 max_scenarios=max_scenarios, p_max=p_max, certify=certify,
+                                 check=check, target=(k // len(kinds)) % 2 == 0))
+        if progress is not None:
+            progress()
+    return out
+
+
+def check_settings(count: int, seed: int, kinds: Sequence[str], max_side: int,
+                    max_scenarios: int, p_max: Fraction | None) -> None:
+    if count < 1:
+        raise ParameterError("--count", f"must be at least 1, got {count}")
+    if seed < 0:
+        raise ParameterError("--seed", f"must be a non-negative integer, got {seed}")
+    if not kinds:
+        raise ParameterError("--kinds", "name at least one kind")
+    for k in kinds:
+        if k not in SUITE_KINDS:
+            raise ParameterError("--kinds", f"unknown kind {k!r}; choose from "
+                                            f"{', '.join(SUITE_KINDS)}")
+    if max_side < 3:
+        raise ParameterError("--max-side", f"must be at least 3, got {max_side}")
+    if max_scenarios < 2:
+        raise ParameterError("--max-scenarios", f"must be at least 2, got {max_scenarios}")
+    if p_max is not None and not 0 <= p_max <= 1:
+        raise ParameterError("--p-max", f"must lie in [0, 1], got {fraction_to_str(p_max)}")
+
+
+def _frac(x: Fraction | None) -> str | None:
+    return None if x is None else fraction_to_str(x)
+
+
+def entry(inst: SuiteInstance) -> dict[str, Any]:
+    """The ``answers.json`` entry of an instance (see docs/oracle.md)."""
+    return {
+        "name": inst.name,
+        "file": f"{inst.name}.json",
+        "kind": inst.kind,
+        "p_max": fraction_to_str(inst.problem.p_max),
+        "feasible": inst.answers.feasible,
+        "min_cost": inst.answers.min_cost,
+        "min_risk": _frac(inst.answers.min_risk),
+        "solutions": {obj: f"{inst.name}.{obj}.json" for obj in sorted(inst.solutions)},
+    }
+
+
+def prepare_folder(out: str | os.PathLike[str], force: bool) -> Path:
+    """Refuse an existing non-empty folder unless ``force``; create a missing one."""
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise InputError(str(out), "exists and is not a folder")
+    if path.is_dir() and any(path.iterdir()) and not force:
+        raise InputError(str(out), "the folder is not empty (use --force to write into it)")
+    if not path.parent.is_dir():
+        raise InputError(str(out), f"parent folder {path.parent} does not exist")
+    path.mkdir(exist_ok=True)
+    return path
+
+
+def write_instance(folder: Path, inst: SuiteInstance) -> None:
+    """Write an instance file and its solution files into ``folder``."""
+    dump_grid(inst.problem, folder / f"{inst.name}.json")
+    for obj, sol in inst.solutions.items():
+        jsonio.write_text(folder / f"{inst.name}.{obj}.json",
+                          jsonio.dumps(sol.to_json()))
+
+
+def answers_document(instances: Sequence[SuiteInstance],
+                     generator: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The ``muexact-suite/1`` document."""
+    doc: dict[str, Any] = {"format": FORMAT}
+    if generator is not None:
+        doc["generator"] = generator
+    doc["instances"] = [entry(i) for i in instances]
+    return doc
+
+
+def load_suite(folder: str | os.PathLike[str]) -> list[SuiteInstance]:
+    """Read a suite folder: every instance with the answers ``answers.json`` states."""
+    root = Path(folder)
+    if not root.is_dir():
+        raise InputError(str(folder), "is not a folder")
+    doc = jsonio.read_json(root / ANSWERS)
+    where = str(root / ANSWERS)
+    obj = jsonio.expect_object(doc, where)
+    if obj.get("format") != FORMAT:
+        raise FormatError(f"{where}: /format", f"expected \"{FORMAT}\", got "
+                                               f"{jsonio.show(obj.get('format'))}")
+    out = []
+    for k, e in enumerate(jsonio.expect_array(obj.get("instances"), f"{where}: /instances")):
+        at = f"{where}: /instances/{k}"
+        e = jsonio.expect_object(e, at)
+        for key in ("file", "feasible", "min_cost", "min_risk"):
+            if key not in e:
+                raise InputError(f"{at}/{key}", "missing required field")
+        file = e["file"]
+        if not isinstance(file, str) or Path(file).is_absolute() or ".." in Path(file).parts:
+            raise InputError(f"{at}/file", "must be a path inside the suite folder")
+        if not isinstance(e["feasible"], bool):
+            raise InputError(f"{at}/feasible", "must be true or false")
+        mc = None if e["min_cost"] is None else jsonio.integer(e["min_cost"], f"{at}/min_cost")
+        mr = None if e["min_risk"] is None else jsonio.probability(e["min_risk"], f"{at}/min_risk")
+        prob = load_grid(root / file)
+        name = e.get("name") if isinstance(e.get("name"), str) else Path(file).stem
+        kind = e.get("kind") if isinstance(e.get("kind"), str) else "unknown"
+        out.append(SuiteInstance(name, kind, prob, Answers(e["feasible"], mc, mr)))
+    return out
