@@ -1,0 +1,79 @@
+"""``muexact oracle``: check a planner (a Python function or any program) against exact answers."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+HELP = ("check a planner against exact ground truth: legal paths, risk budget kept, misses "
+        "(exit 0 pass, 1 fail, 2 bad input)")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    who = p.add_mutually_exclusive_group(required=True)
+    who.add_argument("--planner", metavar="MODULE:FUNC",
+                     help="a function plan(problem, p_max, seed) -> path or None "
+                          "(MODULE or FILE.py, a colon, the function name)")
+    who.add_argument("--command", metavar="CMD",
+                     help="a shell command line; {instance} {p_max} {seed} {solution} are "
+                          "replaced; it writes a solution document to {solution}")
+    on = p.add_mutually_exclusive_group(required=True)
+    on.add_argument("--suite", metavar="DIR", help="a folder written by muexact suite")
+    on.add_argument("--generate", type=int, metavar="N",
+                    help="generate N instances (as muexact suite --count N --seed S would)")
+    p.add_argument("--seed", type=int, default=0, metavar="S",
+                   help="seed of the runs (and of --generate) (default 0)")
+    p.add_argument("--runs", type=int, default=4, metavar="K", help="runs per instance (default 4)")
+    p.add_argument("--max-violation-rate", default="0", metavar="R",
+                   help="the planner's declared tolerance of paths over p_max (default 0)")
+    p.add_argument("--min-success-rate", default=None, metavar="S",
+                   help="judge misses: fail when the success rate is credibly below S")
+    p.add_argument("--confidence", default="0.99", metavar="C",
+                   help="one-sided confidence of the Clopper-Pearson bounds (default 0.99)")
+    p.add_argument("--timeout", type=float, default=60.0, metavar="SECONDS",
+                   help="time limit of one --command run (default 60)")
+    p.add_argument("--workers", type=int, default=1, metavar="W",
+                   help="planner runs in parallel processes (default 1)")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument("-o", "--output", metavar="REPORT.json", help="write the report to this file")
+
+
+def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from muexact import jsonio
+    from muexact.errors import ParameterError
+    from muexact.oracle import check, runner, stats, suite
+
+    tol = stats.check_rate(args.max_violation_rate, "--max-violation-rate")
+    need = None if args.min_success_rate is None else stats.check_rate(args.min_success_rate,
+                                                                       "--min-success-rate")
+    conf = stats.check_confidence(args.confidence, "--confidence")
+    for flag, v in (("--runs", args.runs), ("--workers", args.workers)):
+        if v < 1:
+            raise ParameterError(flag, f"must be at least 1, got {v}")
+    if args.seed < 0:
+        raise ParameterError("--seed", f"must be a non-negative integer, got {args.seed}")
+    if args.output:
+        jsonio.check_output(args.output)
+    if args.command is not None:
+        plan: object = runner.CommandPlanner(args.command, args.timeout)
+    else:
+        runner.load_planner(args.planner)  # bad input is found before any work
+        plan = args.planner
+    if args.suite is not None:
+        instances = suite.load_suite(args.suite)
+    else:
+        if args.generate < 1:
+            raise ParameterError("--generate", f"must be at least 1, got {args.generate}")
+        with tqdm(total=args.generate, desc="instances", disable=None) as bar:
+            instances = suite.generate(args.generate, seed=args.seed, progress=bar.update)
+    with tqdm(total=len(instances) * args.runs, desc="runs", disable=None) as bar:
+        report = check.check_planner(plan, instances, runs=args.runs, max_violation_rate=tol,
+                                     min_success_rate=need, confidence=conf, seed=args.seed,
+                                     workers=args.workers, progress=bar.update)
+    text = jsonio.dumps_pretty(report.to_json())
+    if args.output:
+        jsonio.write_text(args.output, text)
+    sys.stdout.write(text if args.json else report.summary() + "\n")
+    return 0 if report.passed else 1

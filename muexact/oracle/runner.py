@@ -1,0 +1,179 @@
+"""Calling a planner under test: a Python function or any program, one run at a time.
+
+A run ends in one of :data:`muexact.names.RUN_OUTCOMES`: ``path`` (a returned path, legal or
+not), ``none`` (no path found), ``infeasible`` (a claim that no path exists) or ``failed`` (an
+exception, a crash, a time-out, an unreadable solution; the reason is kept). A planner's fault is
+never the oracle's crash.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import os
+import shlex
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+from muexact.errors import InputError, MuexactError, ParameterError
+from muexact.exact.grid import GridProblem
+from muexact.exact.gridio import dump_grid
+from muexact.exact.solution import Solution, load_solution
+from muexact.rationals import fraction_to_str
+
+#: the planner function's signature: ``plan(problem, p_max, seed) -> path or None``
+PlanFunction = Callable[[GridProblem, Fraction, int], Any]
+#: default seconds of one command run
+DEFAULT_TIMEOUT = 60.0
+#: the placeholders of a ``--command`` template
+PLACEHOLDERS = ("instance", "p_max", "seed", "solution")
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """What one planner run returned: ``outcome``, the path (as given), a reason, seconds."""
+
+    outcome: str
+    path: Any = None
+    reason: str | None = None
+    seconds: float = 0.0
+
+
+def _of_value(value: Any) -> tuple[str, Any, str | None]:
+    """Classify a planner function's return value."""
+    if value is None:
+        return "none", None, None
+    if isinstance(value, Solution):
+        if value.status == "infeasible":
+            return "infeasible", None, None
+        if value.status == "feasible":
+            if value.path is None:
+                return "failed", None, "a feasible solution without a path"
+            return "path", [list(a) for a in value.path], None
+        return "none", None, None
+    return "path", value, None
+
+
+def call_function(plan: PlanFunction, problem: GridProblem, p_max: Fraction,
+                  seed: int) -> RunOutcome:
+    """Run ``plan(problem, p_max, seed)``; an exception is a failed run with its message."""
+    t0 = time.perf_counter()
+    try:
+        value = plan(problem, p_max, seed)
+    except Exception as exc:  # noqa: BLE001 - any fault of the planner is reported, not raised
+        return RunOutcome("failed", None, f"raised {type(exc).__name__}: {exc}",
+                          time.perf_counter() - t0)
+    outcome, path, reason = _of_value(value)
+    return RunOutcome(outcome, path, reason, time.perf_counter() - t0)
+
+
+def load_planner(spec: str) -> PlanFunction:
+    """``MODULE:FUNC`` or ``FILE.py:FUNC`` -> the function (InputError naming ``--planner``)."""
+    if not isinstance(spec, str) or ":" not in spec:
+        raise InputError("--planner", f"expected MODULE:FUNC or FILE.py:FUNC, got {spec!r}")
+    target, _, func = spec.rpartition(":")
+    if not target or not func.isidentifier():
+        raise InputError("--planner", f"expected MODULE:FUNC or FILE.py:FUNC, got {spec!r}")
+    try:
+        if target.endswith(".py") or os.sep in target:
+            path = Path(target)
+            if not path.is_file():
+                raise InputError("--planner", f"{target}: no such file")
+            name = f"muexact_planner_{abs(hash(str(path.resolve())))}"
+            module = sys.modules.get(name)
+            if module is None:
+                loader_spec = importlib.util.spec_from_file_location(name, path)
+                if loader_spec is None or loader_spec.loader is None:
+                    raise InputError("--planner", f"{target}: cannot be loaded as Python")
+                module = importlib.util.module_from_spec(loader_spec)
+                sys.modules[name] = module
+                loader_spec.loader.exec_module(module)
+        else:
+            module = importlib.import_module(target)
+    except MuexactError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - the user's module failed to import: bad input
+        raise InputError("--planner", f"cannot import {target}: {type(exc).__name__}: {exc}") \
+            from None
+    fn = getattr(module, func, None)
+    if not callable(fn):
+        raise InputError("--planner", f"{target} has no function {func}")
+    return fn  # type: ignore[no-any-return]
+
+
+@dataclass(frozen=True)
+class CommandPlanner:
+    """A planner that is a program: ``template`` is a shell command line with ``{instance}``,
+    ``{p_max}``, ``{seed}`` and ``{solution}`` replaced (shell-quoted) per run."""
+
+    template: str
+    timeout: float = DEFAULT_TIMEOUT
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.template, str) or not self.template.strip():
+            raise ParameterError("--command", "the command line is empty")
+        try:
+            self.template.format(**{k: "" for k in PLACEHOLDERS})
+        except (KeyError, IndexError, ValueError) as exc:
+            raise ParameterError("--command", f"bad placeholder {exc}; use "
+                                 + ", ".join("{" + k + "}" for k in PLACEHOLDERS)) from None
+        if not self.timeout > 0:
+            raise ParameterError("--timeout", f"must be positive seconds, got {self.timeout}")
+
+    def run(self, problem: GridProblem, p_max: Fraction, seed: int) -> RunOutcome:
+        """One run in a fresh temporary folder (removed afterwards)."""
+        with tempfile.TemporaryDirectory(prefix="muexact-oracle-") as tmp:
+            inst = Path(tmp) / "instance.json"
+            sol = Path(tmp) / "solution.json"
+            dump_grid(problem, inst)
+            cmd = self.template.format(instance=shlex.quote(str(inst)),
+                                       p_max=shlex.quote(fraction_to_str(p_max)),
+                                       seed=str(int(seed)), solution=shlex.quote(str(sol)))
+            t0 = time.perf_counter()
+            proc = subprocess.Popen(cmd, shell=True, cwd=tmp, stdout=subprocess.DEVNULL,
+                                    stderr=subprocess.PIPE, start_new_session=True)
+            try:
+                _, err = proc.communicate(timeout=self.timeout)
+            except subprocess.TimeoutExpired:
+                _kill(proc)
+                return RunOutcome("failed", None, f"timed out after {self.timeout:g} s",
+                                  time.perf_counter() - t0)
+            seconds = time.perf_counter() - t0
+            if proc.returncode != 0:
+                tail = err.decode("utf-8", "replace").strip().splitlines()
+                why = f": {tail[-1][:200]}" if tail else ""
+                return RunOutcome("failed", None, f"exit code {proc.returncode}{why}", seconds)
+            try:
+                solution = load_solution(sol)
+            except (MuexactError, OSError) as exc:
+                return RunOutcome("failed", None, f"unreadable solution: {exc}", seconds)
+            outcome, path, reason = _of_value(solution)
+            return RunOutcome(outcome, path, reason, seconds)
+
+
+def _kill(proc: subprocess.Popen[bytes]) -> None:
+    """Stop a timed-out run and everything it started (its own session)."""
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    proc.communicate()
+
+
+def invoke(plan: Any, problem: GridProblem, p_max: Fraction, seed: int) -> RunOutcome:
+    """One run of a function or a :class:`CommandPlanner`."""
+    if isinstance(plan, CommandPlanner):
+        return plan.run(problem, p_max, seed)
+    return call_function(plan, problem, p_max, seed)
+
+
+__all__ = ["CommandPlanner", "DEFAULT_TIMEOUT", "RunOutcome", "call_function", "invoke",
+           "load_planner"]
