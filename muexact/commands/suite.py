@@ -55,10 +55,9 @@ def run(args: argparse.Namespace) -> int:
     instances = []
     with tqdm(total=args.count, desc="suite", unit="instance", disable=None) as bar:
         for k in range(args.count):
-            inst = suite.make_instance(k, kinds[k % len(kinds)], seed=args.seed,
+            inst = suite.make_instance(k, suite.kind_of(k, kinds), seed=args.seed,
                                        max_side=args.max_side, max_scenarios=args.max_scenarios,
-                                       p_max=p_max, certify=True, check=True,
-                                       target=(k // len(kinds)) % 2 == 0)
+                                       p_max=p_max, certify=True, check=True)
             suite.write_instance(folder, inst)
             instances.append(inst)
             bar.update()

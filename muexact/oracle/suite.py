@@ -35,6 +35,8 @@ FORMAT = "muexact-suite/1"
 ANSWERS = "answers.json"
 #: budgets are hundredths when the rule of :func:`budget_for` picks them
 STEP = Fraction(1, 100)
+#: the largest budget the rule picks: the paper's tests need p_max + 1/100 < 1
+TOP = Fraction(98, 100)
 #: draws of one instance before the generator gives up on its target (never reached in practice)
 MAX_ATTEMPTS = 200
 
@@ -84,19 +86,31 @@ def exact_answers(problem: GridProblem, *, certify: bool = False,
     return ans, sols
 
 
-def budget_for(min_risk: Fraction | None, feasible: bool) -> Fraction | None:
-    """The budget rule: the hundredth just at or above ``min_risk`` (at least 1/100) for a
-    feasible target, the hundredth just below it (or half of it, under 1/100) for an infeasible
-    one; None when the target cannot be met strictly inside (0, 1)."""
+#: the budget targets, used in turn: instance ``k`` aims at ``TARGETS[k % 3]``
+TARGETS = ("infeasible", "tight", "loose")
+
+
+def _hundredth_up(x: Fraction) -> Fraction:
+    return Fraction(-((-x * 100) // 1), 100)
+
+
+def budget_for(min_risk: Fraction | None, target: str) -> Fraction | None:
+    """The budget rule (see docs/oracle.md): ``tight`` is the hundredth at or above ``min_risk``
+    (at least 1/100), ``loose`` the hundredth at or above ``(min_risk + 1) / 2``, ``infeasible``
+    the hundredth just below ``min_risk`` (half of it under 1/100); None when the target cannot
+    be met in ``(0, 98/100]`` (then the instance is redrawn)."""
     if min_risk is None:
         return None
-    if feasible:
-        p = max(STEP, Fraction(-((-min_risk * 100) // 1), 100))
-        return p if p < 1 else None
-    if min_risk == 0:
+    if target == "tight":
+        p = max(STEP, _hundredth_up(min_risk))
+    elif target == "loose":
+        p = max(STEP, _hundredth_up((min_risk + 1) / 2))
+    elif min_risk == 0:
         return None
-    p = Fraction(-((-min_risk * 100) // 1) - 1, 100)
-    return p if p > 0 else min_risk / 2
+    else:
+        p = _hundredth_up(min_risk) - STEP
+        p = p if p > 0 else min_risk / 2
+    return p if p <= TOP else None
 
 
 def _rng(seed: int, index: int, attempt: int) -> np.random.Generator:
@@ -105,23 +119,25 @@ def _rng(seed: int, index: int, attempt: int) -> np.random.Generator:
 
 def make_instance(index: int, kind: str, *, seed: int = 0, max_side: int = 8,
                   max_scenarios: int = 12, p_max: Fraction | None = None,
-                  certify: bool = False, check: bool = False,
-                  target: bool | None = None) -> SuiteInstance:
+                  certify: bool = False, check: bool = False) -> SuiteInstance:
     """Instance ``index`` of the suite of ``seed`` (a pure function of its arguments).
 
-    Without ``p_max`` the instance aims at ``target`` (True: feasible; default: even ``index``);
-    an attempt that cannot meet it is redrawn from the next sub-seed ``(seed, index, attempt)``.
+    Without ``p_max`` the instance aims at ``TARGETS[index % 3]``; an attempt that cannot meet it
+    is redrawn from the next sub-seed ``(seed, index, attempt)``. A reduced instance keeps the
+    reduction's own budget (feasible iff its formula is satisfiable, and then ``min_risk`` equals
+    ``p_max``): its formula is redrawn until it is satisfiable or not as the target asks.
     """
     if kind not in SUITE_KINDS:
         raise ParameterError("kinds", f"unknown kind {kind!r}; choose from "
                                       f"{', '.join(SUITE_KINDS)}")
-    want = index % 2 == 0 if target is None else target
+    target = TARGETS[index % 3]
+    want = target != "infeasible"
     for attempt in range(MAX_ATTEMPTS):
         rng = _rng(seed, index, attempt)
         if kind == "random":
             prob = random_grid(rng, max_side, max_scenarios)
             ans, _ = exact_answers(prob)  # uncertified: only to place the budget
-            budget = p_max if p_max is not None else budget_for(ans.min_risk, want)
+            budget = p_max if p_max is not None else budget_for(ans.min_risk, target)
             if budget is None or ans.min_risk is None:
                 continue
         else:
@@ -144,18 +160,23 @@ def make_instance(index: int, kind: str, *, seed: int = 0, max_side: int = 8,
     raise AssertionError(f"instance {index} ({kind}): no draw met its target")  # pragma: no cover
 
 
+def kind_of(index: int, kinds: Sequence[str]) -> str:
+    """The kind of instance ``index``: kinds in turn, in blocks of the three targets."""
+    return kinds[(index // 3) % len(kinds)]
+
+
 def generate(count: int, *, seed: int = 0, kinds: Sequence[str] = SUITE_KINDS,
              max_side: int = 8, max_scenarios: int = 12, p_max: Fraction | None = None,
              certify: bool = False, check: bool = False,
              progress: Callable[[], None] | None = None) -> list[SuiteInstance]:
-    """``count`` instances; instance ``k`` has kind ``kinds[k % len(kinds)]`` and aims at feasible
-    when ``k // len(kinds)`` is even, infeasible when odd (so each kind gets both halves)."""
+    """``count`` instances; instance ``k`` has kind ``kinds[(k // 3) % len(kinds)]`` and target
+    ``TARGETS[k % 3]`` (so each kind gets every target, and a third or more are infeasible)."""
     check_settings(count, seed, kinds, max_side, max_scenarios, p_max)
     out = []
     for k in range(count):
-        out.append(make_instance(k, kinds[k % len(kinds)], seed=seed, max_side=max_side,
+        out.append(make_instance(k, kind_of(k, kinds), seed=seed, max_side=max_side,
                                  max_scenarios=max_scenarios, p_max=p_max, certify=certify,
-                                 check=check, target=(k // len(kinds)) % 2 == 0))
+                                 check=check))
         if progress is not None:
             progress()
     return out
