@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import os
+import re
 import shlex
 import signal
 import subprocess
@@ -112,7 +113,8 @@ def load_planner(spec: str) -> PlanFunction:
 @dataclass(frozen=True)
 class CommandPlanner:
     """A planner that is a program: ``template`` is a shell command line with ``{instance}``,
-    ``{p_max}``, ``{seed}`` and ``{solution}`` replaced (shell-quoted) per run."""
+    ``{p_max}``, ``{seed}`` and ``{solution}`` replaced (shell-quoted) per run; other braces are
+    left alone, an unknown ``{name}`` is refused."""
 
     template: str
     timeout: float = DEFAULT_TIMEOUT
@@ -120,11 +122,10 @@ class CommandPlanner:
     def __post_init__(self) -> None:
         if not isinstance(self.template, str) or not self.template.strip():
             raise ParameterError("--command", "the command line is empty")
-        try:
-            self.template.format(**{k: "" for k in PLACEHOLDERS})
-        except (KeyError, IndexError, ValueError) as exc:
-            raise ParameterError("--command", f"bad placeholder {exc}; use "
-                                 + ", ".join("{" + k + "}" for k in PLACEHOLDERS)) from None
+        for name in re.findall(r"\{([A-Za-z_]\w*)\}", self.template):
+            if name not in PLACEHOLDERS:
+                raise ParameterError("--command", f"unknown placeholder {{{name}}}; use "
+                                     + ", ".join("{" + k + "}" for k in PLACEHOLDERS))
         if not self.timeout > 0:
             raise ParameterError("--timeout", f"must be positive seconds, got {self.timeout}")
 
@@ -134,9 +135,11 @@ class CommandPlanner:
             inst = Path(tmp) / "instance.json"
             sol = Path(tmp) / "solution.json"
             dump_grid(problem, inst)
-            cmd = self.template.format(instance=shlex.quote(str(inst)),
-                                       p_max=shlex.quote(fraction_to_str(p_max)),
-                                       seed=str(int(seed)), solution=shlex.quote(str(sol)))
+            values = {"instance": shlex.quote(str(inst)),
+                      "p_max": shlex.quote(fraction_to_str(p_max)),
+                      "seed": str(int(seed)), "solution": shlex.quote(str(sol))}
+            cmd = re.sub(r"\{(instance|p_max|seed|solution)\}",
+                         lambda m: values[m.group(1)], self.template)
             t0 = time.perf_counter()
             proc = subprocess.Popen(cmd, shell=True, cwd=tmp, stdout=subprocess.DEVNULL,
                                     stderr=subprocess.PIPE, start_new_session=True)
