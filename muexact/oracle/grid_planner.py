@@ -207,13 +207,13 @@ def _table(test: str, p_max: Fraction) -> DecisionTable:
         raise ParameterError("test", f"must be one of {', '.join(SEQUENTIAL_TESTS)}; got {test!r}")
     if not 0 < p_max < 1:
         raise ParameterError("p_max", "a sampling test needs 0 < p_max < 1")
-    return _cached_table(test, p_max)
+    return cached_table(test, p_max)
 
 
 _TABLES: dict[tuple[str, Fraction], DecisionTable] = {}
 
 
-def _cached_table(test: str, p_max: Fraction) -> DecisionTable:
+def cached_table(test: str, p_max: Fraction) -> DecisionTable:
     """Decision tables built once per (test, p_max): the designed test takes a while to build."""
     t = _TABLES.get((test, p_max))
     if t is None:
