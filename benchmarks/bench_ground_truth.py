@@ -30,6 +30,7 @@ from muexact.exact.grid import evaluate_path
 from muexact.oracle import generate, run_seed
 from muexact.oracle.agreement import EMPTY, agreement, exact_oc
 from muexact.oracle.grid_planner import cached_table, plan_grid
+from muexact.oracle.suite import TARGETS
 
 TESTS = ("sprt", "ztest", "designed")
 POOLS = (100, 1000, 10000)
@@ -61,6 +62,8 @@ def main() -> None:
                                        "p_coll > p_max")}
             paths = viol = inf_paths = inf_n = feas_n = found = 0
             ratios = []
+            # per (kind, target): instances, paths returned, paths within p_max, violations
+            groups: dict[str, list[int]] = {}
             for i, inst in enumerate(insts):
                 p = inst.problem
                 table = cached_table(test, p.p_max)
@@ -75,10 +78,15 @@ def main() -> None:
                     feas_n += 1
                 else:
                     inf_n += 1
+                g = groups.setdefault(f"{inst.kind}/{TARGETS[i % 3]}", [0, 0, 0, 0])
+                g[0] += 1
                 if res.path is not None:
                     ev = evaluate_path(p, res.path)
                     assert ev.legal and ev.p_coll is not None and ev.cost is not None
                     paths += 1
+                    g[1] += 1
+                    g[2] += ev.p_coll <= p.p_max
+                    g[3] += ev.p_coll > p.p_max
                     viol += ev.p_coll > p.p_max
                     if pool == 1000:
                         risks[test].append(float(ev.p_coll / p.p_max))
@@ -96,6 +104,8 @@ def main() -> None:
                 "paths": paths, "violations": viol, "infeasible_instances": inf_n,
                 "paths_on_infeasible": inf_paths, "feasible_instances": feas_n,
                 "found_within_p_max": found,
+                "groups": {k: dict(zip(("instances", "paths", "within", "violations"), v,
+                                       strict=True)) for k, v in sorted(groups.items())},
                 "cost_ratio_median": statistics.median(ratios) if ratios else None,
                 "seconds": time.perf_counter() - t0,
             })
@@ -110,6 +120,8 @@ def main() -> None:
               f"{c['infeasible_instances']} found {c['found_within_p_max']}/"
               f"{c['feasible_instances']} cost x{c['cost_ratio_median']} "
               f"({c['seconds']:.0f} s)")
+        print("    " + "; ".join(f"{k} {v['paths']}/{v['instances']} (viol {v['violations']})"
+                                 for k, v in c["groups"].items()))
 
 
 def _figures(calib: dict[str, list[tuple[float, bool]]], risks: dict[str, list[float]],

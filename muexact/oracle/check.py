@@ -28,6 +28,7 @@ from muexact.rationals import fraction_to_str
 FORMAT = "muexact-oracle/1"
 #: answers computed for instances given without them, keyed by the instance's JSON text
 _ANSWERS: dict[str, Answers] = {}
+_CACHE_LIMIT = 4096
 
 
 def answers_of(problem: GridProblem) -> Answers:
@@ -35,6 +36,8 @@ def answers_of(problem: GridProblem) -> Answers:
     key = dump_grid(problem)
     ans = _ANSWERS.get(key)
     if ans is None:
+        if len(_ANSWERS) >= _CACHE_LIMIT:
+            _ANSWERS.clear()
         ans = _ANSWERS[key] = exact_answers(problem)[0]
     return ans
 

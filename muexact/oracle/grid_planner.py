@@ -251,3 +251,14 @@ def grid_sampling_planner(problem: GridProblem, p_max: Fraction, seed: int, *,
 def sampling_planner(test: str = "sprt", pool_size: int = 1000) -> Any:
     """:func:`grid_sampling_planner` with its test and pool size fixed (picklable, for workers)."""
     return partial(grid_sampling_planner, test=test, pool_size=pool_size)
+
+
+def ztest_grid_planner(problem: GridProblem, p_max: Fraction, seed: int) -> list[list[int]] | None:
+    """:func:`grid_sampling_planner` with the z-test (for ``--planner MODULE:FUNC``)."""
+    return grid_sampling_planner(problem, p_max, seed, test="ztest")
+
+
+def designed_grid_planner(problem: GridProblem, p_max: Fraction,
+                          seed: int) -> list[list[int]] | None:
+    """:func:`grid_sampling_planner` with the designed test (for ``--planner MODULE:FUNC``)."""
+    return grid_sampling_planner(problem, p_max, seed, test="designed")
