@@ -109,7 +109,8 @@ def test_the_command_line(tmp_path: Path, capsys) -> None:
                 ["--command", "x {nope}"], ["--command", "x", "--confidence", "1"],
                 ["--command", "x", "--runs", "0"]):
         assert main(["oracle", "--generate", "2", *bad]) == 2
-        assert capsys.readouterr().err.count("\n") == 1
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith("muexact oracle: error:")
 
 
 def test_a_planner_file_with_workers(tmp_path: Path) -> None:

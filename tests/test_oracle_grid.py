@@ -67,3 +67,15 @@ def test_a_safe_corridor_is_found_and_a_certain_collision_refused() -> None:
                           maps=(Map((Scenario(Fraction(1), (GridObstacle({(1, 0)}),)),)),),
                           p_max=Fraction(1, 10))
     assert plan_grid(blocked, test="ztest", pool_size=100, seed=0).path is None
+
+
+def test_huge_denominators_are_drawn_exactly() -> None:
+    third = Fraction(1, 3 * 2**70)
+    m = Map((Scenario(third, (GridObstacle({(1, 0)}),)), Scenario(1 - third)))
+    prob = GridProblem(width=3, height=1, start=(0, 0), goal=((2, 0),), maps=(m,))
+    pool = GridWorldPool(prob, 50, np.random.default_rng(1))
+    assert set(pool.scenario[:, 0].tolist()) == {1}  # the 2^-71 scenario does not show up
+    half = Map((Scenario(Fraction(1, 2) - third, ()), Scenario(Fraction(1, 2) + third)))
+    prob = GridProblem(width=3, height=1, start=(0, 0), goal=((2, 0),), maps=(half,))
+    drawn = GridWorldPool(prob, 200, np.random.default_rng(2)).scenario[:, 0]
+    assert 60 < int(np.count_nonzero(drawn == 0)) < 140 and set(drawn.tolist()) == {0, 1}

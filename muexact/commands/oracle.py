@@ -14,7 +14,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     who.add_argument("--planner", metavar="MODULE:FUNC",
                      help="a function plan(problem, p_max, seed) -> path or None "
                           "(MODULE or FILE.py, a colon, the function name)")
-    who.add_argument("--command", metavar="CMD",
+    who.add_argument("--command", metavar="CMD", dest="shell_command",
                      help="a shell command line; {instance} {p_max} {seed} {solution} are "
                           "replaced; it writes a solution document to {solution}")
     on = p.add_mutually_exclusive_group(required=True)
@@ -56,8 +56,8 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError("--seed", f"must be a non-negative integer, got {args.seed}")
     if args.output:
         jsonio.check_output(args.output)
-    if args.command is not None:
-        plan: object = runner.CommandPlanner(args.command, args.timeout)
+    if args.shell_command is not None:
+        plan: object = runner.CommandPlanner(args.shell_command, args.timeout)
     else:
         runner.load_planner(args.planner)  # bad input is found before any work
         plan = args.planner

@@ -107,6 +107,7 @@ class OracleReport:
     failed: int
     misses: int
     cost_ratio_median: float | None
+    risk_gap_median: float | None
     seconds_median: float | None
     rows: tuple[InstanceRow, ...]
 
@@ -129,7 +130,8 @@ class OracleReport:
             "confidence": fraction_to_str(self.confidence),
             "illegal": self.illegal, "false_infeasible": self.false_infeasible,
             "failed": self.failed, "misses": self.misses,
-            "cost_ratio_median": self.cost_ratio_median, "seconds_median": self.seconds_median,
+            "cost_ratio_median": self.cost_ratio_median,
+            "risk_gap_median": self.risk_gap_median, "seconds_median": self.seconds_median,
             "instances": [r.to_json() for r in self.rows],
         }
 
@@ -148,6 +150,10 @@ class OracleReport:
         ]
         if self.cost_ratio_median is not None:
             lines.append(f"cost / min_cost: median {self.cost_ratio_median:.4f}")
+        if self.risk_gap_median is not None:
+            lines.append(f"p_coll - min_risk: median {self.risk_gap_median:.4f}")
+        if self.seconds_median is not None:
+            lines.append(f"time per run: median {self.seconds_median:.4f} s")
         lines += [f"reason: {r}" for r in self.reasons]
         return "\n".join(lines)
 
@@ -315,6 +321,7 @@ def judge(rows: Sequence[InstanceRow], tol: Fraction, need: Fraction | None, con
                        f"p_max: the {_pct(conf)} upper bound of the success rate, "
                        f"{s_upper:.4f}, is below the required {fraction_to_str(need)}")
     ratios = [float(x) for r in rows for x in r.cost_ratios]
+    gaps = [float(x - r.min_risk) for r in rows if r.min_risk is not None for x in r.risks]
     return OracleReport(
         verdict="fail" if reasons else "pass", reasons=tuple(reasons), runs=n_runs,
         paths=legal + illegal, violations=viol, violation_rate=viol / legal if legal else 0.0,
@@ -323,6 +330,7 @@ def judge(rows: Sequence[InstanceRow], tol: Fraction, need: Fraction | None, con
         success_upper=s_upper, min_success_rate=need, confidence=conf, illegal=illegal,
         false_infeasible=false_inf, failed=failed, misses=misses,
         cost_ratio_median=statistics.median(ratios) if ratios else None,
+        risk_gap_median=statistics.median(gaps) if gaps else None,
         seconds_median=statistics.median(seconds) if seconds else None, rows=tuple(rows),
     )
 

@@ -16,7 +16,9 @@ the prefix's hit scenarios, independently of the memo.
 
 from __future__ import annotations
 
+import bisect
 import heapq
+import itertools
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -53,13 +55,14 @@ class GridWorldPool:
         self.scenario = np.zeros((self.size, len(problem.maps)), dtype=np.int64)
         for i, m in enumerate(problem.maps):
             den = math.lcm(*(s.p.denominator for s in m.scenarios))
-            cum = np.cumsum([int(s.p * den) for s in m.scenarios])
+            cum = list(itertools.accumulate(int(s.p * den) for s in m.scenarios))
             if den < 2**62:
                 u = rng.integers(0, den, size=self.size)
-            else:  # pragma: no cover - huge denominators: exact draw by Python integers
-                u = np.array([int(rng.integers(0, 2**62)) * den // 2**62
-                              for _ in range(self.size)], dtype=object)
-            self.scenario[:, i] = np.searchsorted(cum, u, side="right")
+                self.scenario[:, i] = np.searchsorted(np.array(cum, dtype=np.int64), u,
+                                                      side="right")
+            else:  # huge denominators: exact uniform integers by rejection over random bytes
+                self.scenario[:, i] = [bisect.bisect_right(cum, _uniform_below(den, rng))
+                                       for _ in range(self.size)]
         self._masks: dict[Cell, np.ndarray] = {}
 
     def worlds_hit(self, hits: frozenset[tuple[int, int]]) -> np.ndarray:
@@ -86,6 +89,16 @@ class GridWorldPool:
     def pool_probability(self, hits: frozenset[tuple[int, int]]) -> Fraction:
         """The exact share of pool worlds that a path with hit set ``hits`` collides in."""
         return Fraction(int(np.count_nonzero(self.worlds_hit(hits))), self.size)
+
+
+def _uniform_below(n: int, rng: np.random.Generator) -> int:
+    """An exactly uniform integer in ``[0, n)`` for any ``n >= 1`` (rejection sampling)."""
+    bits = n.bit_length()
+    nbytes = (bits + 7) // 8
+    while True:
+        x = int.from_bytes(rng.bytes(nbytes), "little") >> (8 * nbytes - bits)
+        if x < n:
+            return x
 
 
 @dataclass(frozen=True)
