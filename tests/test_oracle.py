@@ -29,11 +29,12 @@ def test_the_exact_planner_passes() -> None:
 
 
 def test_the_most_likely_planner_is_caught() -> None:
-    rep = check_planner(most_likely_planner, generate(30, seed=2), runs=1)
+    insts = generate(12, seed=1)  # as in docs/oracle.md
+    rep = check_planner(most_likely_planner, insts, runs=1)
     assert not rep.passed and rep.violations > 0
     assert any("exceed p_max" in r for r in rep.reasons)
     with pytest.raises(AssertionError, match="rejects the planner"):
-        assert_planner_ok(most_likely_planner, generate(30, seed=2), runs=1)
+        assert_planner_ok(most_likely_planner, insts, runs=1)
 
 
 def test_illegal_paths_failures_and_false_claims_fail() -> None:

@@ -10,10 +10,10 @@ import pytest
 from muexact.exact.grid import GridObstacle, GridProblem, evaluate_path
 from muexact.model import Map, Scenario
 from muexact.oracle import check_planner, generate
-from muexact.oracle.agreement import EMPTY, agreement
+from muexact.oracle.agreement import EMPTY, agreement, exact_oc
 from muexact.oracle.grid_planner import GridWorldPool, plan_grid, sampling_planner
 from muexact.oracle.stats import lower_bound_exceeds
-from muexact.sequential import decision_table
+from muexact.sequential import decision_table, operating_characteristic
 
 INSTANCES = generate(12, seed=11)
 
@@ -32,6 +32,16 @@ def test_safe_verdicts_agree_with_the_exact_oc(test: str) -> None:
     assert total.tests >= 100
     for part in (total, low, high):
         assert abs(part.z) < 4, part
+
+
+def test_the_oc_cache_follows_the_table_not_its_id() -> None:
+    # a bug found by the agreement test: a cache keyed by id(table) served a dead table's OC to
+    # a new table that reused its id
+    q = Fraction(1, 10)
+    for k in range(6):
+        table = decision_table(("sprt", "ztest")[k % 2], Fraction(1, 10) + Fraction(k, 100))
+        assert exact_oc(table, q) == operating_characteristic(table, q).p_safe
+        del table
 
 
 def test_the_pool_draws_scenarios_by_their_exact_probabilities() -> None:

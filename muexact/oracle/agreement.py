@@ -11,6 +11,7 @@ shown otherwise.
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Iterable
 from dataclasses import dataclass
 from fractions import Fraction
@@ -41,15 +42,17 @@ class Agreement:
 
 
 EMPTY = Agreement(0, 0, Fraction(0), Fraction(0))
-_OC: dict[tuple[int, Fraction], Fraction] = {}
+#: per live table, its OC by ``q`` (weak keys: a table's id may be reused once it is gone)
+_OC: weakref.WeakKeyDictionary[DecisionTable, dict[Fraction, Fraction]] = (
+    weakref.WeakKeyDictionary())
 
 
 def exact_oc(table: DecisionTable, q: Fraction) -> Fraction:
     """``P(safe)`` of ``table`` at ``q``, exact (cached per table and ``q``)."""
-    key = (id(table), q)
-    v = _OC.get(key)
+    per = _OC.setdefault(table, {})
+    v = per.get(q)
     if v is None:
-        v = _OC[key] = operating_characteristic(table, q).p_safe
+        v = per[q] = operating_characteristic(table, q).p_safe
     return v
 
 
