@@ -18,7 +18,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--kinds", default="random,reduced", metavar="K,...",
                    help="comma-separated kinds, used in turn: random, reduced (default both)")
     p.add_argument("--max-side", type=int, default=8, metavar="W",
-                   help="largest width and height of a random grid (default 8)")
+                   help="largest width and height of a random grid (default 8; a reduced "
+                        "instance is as wide as its formula needs)")
     p.add_argument("--max-scenarios", type=int, default=12, metavar="K",
                    help="most scenarios of an instance (default 12)")
     p.add_argument("--p-max", default=None, metavar="P",

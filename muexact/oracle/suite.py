@@ -136,9 +136,11 @@ def make_instance(index: int, kind: str, *, seed: int = 0, max_side: int = 8,
         rng = _rng(seed, index, attempt)
         if kind == "random":
             prob = random_grid(rng, max_side, max_scenarios)
-            ans, _ = exact_answers(prob)  # uncertified: only to place the budget
-            budget = p_max if p_max is not None else budget_for(ans.min_risk, target)
-            if budget is None or ans.min_risk is None:
+            risk = solve(prob, "min-risk", "auto", certify=False)  # places the budget
+            if risk.status != "feasible":
+                continue  # no legal path at all
+            budget = p_max if p_max is not None else budget_for(risk.p_coll, target)
+            if budget is None:
                 continue
         else:
             nv = 3 + index % 3
@@ -146,10 +148,9 @@ def make_instance(index: int, kind: str, *, seed: int = 0, max_side: int = 8,
                 nv = max(1, max_scenarios // 2)
             prob = reduce_cnf(random_cnf(rng, nv))
             budget = p_max
-            if budget is None:
-                ans, _ = exact_answers(prob)
-                if ans.feasible != want:
-                    continue
+            if budget is None and (solve(prob, "feasible", "auto", certify=False).status
+                                   == "feasible") != want:
+                continue
         name = f"{index:04d}-{kind}"
         extra = dict(prob.extra)
         extra["name"] = f"muexact suite seed {seed}, instance {index} ({kind}, attempt {attempt})"
