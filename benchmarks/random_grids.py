@@ -20,7 +20,7 @@ import numpy as np
 from muexact.exact.grid import GridObstacle, GridProblem
 from muexact.exact.gridio import dump_grid
 from muexact.model import Map, Scenario
-from muexact.oracle.generate import blob
+from muexact.oracle.instances import blob
 
 SIDE = 64
 

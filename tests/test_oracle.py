@@ -130,3 +130,14 @@ def test_check_test_exact_and_simulated_agree() -> None:
                      points=[], confidence="0.999")
     for e, s in ((exact.type_one, sim.type_one), (exact.power, sim.power)):
         assert s.low <= float(e.p_safe) <= s.high
+
+
+def test_every_lazy_export_resolves() -> None:
+    import importlib
+
+    import muexact.oracle as mo
+
+    assert set(mo.__all__) == set(mo._EXPORTS)
+    for name, target in mo._EXPORTS.items():
+        modname, attr = target.split(":")
+        assert getattr(mo, name) is getattr(importlib.import_module(modname), attr), name

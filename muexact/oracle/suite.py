@@ -26,7 +26,7 @@ from muexact.exact.gridio import dump_grid, load_grid
 from muexact.exact.solution import Solution
 from muexact.exact.solvers import solve
 from muexact.names import SUITE_KINDS
-from muexact.oracle.generate import random_cnf, random_grid
+from muexact.oracle.instances import random_cnf, random_grid
 from muexact.rationals import fraction_to_str
 from reductions import reduce_cnf
 
