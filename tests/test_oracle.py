@@ -56,6 +56,16 @@ def test_illegal_paths_failures_and_false_claims_fail() -> None:
     assert not rep.passed and rep.false_infeasible == feasible > 0
 
 
+def test_numpy_paths_are_read_as_integers() -> None:
+    import numpy as np
+
+    def numpy_planner(problem, p_max, seed):
+        path = exact_planner(problem, p_max, seed)
+        return None if path is None else np.array(path, dtype=np.int64)
+
+    assert check_planner(numpy_planner, INSTANCES[:4], runs=1).passed
+
+
 def test_misses_are_judged_only_when_asked() -> None:
     def idle(problem, p_max, seed):
         return None

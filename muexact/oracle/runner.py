@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import numbers
 import os
 import re
 import shlex
@@ -60,7 +61,20 @@ def _of_value(value: Any) -> tuple[str, Any, str | None]:
                 return "failed", None, "a feasible solution without a path"
             return "path", [list(a) for a in value.path], None
         return "none", None, None
-    return "path", value, None
+    return "path", _normalised(value), None
+
+
+def _normalised(path: Any) -> Any:
+    """A path of integer-like cells (numpy integers, tuples, a numpy array) as lists of ints;
+    anything else is passed on unchanged for the replay to reject with its reason."""
+    try:
+        cells = list(path)
+        if all(len(a) == 2 and all(isinstance(v, numbers.Integral) and not isinstance(v, bool)
+                                   for v in a) for a in cells):
+            return [[int(a[0]), int(a[1])] for a in cells]
+    except TypeError:
+        pass
+    return path
 
 
 def call_function(plan: PlanFunction, problem: GridProblem, p_max: Fraction,
