@@ -13,6 +13,7 @@ from scipy.stats import beta
 
 from muexact import strategies as mst
 from muexact.cli import main
+from muexact.errors import ParameterError
 from muexact.exact.solution import Solution
 from muexact.oracle import CommandPlanner, assert_planner_ok, check_planner, generate, stats
 from muexact.oracle.examples import exact_planner, most_likely_planner
@@ -129,6 +130,8 @@ def test_a_planner_file_with_workers(tmp_path: Path) -> None:
     f.write_text("from muexact.oracle.examples import exact_planner as plan\n")
     rep = check_planner(f"{f}:plan", INSTANCES[:4], runs=2, workers=2)
     assert rep.passed and rep.runs == 8
+    with pytest.raises(ParameterError, match="MODULE:FUNC"):
+        check_planner(lambda p, m, s: None, INSTANCES[:1], workers=2)
 
 
 def test_check_test_exact_and_simulated_agree() -> None:

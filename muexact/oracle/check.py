@@ -8,6 +8,7 @@ tolerance, or (only when asked) a success rate whose upper bound is below the re
 
 from __future__ import annotations
 
+import pickle
 import statistics
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -195,6 +196,11 @@ def _outcomes(plan: Any, insts: Sequence[SuiteInstance], runs: int, seed: int,
             if progress is not None:
                 progress()
         return out
+    try:
+        pickle.dumps(plan)
+    except Exception:  # noqa: BLE001 - a lambda, a closure, a local function...
+        raise ParameterError("workers", "the planner cannot be sent to worker processes; pass "
+                                        "it as \"MODULE:FUNC\" text") from None
     texts = [dump_grid(x.problem) for x in insts]
     with ProcessPoolExecutor(max_workers=workers) as ex:
         futs = [ex.submit(_worker, plan, texts[i], insts[i].problem.p_max, run_seed(seed, i, r))
