@@ -21,6 +21,7 @@ import numpy as np
 from muexact.errors import ParameterError
 from muexact.exact.grid import GridProblem, evaluate_path
 from muexact.exact.gridio import dump_grid, loads_grid
+from muexact.names import VERDICTS
 from muexact.oracle import stats
 from muexact.oracle.runner import RunOutcome, invoke, load_planner
 from muexact.oracle.suite import Answers, SuiteInstance, exact_answers
@@ -115,7 +116,7 @@ class OracleReport:
     @property
     def passed(self) -> bool:
         """True when the verdict is ``pass``."""
-        return self.verdict == "pass"
+        return self.verdict == VERDICTS[0]
 
     def to_json(self) -> dict[str, Any]:
         """The ``muexact-oracle/1`` report document (see docs/oracle.md)."""
@@ -329,7 +330,7 @@ def judge(rows: Sequence[InstanceRow], tol: Fraction, need: Fraction | None, con
     ratios = [float(x) for r in rows for x in r.cost_ratios]
     gaps = [float(x - r.min_risk) for r in rows if r.min_risk is not None for x in r.risks]
     return OracleReport(
-        verdict="fail" if reasons else "pass", reasons=tuple(reasons), runs=n_runs,
+        verdict=VERDICTS[1] if reasons else VERDICTS[0], reasons=tuple(reasons), runs=n_runs,
         paths=legal + illegal, violations=viol, violation_rate=viol / legal if legal else 0.0,
         violation_lower=stats.cp_lower(viol, legal, conf) if legal else 0.0,
         max_violation_rate=tol, feasible_runs=f_runs, successes=succ, success_rate=s_rate,

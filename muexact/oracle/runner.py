@@ -29,6 +29,7 @@ from muexact.errors import InputError, MuexactError, ParameterError
 from muexact.exact.grid import GridProblem
 from muexact.exact.gridio import dump_grid
 from muexact.exact.solution import Solution, load_solution
+from muexact.names import RUN_OUTCOMES
 from muexact.rationals import fraction_to_str
 
 #: the planner function's signature: ``plan(problem, p_max, seed) -> path or None``
@@ -47,6 +48,11 @@ class RunOutcome:
     path: Any = None
     reason: str | None = None
     seconds: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.outcome not in RUN_OUTCOMES:
+            raise ParameterError("outcome", f"must be one of {', '.join(RUN_OUTCOMES)}; got "
+                                            f"{self.outcome!r}")
 
 
 def _of_value(value: Any) -> tuple[str, Any, str | None]:
