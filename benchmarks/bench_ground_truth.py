@@ -156,7 +156,7 @@ def _figures(calib: dict[str, list[tuple[float, bool]]], risks: dict[str, list[f
     fig, ax = plt.subplots(figsize=(5, 4))
     for test, r in risks.items():
         if r:
-            ax.hist(r, bins=np.linspace(0, 2, 41), histtype="step", label=f"{test} ({len(r)})")
+            ax.hist(r, bins=np.linspace(0, 1.3, 27), histtype="step", label=f"{test} ({len(r)})")
     ax.axvline(1, color="k", ls=":", lw=1)
     ax.set_xlabel("exact p_coll / p_max of the returned path")
     ax.set_ylabel("paths")
