@@ -86,7 +86,7 @@ FORBIDDEN = {
     "reductions": ("muexact.sequential", "muexact.commands", "muexact.cli",
                    "muexact.planning.checker", "muexact.planning.planner_api", "muexact.oracle"),
     "muexact.planning": ("muexact.commands", "muexact.cli", "reductions", "muexact.oracle"),
-    # the oracle sits on top of the library (nothing above imports it), under the command line
+    # the oracle sits on top of the library (which never imports it) and under the command line
     "muexact.oracle": ("muexact.commands", "muexact.cli"),
 }
 
