@@ -271,6 +271,7 @@ def check_planner(plan: Any, instances: Iterable[Any], *, runs: int = 4,
     ``workers > 1`` with a function defined in ``__main__``). ``instances`` are
     ``GridProblem`` (answers computed and cached) or :class:`SuiteInstance` (answers given).
     Rates and ``confidence`` are exact (Fraction, int, or a text / float read as a decimal).
+    ``progress``, when given, is called once after each run (e.g. a tqdm bar's ``update``).
     """
     if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
         raise ParameterError("runs", f"must be a positive integer, got {runs!r}")

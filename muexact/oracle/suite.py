@@ -143,9 +143,7 @@ def make_instance(index: int, kind: str, *, seed: int = 0, max_side: int = 8,
             if budget is None:
                 continue
         else:
-            nv = 3 + index % 3
-            if 2 * nv > max_scenarios:
-                nv = max(1, max_scenarios // 2)
+            nv = min(int(rng.integers(3, 6)), max(1, max_scenarios // 2))
             prob = reduce_cnf(random_cnf(rng, nv))
             budget = p_max
             if budget is None and (solve(prob, "feasible", "auto", certify=False).status
