@@ -32,6 +32,8 @@ SUBCOMMANDS: dict[str, str] = {
     "plan": "plan",
     "certify": "certify",
     "bench": "bench",
+    "suite": "suite",
+    "oracle": "oracle",
 }
 
 

@@ -12,6 +12,7 @@ __all__ = [
     "SPRT_OPTIONS", "ZTEST_OPTIONS", "DESIGNED_OPTIONS", "CONSERVATIVE", "REGIONS",
     "CERTIFICATE_FORMAT", "GUARANTEES", "SWEEP_PLANNERS", "SWEEP_TESTS", "SWEEP_PRESETS",
     "EXECUTORS",
+    "SUITE_KINDS", "RUN_OUTCOMES", "VERDICTS",
 ]
 
 #: what an exact grid solve asks for
@@ -61,3 +62,9 @@ SWEEP_PLANNERS = ("rrt", "hybrid-astar")
 SWEEP_TESTS = SEQUENTIAL_TESTS
 SWEEP_PRESETS = ("none", "paper")
 EXECUTORS = ("local", "dask")
+#: the instance kinds of ``muexact suite`` (random grids, reduced random 3-SAT formulas)
+SUITE_KINDS = ("random", "reduced")
+#: what one planner run of ``muexact oracle`` ends in
+RUN_OUTCOMES = ("path", "none", "infeasible", "failed")
+#: the oracle's verdicts
+VERDICTS = ("pass", "fail")
