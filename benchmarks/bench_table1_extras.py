@@ -106,10 +106,10 @@ def swept(seeds: int, bar: tqdm) -> str:
 
 def profile(rows: list[dict[str, str]], out: Path) -> None:
     """Where the search time goes: compiled tests vs Python, per cell; and a cProfile summary."""
-    from muexact.planning import checker as checker_mod
+    from muexact.planning import kernels
 
     spent = [0.0]
-    kernel = checker_mod._batch_kernel
+    kernel = kernels.test_batch  # the checker calls it through the module: patch it there
 
     def timed(*a: object) -> object:
         t = time.perf_counter()
@@ -119,7 +119,7 @@ def profile(rows: list[dict[str, str]], out: Path) -> None:
 
     lines = ["| p_max | problem | planner | test | search s (5 seeds) | in compiled tests | "
              "share |", "|" + "---|" * 7]
-    checker_mod._batch_kernel = timed  # type: ignore[assignment]
+    kernels.test_batch = timed  # type: ignore[assignment]
     try:
         bar = tqdm(total=len(rows), desc="split", unit="cell")
         for row in rows:
@@ -133,7 +133,7 @@ def profile(rows: list[dict[str, str]], out: Path) -> None:
             bar.update(1)
         bar.close()
     finally:
-        checker_mod._batch_kernel = kernel  # type: ignore[assignment]
+        kernels.test_batch = kernel  # type: ignore[assignment]
     prof = cProfile.Profile()
     bar = tqdm(total=len(rows), desc="profile", unit="plan")
     for row in rows:

@@ -19,7 +19,7 @@ from datapaths import ANCHORS
 from muexact import interrupt
 from muexact.cli import main
 from muexact.planning.planner_api import plan
-from muexact.planning.sweep import RUN_COLUMNS, RunsFile, SweepSpec, has_guarantee
+from muexact.planning.sweep import RUN_COLUMNS, RunsFile, SweepSpec
 from muexact.planning.table1 import aggregate, anchors, table_markdown
 
 ROOT = Path(__file__).parents[1]
@@ -31,7 +31,7 @@ ISSUE_RUN_COLUMNS = {"problem", "planner", "test", "guarantee", "p_max", "mode",
                      "seed", "solved", "certified_safe", "certified_unsafe", "iterations",
                      "checks", "memo_misses", "time_s", "setup_s", "cost", "p_coll_lower",
                      "p_coll_upper", "p_coll_estimate", "p_coll_mc", "certify_s"}
-TIMINGS = {"time_s", "setup_s", "certify_s"}
+TIMINGS = {"time_s", "setup_s", "certify_s", "gate_s"}
 
 
 @pytest.fixture(autouse=True)
@@ -90,7 +90,8 @@ def test_files_columns_and_values(reference: Path) -> None:
     # each row is the library's own plan with the row's seed (the protocol: pool 1000, 5000 its)
     r = runs[0]
     direct = plan(r["problem"], planner=r["planner"], test=r["test"], p_max=r["p_max"],
-                  seed=int(r["seed"]), pool=1000, max_iterations=5000, mode=r["mode"])
+                  seed=int(r["seed"]), pool=1000, max_iterations=5000, mode=r["mode"],
+                  guarantee=r["guarantee"])
     assert (r["solved"], r["checks"], r["memo_misses"]) == (
         str(int(direct.solved)), str(direct.checks), str(direct.memo_misses))
     assert float(r["p_coll_upper"]) == direct.p_coll.upper
@@ -198,11 +199,19 @@ def test_bad_out_and_missing_benchmark(tmp_path: Path, capsys: pytest.CaptureFix
     assert afile.read_text() == "keep"
 
 
-def test_guarantee_certified_needs_the_guarantee_api(tmp_path: Path) -> None:
-    argv = ["bench", "table1", "--out", str(tmp_path / "c"), "--instances", "1", "--problems",
+def test_guarantee_certified_rows_keep_their_budget(tmp_path: Path) -> None:
+    out = tmp_path / "c"
+    argv = ["bench", "table1", "--out", str(out), "--instances", "3", "--problems",
             "MG-SU", "--planners", "hybrid-astar", "--p-max", "0.25", "--tests", "designed",
             "--guarantee", "certified", "--no-plots"]
-    assert main(argv) == (0 if has_guarantee() else 2)
+    assert main(argv) == 0
+    rows = _rows(out)
+    assert len(rows) == 3 and {r["guarantee"] for r in rows} == {"certified"}
+    solved = [r for r in rows if r["solved"] == "1"]
+    assert solved  # this cell solves nearly always (docs/ground-truth.md)
+    for r in solved:
+        assert r["certified_safe"] == "1" and r["certified_unsafe"] == "0"
+        assert Fraction(r["p_coll_upper"]) <= Fraction(1, 4)
 
 
 def test_a_plan_seed_does_not_depend_on_the_rest_of_the_sweep() -> None:

@@ -120,12 +120,8 @@ def test_no_file_over_500_lines() -> None:
     assert not long, long
 
 
-#: private names still used across files, in files other changes are rewriting (issue 10:
-#: sequential/config.py's validators, imported by sequential/designed.py; a benchmark's profile
-#: hook on a checker function that no longer exists); empty it as those land
-PRIVATE_IMPORTS_BEING_REMOVED = {
-    ("benchmarks.bench_table1", "muexact.planning.checker._batch_kernel"),
-}
+#: private names still used across files (none left; an entry needs a reason beside it)
+PRIVATE_IMPORTS_BEING_REMOVED: set[tuple[str, str]] = set()
 
 
 def _private_uses(source: str, me: str, modules: set[str]) -> set[str]:

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import csv
 import hashlib
-import inspect
 import io
 import os
 from collections.abc import Iterable
@@ -47,17 +46,17 @@ from muexact.rationals import fraction_to_str, parse_rational
 
 __all__ = ["SweepSpec", "PlanSpec", "RUN_COLUMNS", "KEY_COLUMNS", "TIMING_COLUMNS",
            "plan_seed", "run_plan", "warm_up", "RunsFile", "prepare", "protocol",
-           "has_guarantee", "MANIFEST_FORMAT"]
+           "MANIFEST_FORMAT"]
 
 MANIFEST_FORMAT = "muexact-table1-sweep/1"
 #: what identifies a plan (a row of ``runs.csv``)
 KEY_COLUMNS = ("problem", "planner", "test", "guarantee", "p_max", "mode", "instance")
 #: the columns that differ from run to run (everything else is fixed by the seed)
-TIMING_COLUMNS = ("time_s", "setup_s", "certify_s")
+TIMING_COLUMNS = ("time_s", "setup_s", "certify_s", "gate_s")
 RUN_COLUMNS = KEY_COLUMNS + (
     "seed", "solved", "certified_safe", "certified_unsafe", "iterations", "checks",
     "memo_misses", "tests", "samples", "nodes", "cost", "p_coll_lower", "p_coll_upper",
-    "p_coll_estimate", "p_coll_mc", "time_s", "setup_s", "certify_s")
+    "p_coll_estimate", "p_coll_mc", "time_s", "setup_s", "certify_s", "gate_tries", "gate_s")
 #: the preset ``paper``: the paper's two tests as it ran them, the designed test certified
 PAPER_PAIRS = (("sprt", "none"), ("ztest", "none"), ("designed", "certified"))
 
@@ -69,13 +68,6 @@ def protocol() -> dict[str, Any]:
         encoding="utf-8")
     return jsonio.expect_object(jsonio.loads(text, what="paper_scenarios.json")["protocol"],
                                 "/protocol")
-
-
-def has_guarantee() -> bool:
-    """Whether this build's :func:`~muexact.planning.planner_api.plan` takes ``guarantee``."""
-    from muexact.planning.planner_api import plan
-
-    return "guarantee" in inspect.signature(plan).parameters
 
 
 def spell_p_max(value: Fraction) -> str:
@@ -241,27 +233,13 @@ def run_plan(spec: PlanSpec) -> dict[str, str] | None:
     from muexact.planning.planner_api import plan
 
     proto = protocol()
-    kwargs: dict[str, Any] = {}
-    if has_guarantee():
-        kwargs["guarantee"] = spec.guarantee
-    elif spec.guarantee != "none":
-        raise ParameterError("--guarantee", f"{spec.guarantee} needs plan(guarantee=...), "
-                                            "which this build does not have")
     r = plan(spec.problem, planner=spec.planner, test=spec.test, p_max=spec.p_max,
              seed=spec.seed, pool=int(proto["world_pool_size"]),
-             max_iterations=int(proto["max_iterations"]), mode=spec.mode, **kwargs)
+             max_iterations=int(proto["max_iterations"]), mode=spec.mode, guarantee=spec.guarantee)
     if r.interrupted:
         return None
     pc = r.p_coll
-    pm = Fraction(spec.p_max)
-    # the result's own verdicts where it has them (the guarantee issue), else exact comparisons
-    # of the certified interval's float ends with p_max
-    safe = getattr(r, "certified_safe", None)
-    unsafe = getattr(r, "certified_unsafe", None)
-    if safe is None:
-        safe = pc is not None and Fraction(pc.upper) <= pm
-    if unsafe is None:
-        unsafe = pc is not None and Fraction(pc.lower) > pm
+    safe, unsafe = r.certified_safe, r.certified_unsafe
     values = {
         "problem": spec.problem, "planner": spec.planner, "test": spec.test,
         "guarantee": spec.guarantee, "p_max": spec.p_max, "mode": spec.mode,
@@ -275,6 +253,7 @@ def run_plan(spec: PlanSpec) -> dict[str, str] | None:
         "p_coll_estimate": None if pc is None else pc.estimate,
         "p_coll_mc": None if pc is None else pc.mc,
         "time_s": r.time_s, "setup_s": r.setup_s, "certify_s": r.certify_s,
+        "gate_tries": r.gate_tries, "gate_s": r.gate_s,
     }
     return {k: _cell(values[k]) for k in RUN_COLUMNS}
 
@@ -344,9 +323,6 @@ def prepare(spec: SweepSpec,
             out: str | os.PathLike[str]) -> tuple[RunsFile, list[PlanSpec]]:
     """Make ``out`` a sweep folder for ``spec`` (refusing one made with other arguments) and
     return its runs file with the plans still to run."""
-    if "certified" in {g for *_, g in spec.cells()} and not has_guarantee():
-        raise ParameterError("--guarantee", "certified needs plan(guarantee=...) (the guarantee "
-                                            "issue), which this build does not have")
     folder = Path(out)
     if folder.exists() and not folder.is_dir():
         raise InputError(str(folder), "is not a directory")
