@@ -171,3 +171,15 @@ def test_no_private_names_used_across_files() -> None:
                  for name in _private_uses(p.read_text(), m, modules)
                  if (m, name) not in PRIVATE_IMPORTS_BEING_REMOVED)
     assert not bad, bad
+
+
+def test_architecture_page_names_every_module() -> None:
+    # docs/architecture.md is where a newcomer looks for a module: a new one must be listed there
+    page = (ROOT / "docs" / "architecture.md").read_text()
+    missing = sorted(
+        str(p.relative_to(ROOT)) for pkg in ("exact", "sequential", "planning", "oracle")
+        for p in (ROOT / "muexact" / pkg).rglob("*.py")
+        if p.stem != "__init__" and f"`{p.stem}`" not in page
+    ) + sorted(str(p.relative_to(ROOT)) for p in (ROOT / "reductions").glob("*.py")
+               if p.stem != "__init__" and f"`{p.stem}`" not in page)
+    assert not missing, missing
