@@ -15,8 +15,8 @@ SEED = 1
 def section(out_dir: Path, write: Callable[[str], None]) -> int:
     """Plan MG-SU, print the certified p_coll, write the picture; 0 if solved and certified safe.
 
-    "Safe" here is what the test promises up to its indifference region: the certified lower
-    bound must not exceed ``p_max`` plus the half width.
+    With the per-path guarantee (the default) "safe" is what it promises: the path's certified
+    upper bound, from samples the search never saw, is at most ``p_max``.
 
     Example::
 
@@ -26,7 +26,6 @@ def section(out_dir: Path, write: Callable[[str], None]) -> int:
 
     from muexact.planning.planner_api import plan
     from muexact.planning.plot_plan import write_plan_plot
-    from muexact.sequential import defaults
 
     write(f"== continuous planning: {PROBLEM}, {PLANNER} with the SPRT, p_max = {P_MAX} "
           f"(swept footprints, seed {SEED})\n")
@@ -44,8 +43,7 @@ def section(out_dir: Path, write: Callable[[str], None]) -> int:
     picture = out_dir / "demo-plan.png"
     write_plan_plot(picture, r)
     write(f"   wrote {picture}\n")
-    bound = Fraction(P_MAX) + defaults(P_MAX).half_width
-    ok = Fraction(pc.lower) <= bound
-    write(f"   {'ok  ' if ok else 'FAIL'} certified lower bound {pc.lower:.4f} <= p_max + "
-          f"half width = {float(bound):g}\n")
+    ok = r.certified_safe and Fraction(pc.upper) <= Fraction(P_MAX)
+    write(f"   {'ok  ' if ok else 'FAIL'} certified upper bound {pc.upper:.4f} <= p_max = "
+          f"{P_MAX} (the per-path guarantee, --guarantee certified)\n")
     return 0 if ok else 1
