@@ -1,0 +1,36 @@
+"""The start-up work of issue 15: the scipy-free Clopper-Pearson bound, ``muexact warmup``."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.stats import beta
+
+from muexact.planning.certify import clopper_pearson
+
+
+def _scipy_bounds(hits: int, n: int, alpha: float) -> tuple[float, float]:
+    """The textbook form: the beta quantiles (the oracle, computed by scipy)."""
+    lo = 0.0 if hits == 0 else float(beta.ppf(alpha / 2, hits, n - hits + 1))
+    hi = 1.0 if hits == n else float(beta.ppf(1 - alpha / 2, hits + 1, n - hits))
+    return lo, hi
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.sampled_from([1, 2, 7, 50, 1000, 20000]), frac=st.floats(0, 1),
+       alpha=st.sampled_from([0.05, 0.01, 0.0025, 1e-6]))
+def test_clopper_pearson_matches_the_beta_quantiles(n: int, frac: float, alpha: float) -> None:
+    hits = round(frac * n)
+    ours, ref = clopper_pearson(hits, n, alpha), _scipy_bounds(hits, n, alpha)
+    for x, y in zip(ours, ref, strict=True):
+        assert math.isclose(x, y, rel_tol=1e-10, abs_tol=0.0) or x == y
+
+
+@pytest.mark.parametrize("hits,n", [(0, 20000), (1, 20000), (300, 20000), (19999, 20000)])
+def test_clopper_pearson_large_n(hits: int, n: int) -> None:
+    ours, ref = clopper_pearson(hits, n, 0.0025), _scipy_bounds(hits, n, 0.0025)
+    assert all(math.isclose(x, y, rel_tol=1e-10) or x == y for x, y in zip(ours, ref, strict=True))
+    assert ours[0] <= hits / n <= ours[1]
