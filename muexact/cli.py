@@ -34,6 +34,7 @@ SUBCOMMANDS: dict[str, str] = {
     "bench": "bench",
     "suite": "suite",
     "oracle": "oracle",
+    "warmup": "warmup",
 }
 
 

@@ -34,3 +34,28 @@ def test_clopper_pearson_large_n(hits: int, n: int) -> None:
     ours, ref = clopper_pearson(hits, n, 0.0025), _scipy_bounds(hits, n, 0.0025)
     assert all(math.isclose(x, y, rel_tol=1e-10) or x == y for x, y in zip(ours, ref, strict=True))
     assert ours[0] <= hits / n <= ours[1]
+
+
+def test_warmup_loads_every_kernel_and_says_so_on_stderr_when_cold(
+        monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    from muexact import cli
+    from muexact.planning import jitcache
+
+    monkeypatch.setattr(jitcache, "is_cold", lambda spec: True)
+    assert cli.main(["warmup"]) == 0
+    cap = capsys.readouterr()
+    assert cap.err == jitcache.MESSAGE  # the one line, on stderr only
+    assert cap.out.startswith(f"muexact warmup: {len(jitcache.ALL_KERNELS)} kernels ready")
+    assert all(jitcache.loaded(k) for k in jitcache.ALL_KERNELS)
+    assert cli.main(["warmup", "--quiet"]) == 0
+    assert capsys.readouterr().out == ""
+
+
+def test_warmup_names_only_real_kernels() -> None:
+    import importlib
+
+    from muexact.planning import jitcache
+
+    for spec in jitcache.ALL_KERNELS:
+        modname, _, name = spec.partition(":")
+        assert hasattr(getattr(importlib.import_module(modname), name), "py_func"), spec

@@ -98,3 +98,16 @@ def certify_kernels(scene: object) -> tuple[str, ...]:
     """The kernels :func:`~muexact.planning.certify.certify_path` loads on ``scene``."""
     has_obstacles = bool(scene.obstacles())  # type: ignore[attr-defined]
     return CERTIFY_KERNELS if has_obstacles else CERTIFY_KERNELS[1:]
+
+
+#: every compiled entry point a command can reach (``muexact warmup`` loads them all)
+ALL_KERNELS = SEARCH_KERNELS + RRT_KERNELS + HYBRID_ASTAR_KERNELS + CERTIFY_KERNELS + (
+    "muexact.planning.kernels:in_region",
+    "muexact.planning.kernels:place_footprint",
+)
+
+
+def loaded(spec: str) -> bool:
+    """Whether the kernel ``"module:function"`` is compiled or loaded in this process."""
+    modname, _, name = spec.partition(":")
+    return bool(getattr(importlib.import_module(modname), name).signatures)
