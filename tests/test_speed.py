@@ -59,3 +59,22 @@ def test_warmup_names_only_real_kernels() -> None:
     for spec in jitcache.ALL_KERNELS:
         modname, _, name = spec.partition(":")
         assert hasattr(getattr(importlib.import_module(modname), name), "py_func"), spec
+
+
+def test_plan_and_certify_do_not_import_scipy_stats(tmp_path: object) -> None:
+    # scipy.stats was half a second of every ``muexact plan``; only numba's scipy.linalg is left
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    code = ("import sys; from muexact import cli; "
+            "rc = cli.main(['plan', 'MG-SU', '--p-max', '0.1', '--mode', 'endpoints']); "
+            "print(rc, 'scipy.stats' in sys.modules, 'scipy.special' in sys.modules)")
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, cwd=root, env=env)
+    lines = out.stdout.strip().splitlines()
+    assert "solved" in lines[0] and "certified [" in out.stdout  # the gate certified it
+    assert lines[-1] == "0 False False"
