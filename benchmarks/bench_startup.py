@@ -27,6 +27,14 @@ from tqdm import tqdm
 #: the problems with the p_max of one cell of the issue's table each
 PROBLEMS = {"MG-HU": "0.1", "MG-SU": "0.1", "HG-HU": "0.01", "BL": "0.25"}
 PLANNERS = ("rrt", "hybrid-astar")
+#: the fixed costs under every plan or certify: the interpreter, numpy, numba, one cached kernel
+FLOORS = {
+    "python -c pass": "pass",
+    "python: import numpy": "import numpy",
+    "python: import numba": "import numba",
+    "python: one cached kernel": ("import numpy as np; from muexact.planning import kernels; "
+                                  "kernels.union_box(np.zeros((1, 1, 4)))"),
+}
 
 
 def main() -> None:
@@ -64,6 +72,9 @@ def _run(exe: str, tmp: Path, repeat: int, quick: bool, env: dict[str, str]) -> 
     dump_grid(demo_grid(), inst)
     sol.write_text(json.dumps({"status": "feasible", "path": [list(a) for a in demo_path()]}))
     _time([exe, "--help"], repeat, env, "muexact --help")
+    py = sys.executable
+    for name, code in FLOORS.items():  # what any process that loads a kernel pays
+        _time([py, "-c", code], repeat, env, name)
     if not quick:
         _time([exe, "check", str(inst), str(sol)], repeat, env, "muexact check (7x5 demo)")
         _time([exe, "warmup"], repeat, env, "muexact warmup (warm)")
