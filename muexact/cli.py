@@ -77,14 +77,34 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: commands whose process ends without the interpreter's teardown (see :func:`main`)
+FAST_EXIT = frozenset({"plan", "certify", "warmup"})
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point: parse, dispatch, and turn our errors into one line and exit code 2.
 
     Standard output is flushed before returning, so a failed write to it (``> /dev/full``: exit 2
     with one line; a closed pipe: exit 1, silently) is reported here and not as a traceback at
-    interpreter exit.
+    interpreter exit. Run as the process (``argv`` None, the real streams), a command of
+    :data:`FAST_EXIT` ends it here with ``os._exit`` once both streams are flushed: its outputs
+    are written and closed by then, and the interpreter's teardown of numba and LLVM took
+    0.13 s of a 0.9 s ``muexact plan``.
     """
     command = ["muexact"]
+    code = _main(argv, command)
+    if (argv is None and command[0].removeprefix("muexact ") in FAST_EXIT
+            and sys.stdout is sys.__stdout__ and sys.stderr is sys.__stderr__):
+        try:
+            sys.stdout.flush()
+            sys.stderr.flush()
+        except (OSError, ValueError):  # let the normal exit report or ignore it
+            return code
+        os._exit(code)
+    return code
+
+
+def _main(argv: Sequence[str] | None, command: list[str]) -> int:
     _tolerant_stdout()
     try:
         try:

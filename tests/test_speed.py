@@ -78,3 +78,26 @@ def test_plan_and_certify_do_not_import_scipy_stats(tmp_path: object) -> None:
     lines = out.stdout.strip().splitlines()
     assert "solved" in lines[0] and "certified [" in out.stdout  # the gate certified it
     assert lines[-1] == "0 False False"
+
+
+def test_the_fast_exit_loses_no_output(tmp_path: object) -> None:
+    # plan ends its process with os._exit after flushing: stdout and -o must be complete
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    out_file = Path(str(tmp_path)) / "poses.json"
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    run = subprocess.run([sys.executable, "-m", "muexact", "plan", "MG-SU", "--p-max", "0.1",
+                          "--mode", "endpoints", "--json", "-o", str(out_file)],
+                         capture_output=True, text=True, cwd=root, env=env, check=False)
+    assert run.returncode == 0, run.stderr
+    assert json.loads(run.stdout)["solved"] is True
+    assert json.loads(out_file.read_text())["poses"]
+    bad = subprocess.run([sys.executable, "-m", "muexact", "certify", "MG-SU", str(out_file),
+                          "--samples", "0"], capture_output=True, text=True, cwd=root, env=env,
+                         check=False)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--samples" in bad.stderr
