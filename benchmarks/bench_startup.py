@@ -84,12 +84,17 @@ def _run(exe: str, tmp: Path, repeat: int, quick: bool, env: dict[str, str]) -> 
         for planner in PLANNERS:
             cmd = [exe, "plan", problem, "--planner", planner, "--p-max", p_max]
             plans.append(_time(cmd, repeat, env, " ".join(["muexact", *cmd[1:]])))
-        poses = tmp / f"{problem}.json"
-        subprocess.run([exe, "plan", problem, "--p-max", p_max, "-o", str(poses)],
-                       capture_output=True, check=False, env=env)
-        if poses.exists():
-            certs.append(_time([exe, "certify", problem, str(poses)], repeat, env,
-                               f"muexact certify {problem} (its rrt path)"))
+        for planner in PLANNERS:  # certify the first planner's solved path
+            poses = tmp / f"{problem}-{planner}.json"
+            subprocess.run([exe, "plan", problem, "--planner", planner, "--p-max", p_max,
+                            "-o", str(poses)], capture_output=True, check=False, env=env)
+            if not (poses.exists() and json.loads(poses.read_text()).get("solved")):
+                continue
+            cmd = [exe, "certify", problem, str(poses)]
+            if subprocess.run(cmd, capture_output=True, check=False, env=env).returncode == 0:
+                certs.append(_time(cmd, repeat, env,
+                                   f"muexact certify {problem} (its {planner} path)"))
+                break
     print(f"plan: median over {len(plans)} command lines {statistics.median(plans):.3f} s")
     if certs:
         print(f"certify: median over {len(certs)} command lines "
