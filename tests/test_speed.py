@@ -101,3 +101,27 @@ def test_the_fast_exit_loses_no_output(tmp_path: object) -> None:
                           "--samples", "0"], capture_output=True, text=True, cwd=root, env=env,
                          check=False)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--samples" in bad.stderr
+
+
+def test_kernels_load_without_scipy_linalg_and_scipy_linalg_still_works() -> None:
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    code = ("import sys\n"
+            "import numpy as np\n"
+            "from muexact.planning import kernels\n"
+            "print(kernels.union_box(np.ones((1, 1, 4))).tolist(), 'scipy.linalg' in sys.modules)\n"
+            "import numba\n"
+            "f = numba.njit(lambda a, b: np.dot(a, b))\n"  # numba's BLAS path still there
+            "print(f(np.arange(3.0), np.arange(3.0)))\n"
+            "import scipy.linalg\n"
+            "print(scipy.linalg.eigh(np.diag([2.0, 1.0]))[0].tolist(),\n"
+            "      scipy.linalg.cython_blas.__name__)\n")
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, cwd=root, env=env)
+    assert out.stdout.split("\n")[:3] == ["[1.0, 1.0, 1.0, 1.0] False", "5.0",
+                                          "[1.0, 2.0] scipy.linalg.cython_blas"]

@@ -111,3 +111,38 @@ def loaded(spec: str) -> bool:
     """Whether the kernel ``"module:function"`` is compiled or loaded in this process."""
     modname, _, name = spec.partition(":")
     return bool(getattr(importlib.import_module(modname), name).signatures)
+
+
+def load_numba_np() -> None:
+    """Load numba's numpy support without importing ``scipy.linalg`` (0.2 s of every run).
+
+    numba imports ``scipy.linalg.cython_blas`` once, when its target first loads, only to check
+    that a BLAS is there; that import runs all of ``scipy.linalg``. While numba checks, a bare
+    ``scipy.linalg`` package (its real folder, none of its ``__init__``) stands in, so only the
+    small ``cython_blas`` module loads; then every ``scipy.linalg`` entry is removed again, so a
+    later ``import scipy.linalg`` is the real one. Without scipy, or when numba's numpy support
+    or ``scipy.linalg`` is loaded already, this does nothing.
+    """
+    if "numba.np.arraymath" in sys.modules or "scipy.linalg" in sys.modules:
+        return
+    import importlib.util
+    import types
+
+    try:
+        import scipy
+        spec = importlib.util.find_spec("scipy.linalg")
+    except ImportError:
+        return
+    if spec is None or not spec.submodule_search_locations:
+        return
+    stub = types.ModuleType("scipy.linalg")
+    stub.__path__ = list(spec.submodule_search_locations)
+    sys.modules["scipy.linalg"] = stub
+    try:
+        importlib.import_module("numba.np.arraymath")
+    finally:
+        for name in [m for m in sys.modules if m == "scipy.linalg" or
+                     m.startswith("scipy.linalg.")]:
+            del sys.modules[name]
+        if vars(scipy).get("linalg") is stub:
+            delattr(scipy, "linalg")

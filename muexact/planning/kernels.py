@@ -46,6 +46,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from muexact.planning import jitcache
+
+jitcache.load_numba_np()  # before the first kernel loads: numba without scipy.linalg
+
 #: memo states of a (node, world) pair: not known yet, path free of that world, path hits it
 UNKNOWN, FREE, HIT = 0, 1, 2
 
