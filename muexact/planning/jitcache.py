@@ -12,6 +12,8 @@ The small region-check kernels load silently before (a second or two when cold).
 
 A kernel counts as cold when its index is missing, stale or empty; when numba's cache cannot be
 inspected at all (a numba version without these internals), nothing is printed.
+:data:`ALL_KERNELS` and :func:`loaded` serve ``muexact warmup``; :func:`load_numba_np` keeps
+numba's start-up from importing all of ``scipy.linalg`` (``kernels`` calls it at import).
 
 Example::
 
