@@ -11,7 +11,7 @@ __all__ = [
     "SEQUENTIAL_TESTS", "BASELINE_TESTS", "PLAN_TESTS", "MODES", "ENGINES", "BUILTIN_PROBLEMS",
     "SPRT_OPTIONS", "ZTEST_OPTIONS", "DESIGNED_OPTIONS", "CONSERVATIVE", "REGIONS",
     "CERTIFICATE_FORMAT", "GUARANTEES", "SWEEP_PLANNERS", "SWEEP_TESTS", "SWEEP_PRESETS",
-    "EXECUTORS",
+    "EXECUTORS", "RRT_EXPANSIONS",
     "SUITE_KINDS", "RUN_OUTCOMES", "VERDICTS",
 ]
 
@@ -62,6 +62,10 @@ SWEEP_PLANNERS = ("rrt", "hybrid-astar")
 SWEEP_TESTS = SEQUENTIAL_TESTS
 SWEEP_PRESETS = ("none", "paper")
 EXECUTORS = ("local", "dask")
+#: how the built-in RRT grows its tree per iteration: ``one`` primitive of the nearest node (the
+#: default), or ``all`` of them tested at once, the passing child nearest the target joining the
+#: tree (the paper's published code)
+RRT_EXPANSIONS = ("one", "all")
 #: the instance kinds of ``muexact suite`` (random grids, reduced random 3-SAT formulas)
 SUITE_KINDS = ("random", "reduced")
 #: what one planner run of ``muexact oracle`` ends in

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
@@ -73,6 +74,7 @@ class PlanResult:
     ``scene`` and ``world_pool`` (the pool planned against; ``None`` for a baseline, whose pool
     belongs to the collapsed scene) are kept for pictures.
 
+    ``planner_options`` are the keywords the search was given (``{"expand": "all"}``, say).
     ``guarantee`` is ``"certified"`` or ``"none"`` (see the module docstring); ``gate_tries``
     counts the goal candidates the gate certified and ``gate_s`` their time (inside ``time_s``).
     ``certified_safe``: ``p_coll.upper <= p_max``; ``certified_unsafe``: ``p_coll.lower > p_max``
@@ -106,6 +108,7 @@ class PlanResult:
     gate_tries: int = 0
     gate_s: float = 0.0
     margin: Fraction = Fraction(0)
+    planner_options: dict[str, Any] = field(default_factory=dict)
     tree: Tree | None = field(default=None, repr=False, compare=False)
     scene: Any = field(default=None, repr=False, compare=False)
     world_pool: Any = field(default=None, repr=False, compare=False)
@@ -136,6 +139,7 @@ class PlanResult:
             "confidence": self.confidence, "certified_safe": self.certified_safe,
             "certified_unsafe": self.certified_unsafe, "gate_tries": self.gate_tries,
             "gate_s": self.gate_s, "margin": str(self.margin),
+            "planner_options": dict(self.planner_options),
         }
 
 
@@ -145,11 +149,26 @@ def _positive_int(value: Any, name: str) -> int:
     return int(value)
 
 
+def _planner_options(options: Any, accepted: tuple[str, ...], planner: str) -> dict[str, Any]:
+    """``planner_options`` as a dict, every key one the planner takes (else ParameterError)."""
+    if options is None:
+        return {}
+    if not isinstance(options, Mapping):
+        raise ParameterError("planner_options", f"expected a mapping of option names to values, "
+                                                f"got {type(options).__name__}")
+    for key in options:
+        if key not in accepted:
+            takes = f"it takes {', '.join(accepted)}" if accepted else "it takes none"
+            raise ParameterError("planner_options", f"planner {planner!r} has no option "
+                                                    f"{key!r}; {takes}")
+    return dict(options)
+
+
 def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = None,
          seed: int = 0, pool: int = 1000, max_iterations: int = 5000, mode: str = "swept",
          *, guarantee: str = "certified", certify: bool = True, confidence: float = 0.99,
          mc_samples: int = 10000, engine: str = "compiled", margin: Any = 0,
-         **test_options: Any) -> PlanResult:
+         planner_options: Mapping[str, Any] | None = None, **test_options: Any) -> PlanResult:
     """Plan on ``problem`` (a Scene, a built-in name or a scene file) and certify the path.
 
     ``guarantee`` is ``"certified"`` (default: the path is admitted only by a certification on
@@ -164,6 +183,9 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     which run the SPRT on a collapsed scene, see ``muexact.planning.baselines``);
     ``test_options`` (``alpha``, ``beta``, ``half_width``, ``max_samples``, ...) default to the
     paper's settings for ``p_max`` (default: the scene's own ``p_max``).
+    ``planner_options`` go to the search as keywords, for example ``{"expand": "all"}`` for the
+    built-in RRT (the paper's expansion, see :mod:`muexact.planning.rrt`); a key the planner
+    does not take is refused.
 
     Example::
 
@@ -190,6 +212,7 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         raise ParameterError("confidence", f"must lie strictly between 0 and 1, got "
                                            f"{brief(conf)}")
     search = get_planner(planner)  # any registered planner (see muexact.planning.registry)
+    popts = _planner_options(planner_options, search.options, planner)
     if test not in TESTS:
         raise ParameterError("test", f"unknown test {test!r}; choose one of {', '.join(TESTS)}")
     if mode not in checker_mod.MODES:
@@ -242,7 +265,8 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     if interrupt.requested():  # Ctrl-C during set-up (a first compilation, say)
         found = SearchResult(False, None, 0, interrupted=True)
     else:
-        found = search.search(checker, np.random.default_rng(s_plan), int(max_iterations))
+        found = search.search(checker, np.random.default_rng(s_plan), int(max_iterations),
+                              **popts)
         if gate is not None and found.solved and found.goal is not None \
                 and not checker.goal_reached(found.goal):  # a planner that stopped on in_goal
             found = SearchResult(False, None, found.iterations, found.interrupted)
@@ -283,4 +307,4 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         interrupted=bool(found.interrupted or interrupt.requested()), tree=tree, scene=scene,
         world_pool=None if test in BASELINES else worlds, guarantee=guarantee,
         confidence=float(conf), gate_tries=0 if gate is None else gate.tries,
-        gate_s=0.0 if gate is None else gate.seconds, margin=mg)
+        gate_s=0.0 if gate is None else gate.seconds, margin=mg, planner_options=popts)

@@ -26,11 +26,11 @@ __all__ = ["PLANNERS", "RegisteredPlanner", "register_planner", "get_planner", "
 #: the built-in planners (the ``--planner`` choices of ``muexact plan``)
 PLANNERS = ("rrt", "hybrid-astar", "greedy")
 
-#: built-in name -> (module, search function, warm-up function or "")
-_BUILTIN: dict[str, tuple[str, str, str]] = {
-    "rrt": ("muexact.planning.rrt", "rrt", "warm_up"),
-    "hybrid-astar": ("muexact.planning.hybrid_astar", "search", "warm_up"),
-    "greedy": ("muexact.planning.examples_greedy", "search", ""),
+#: built-in name -> (module, search function, warm-up function or "", keyword options)
+_BUILTIN: dict[str, tuple[str, str, str, tuple[str, ...]]] = {
+    "rrt": ("muexact.planning.rrt", "rrt", "warm_up", ("expand",)),
+    "hybrid-astar": ("muexact.planning.hybrid_astar", "search", "warm_up", ()),
+    "greedy": ("muexact.planning.examples_greedy", "search", "", ()),
 }
 
 
@@ -39,20 +39,24 @@ class RegisteredPlanner:
     """A planner by name: its search and, optionally, what loads its compiled parts.
 
     ``plan()`` calls ``warm_up()`` during set-up, so the timed search does not pay for a
-    compilation.
+    compilation. ``options``: the keyword arguments the search accepts after the three
+    positional ones (``plan(..., planner_options={...})`` hands them on; others are refused).
     """
 
     name: str
     search: Planner
     warm_up: Callable[[], None] | None = None
+    options: tuple[str, ...] = ()
 
 
 _REGISTERED: dict[str, RegisteredPlanner] = {}
 
 
 def register_planner(name: str, search: Planner, *, warm_up: Callable[[], None] | None = None,
-                     replace: bool = False) -> RegisteredPlanner:
+                     replace: bool = False, options: tuple[str, ...] = ()) -> RegisteredPlanner:
     """Make ``search`` (``search(checker, rng, max_iterations) -> SearchResult``) a planner.
+
+    ``options`` names the keyword arguments ``search`` also takes (see :class:`RegisteredPlanner`).
 
     Refuses a name already taken (a built-in or an earlier registration) unless ``replace``.
 
@@ -71,7 +75,7 @@ def register_planner(name: str, search: Planner, *, warm_up: Callable[[], None] 
         raise ParameterError("planner", f"{name!r}: the search must be callable")
     if not replace and (name in _BUILTIN or name in _REGISTERED):
         raise ParameterError("planner", f"{name!r} is taken; pass replace=True to replace it")
-    entry = RegisteredPlanner(name, search, warm_up)
+    entry = RegisteredPlanner(name, search, warm_up, tuple(options))
     _REGISTERED[name] = entry
     return entry
 
@@ -92,6 +96,6 @@ def get_planner(name: str) -> RegisteredPlanner:
                                         f"{', '.join(planner_names())}")
     module = importlib.import_module(spec[0])
     entry = RegisteredPlanner(name, getattr(module, spec[1]),
-                              getattr(module, spec[2]) if spec[2] else None)
+                              getattr(module, spec[2]) if spec[2] else None, spec[3])
     _REGISTERED[name] = entry
     return entry

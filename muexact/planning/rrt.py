@@ -11,6 +11,14 @@ refused goal candidate stays out of the tree), or after ``max_iterations`` itera
 the first iteration after a Ctrl-C inside :func:`muexact.interrupt.deferred` (the result is then
 marked ``interrupted``). No probability appears here.
 
+``expand="all"`` grows the tree as the paper's published code does instead: the nearest node
+(the metric's maxima over the nodes that may still grow; if either maximum is below ``1e-5``,
+the first such node) has all its primitives tested at once, the first time it is picked; its
+passing children stay with it. Each iteration adds the passing child nearest the target (same
+metric, same rule, over those children) as a new tree entry, even if that child is in the tree
+already (a repeat costs the iteration; it is never picked while its first copy can grow). A
+node with no passing child, and each of its repeats once picked, leaves the nearest-node search.
+
 Example::
 
     result = rrt(checker, np.random.default_rng(0), max_iterations=5000)
@@ -26,6 +34,7 @@ from numba import njit
 
 from muexact import interrupt
 from muexact.errors import ParameterError
+from muexact.names import RRT_EXPANSIONS
 from muexact.planning.contract import Node, PlannerChecker, SearchResult
 
 GOAL_BIAS = 0.3
@@ -122,16 +131,64 @@ def pick_primitive(ends, mask, qx, qy, qt, metric):  # noqa: ANN001, ANN201
     return best
 
 
+@njit(cache=True)
+def _closest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):  # noqa: ANN001, ANN202
+    """The published code's nearest rule over the first ``n`` entries still ``alive``.
+
+    The metric of :func:`_nearest`, except that when either maximum is below ``1e-5`` the first
+    alive entry wins (-1 if none is alive).
+    """
+    cq = np.cos(qt)
+    sq = np.sin(qt)
+    mx = 0.0
+    ma = 0.0
+    first = -1
+    for i in range(n):
+        if not alive[i]:
+            continue
+        if first < 0:
+            first = i
+        dx = xs[i] - qx
+        dy = ys[i] - qy
+        d = dx * dx + dy * dy
+        a = 1.0 - (cs[i] * cq + sn[i] * sq)
+        a *= a
+        scratch[i, 0] = d
+        scratch[i, 1] = a
+        mx = max(mx, d)
+        ma = max(ma, a)
+    if first < 0 or mx < 1e-5 or ma < 1e-5:
+        return first
+    sx = 0.5 / mx
+    sa = 0.5 / ma
+    best = first
+    bscore = np.inf
+    for i in range(first, n):
+        if not alive[i]:
+            continue
+        score = sx * scratch[i, 0] + sa * scratch[i, 1]
+        if score < bscore:
+            bscore = score
+            best = i
+    return best
+
+
 def warm_up() -> None:
     """Load (or compile) the RRT's compiled helpers, so a timed search does not pay for it."""
     nearest_node(np.zeros(1), np.zeros(1), np.zeros(1), 0.0, 0.0, 0.0)
     pick_primitive(np.zeros((1, 3)), 0, 0.0, 0.0, 0.0, False)
+    _closest(np.zeros(1), np.zeros(1), np.ones(1), np.zeros(1), np.ones(1, dtype=np.bool_), 1,
+             0.0, 0.0, 0.0, np.empty((1, 2)))
 
 
 def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int = 5000,
         goal_bias: float = GOAL_BIAS, untried: bool = True,
-        prune: bool = False, metric: bool = METRIC_PICK) -> SearchResult:
+        prune: bool = False, metric: bool = METRIC_PICK, expand: str = "one") -> SearchResult:
     """Grow a tree from ``checker.root`` until a node reaches the goal box.
+
+    ``expand``: ``"one"`` (default) asks one primitive per iteration as below; ``"all"`` tests
+    every primitive of the nearest node at once, as the paper's code (module docstring;
+    ``untried``, ``prune`` and ``metric`` then do not apply).
 
     ``untried`` (default): a node's primitives are offered once each, the nearest to the target
     among those not asked yet (else the nearest of all, whose repeat is a wasted iteration);
@@ -148,6 +205,11 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
         raise ParameterError("max_iterations", "must be a non-negative integer")
     if not 0.0 <= goal_bias <= 1.0:
         raise ParameterError("goal_bias", "must lie in [0, 1]")
+    if expand not in RRT_EXPANSIONS:
+        raise ParameterError("expand", f"unknown expansion {expand!r}; choose one of "
+                                       f"{', '.join(RRT_EXPANSIONS)}")
+    if expand == "all":
+        return _rrt_all(checker, rng, int(max_iterations), goal_bias)
     root = checker.root
     if checker.goal_reached(root):
         return SearchResult(True, root, 0)
@@ -215,6 +277,101 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
             scratch = np.empty((cap, 2))
             tried.extend([0] * (cap - len(tried)))
         nodes.append(child)
+        px, py, pt = child.pose
+        xs[n], ys[n], cs[n], sn[n] = px, py, math.cos(pt), math.sin(pt)
+        alive[n] = True
+        n += 1
+        if reached:
+            return SearchResult(True, child, it)
+    return SearchResult(False, None, max_iterations)
+
+
+class _Children:
+    """A tree node's passing children (tested once, kept with the node) as the kernel reads them."""
+
+    __slots__ = ("nodes", "xs", "ys", "cs", "sn", "alive", "left", "scratch")
+
+    def __init__(self, nodes: list[Node]) -> None:
+        self.nodes = nodes
+        k = len(nodes)
+        self.xs = np.array([c.pose[0] for c in nodes], dtype=float)
+        self.ys = np.array([c.pose[1] for c in nodes], dtype=float)
+        t = np.array([c.pose[2] for c in nodes], dtype=float)
+        self.cs, self.sn = np.cos(t), np.sin(t)
+        self.alive = np.ones(k, dtype=np.bool_)
+        self.left = k
+        self.scratch = np.empty((max(k, 1), 2))
+
+
+def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int,
+             goal_bias: float) -> SearchResult:
+    """:func:`rrt` with ``expand="all"``: the published code's expansion (module docstring).
+
+    The targets come from the same stream, four numbers an iteration, as ``expand="one"``. A
+    goal candidate the checker refuses (certified mode) leaves its parent's children for good.
+    """
+    root = checker.root
+    if checker.goal_reached(root):
+        return SearchResult(True, root, 0)
+    x0, y0, x1, y1 = checker.region
+    gx, gy, gt = checker.goal_centre
+    everything = list(range(checker.n_primitives))
+    cap = 1024
+    xs = np.empty(cap)
+    ys = np.empty(cap)
+    cs = np.empty(cap)
+    sn = np.empty(cap)
+    alive = np.ones(cap, dtype=np.bool_)  # entry may still grow: not picked yet, or has children
+    scratch = np.empty((cap, 2))
+    entries: list[Node] = [root]  # the tree as a list of entries; a node may appear repeatedly
+    xs[0], ys[0] = root.pose[0], root.pose[1]
+    cs[0], sn[0] = math.cos(root.pose[2]), math.sin(root.pose[2])
+    n = 1
+    kids: dict[int, _Children] = {}  # node index -> its passing children
+    block = max(1, min(max_iterations, 4096))
+    u = rng.random((block, 4)).tolist()
+    ui = 0
+    two_pi = 2.0 * math.pi
+    requested = interrupt.requested
+    for it in range(1, max_iterations + 1):
+        if requested():
+            return SearchResult(False, None, it - 1, interrupted=True)
+        if ui == block:
+            u = rng.random((block, 4)).tolist()
+            ui = 0
+        r0, r1, r2, r3 = u[ui]
+        ui += 1
+        if r0 < goal_bias:
+            qx, qy, qt = gx, gy, gt
+        else:
+            qx = x0 + (x1 - x0) * r1
+            qy = y0 + (y1 - y0) * r2
+            qt = -math.pi + two_pi * r3
+        j = _closest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch)
+        if j < 0:  # no entry can grow: the tree is finished
+            return SearchResult(False, None, it)
+        near = entries[j]
+        ch = kids.get(near.index)
+        if ch is None:
+            ch = kids[near.index] = _Children(
+                [c for c in checker.extend_many(near, everything) if c is not None])
+        if ch.left == 0:
+            alive[j] = False
+            continue
+        c = _closest(ch.xs, ch.ys, ch.cs, ch.sn, ch.alive, len(ch.nodes), qx, qy, qt,
+                     ch.scratch)
+        child = ch.nodes[c]
+        reached = checker.goal_reached(child)
+        if not reached and checker.in_goal(child.pose):
+            ch.alive[c] = False  # a goal candidate the checker refused: never offered again
+            ch.left -= 1
+            continue
+        if n == cap:
+            cap *= 2
+            xs, ys, cs, sn = (np.resize(v, cap) for v in (xs, ys, cs, sn))
+            alive = np.resize(alive, cap)
+            scratch = np.empty((cap, 2))
+        entries.append(child)
         px, py, pt = child.pose
         xs[n], ys[n], cs[n], sn[n] = px, py, math.cos(pt), math.sin(pt)
         alive[n] = True
