@@ -177,7 +177,7 @@ def test_other_arguments_are_refused(reference: Path, tmp_path: Path,
     ["--instances", "0"], ["--problems", "MG-XX"], ["--p-max", "2"], ["--p-max", "1/0"],
     ["--planners", "greedy"], ["--tests", "sprt,sprt"], ["--guarantee", "maybe"],
     ["--executor", "slurm"], ["--scheduler", "tcp://127.0.0.1:1"], ["--workers", "0"],
-    ["--mode", "both"], ["--problems", "BL", "--p-max", "0.1"],
+    ["--mode", "both"], ["--problems", "BL", "--p-max", "0.1"], ["--rrt-expand", "every"],
 ])
 def test_bad_flags_exit_2_with_one_line(tmp_path: Path, bad: list[str],
                                         capsys: pytest.CaptureFixture[str]) -> None:
@@ -187,6 +187,34 @@ def test_bad_flags_exit_2_with_one_line(tmp_path: Path, bad: list[str],
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("muexact")
     assert not (out / "runs.csv").exists()
+
+
+def test_rrt_expand_is_in_the_manifest_and_reaches_the_planner(
+        reference: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import json
+
+    assert json.loads((reference / "manifest.json").read_text())["arguments"]["rrt_expand"] \
+        == "one"
+    out = tmp_path / "paper"
+    cell = ["--instances", "1", "--problems", "MG-SU", "--planners", "rrt", "--p-max", "0.25",
+            "--tests", "sprt", "--no-plots"]
+    assert main(["bench", "table1", "--out", str(out), "--preset", "paper", *cell]) == 0
+    assert json.loads((out / "manifest.json").read_text())["arguments"]["rrt_expand"] == "all"
+    (row,) = _rows(out)
+    kw = dict(planner="rrt", test="sprt", p_max="0.25", seed=int(row["seed"]), mode="endpoints",
+              guarantee="none", certify=False)
+    want = plan("MG-SU", planner_options={"expand": "all"}, **kw)
+    other = plan("MG-SU", planner_options={"expand": "one"}, **kw)
+    assert (row["iterations"], row["memo_misses"]) == (str(want.iterations),
+                                                       str(want.memo_misses))
+    assert (want.iterations, want.memo_misses) != (other.iterations, other.memo_misses)
+    before = (out / "runs.csv").read_bytes()
+    capsys.readouterr()
+    assert main(["bench", "table1", "--out", str(out), "--preset", "paper", "--rrt-expand",
+                 "one", *cell]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--rrt-expand all there, one here" in err
+    assert (out / "runs.csv").read_bytes() == before
 
 
 def test_bad_out_and_missing_benchmark(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

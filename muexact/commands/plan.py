@@ -13,11 +13,14 @@ HELP = "plan with RRT or Hybrid A* under a chance constraint (exit 0 solved, 1 n
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("problem", help="a built-in problem (MG-HU, MG-SU, HG-HU, BL) or a scene file")
-    from muexact.names import GUARANTEES, MODES, PLAN_TESTS
+    from muexact.names import GUARANTEES, MODES, PLAN_TESTS, RRT_EXPANSIONS
     from muexact.planning.registry import PLANNERS  # plain names: no numpy, no numba
 
     p.add_argument("--planner", choices=PLANNERS, default="rrt",
                    help="the search algorithm (default rrt; greedy is the docs' example)")
+    p.add_argument("--rrt-expand", choices=RRT_EXPANSIONS, default=None,
+                   help="--planner rrt only: ask one primitive per iteration (default) or test "
+                        "all of the nearest node's at once, as the paper's code")
     p.add_argument("--test", choices=PLAN_TESTS,
                    default="sprt", help="the chance-constraint test or a baseline (default sprt)")
     p.add_argument("--p-max", default=None,
@@ -51,7 +54,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 FLAGS = {"p_max": "--p-max", "alpha": "--alpha", "beta": "--beta", "half_width": "--half-width",
          "max_samples": "--max-samples", "seed": "--seed", "pool": "--pool",
          "max_iterations": "--max-iterations", "mode": "--mode", "planner": "--planner",
-         "test": "--test", "guarantee": "--guarantee", "confidence": "--confidence"}
+         "test": "--test", "guarantee": "--guarantee", "confidence": "--confidence",
+         "planner_options": "--rrt-expand", "expand": "--rrt-expand"}
 
 
 @contextmanager
@@ -124,6 +128,12 @@ def _run(args: argparse.Namespace) -> int:
     options = {"alpha": args.alpha, "beta": args.beta, "half_width": args.half_width,
                "max_samples": args.max_samples}
     options = {k: v for k, v in options.items() if v is not None}
+    planner_options = None
+    if args.rrt_expand is not None:
+        if args.planner != "rrt":
+            raise InputError("--rrt-expand", f"applies to --planner rrt only, not "
+                                             f"{args.planner}")
+        planner_options = {"expand": args.rrt_expand}
     builtin = args.problem.upper() in BUILTIN
     inputs = [] if builtin else [args.problem]
     if args.output is not None and args.plot is not None and _same_target(args.output,
@@ -141,7 +151,8 @@ def _run(args: argparse.Namespace) -> int:
         result = plan(args.problem, planner=args.planner, test=args.test, p_max=args.p_max,
                       seed=args.seed, pool=args.pool, max_iterations=args.max_iterations,
                       mode=args.mode, guarantee=args.guarantee,
-                      confidence=_confidence(args.confidence), **options)
+                      confidence=_confidence(args.confidence),
+                      planner_options=planner_options, **options)
     if args.output is not None:
         doc = poses_document(result, args.problem.upper() if builtin else args.problem)
         jsonio.write_text(args.output, jsonio.dumps_pretty(doc), protect=inputs)

@@ -60,6 +60,24 @@ def nearest_node(xs: np.ndarray, ys: np.ndarray, ts: np.ndarray, qx: float, qy: 
                         np.ones(n, dtype=np.bool_), n, qx, qy, qt, np.empty((n, 2))))
 
 
+def nearest_entry(xs: np.ndarray, ys: np.ndarray, ts: np.ndarray, qx: float, qy: float,
+                  qt: float) -> int:
+    """Index of the entry nearest to ``(qx, qy, qt)`` by the published code's rule.
+
+    The metric of :func:`nearest_node`, except that when either maximum over the entries is
+    below ``1e-5`` the first entry wins (``expand="all"`` uses this rule).
+
+    >>> nearest_entry(np.array([0.0, 1.0]), np.array([0.0, 0.0]), np.zeros(2), 0.9, 0.0, 0.0)
+    0
+    """
+    n = len(xs)
+    if n == 0 or len(ys) != n or len(ts) != n:
+        raise ParameterError("xs", "needs one or more entries, with equal-length coordinates")
+    t = np.asarray(ts, float)
+    return int(_closest(np.asarray(xs, float), np.asarray(ys, float), np.cos(t), np.sin(t),
+                        np.ones(n, dtype=np.bool_), n, qx, qy, qt, np.empty((n, 2))))
+
+
 @njit(cache=True)
 def _nearest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):  # noqa: ANN001, ANN202
     """The metric's argmin over the first ``n`` nodes still ``alive`` (-1 if none)."""

@@ -38,6 +38,7 @@ from muexact.names import (
     BUILTIN_PROBLEMS,
     GUARANTEES,
     MODES,
+    RRT_EXPANSIONS,
     SWEEP_PLANNERS,
     SWEEP_PRESETS,
     SWEEP_TESTS,
@@ -90,6 +91,7 @@ class PlanSpec:
     mode: str
     instance: int
     seed: int
+    rrt_expand: str = "one"
 
     def key(self) -> tuple[str, ...]:
         """The identity of the plan as the strings of its ``runs.csv`` row."""
@@ -123,7 +125,9 @@ class SweepSpec:
     test/guarantee pairs filtered by them) and ``instances`` plans per cell.
 
     ``p_max`` entries are decimal or ``a/b`` texts, read exactly; BL runs only at the protocol's
-    ``p_max_used_for_BL``.
+    ``p_max_used_for_BL``. ``rrt_expand`` is the built-in RRT's ``expand`` option (``one`` or
+    ``all``, the published code's expansion); it is in the manifest, not in the plans' seeds, so
+    the two expansions of one instance plan against the same worlds.
     """
 
     instances: int = 200
@@ -135,6 +139,7 @@ class SweepSpec:
     preset: str = "none"
     mode: str = "endpoints"
     seed: int = 0
+    rrt_expand: str = "one"
 
     def __post_init__(self) -> None:
         if isinstance(self.instances, bool) or not isinstance(self.instances, int) \
@@ -149,6 +154,7 @@ class SweepSpec:
         _choices(self.guarantees, GUARANTEES, "--guarantee")
         _choices((self.preset,), SWEEP_PRESETS, "--preset")
         _choices((self.mode,), MODES, "--mode")
+        _choices((self.rrt_expand,), RRT_EXPANSIONS, "--rrt-expand")
         spelled = tuple(spell_p_max(_p_max(p)) for p in self.p_max)
         _choices(spelled, spelled, "--p-max")
         object.__setattr__(self, "p_max", spelled)
@@ -180,7 +186,8 @@ class SweepSpec:
     def plans(self) -> list[PlanSpec]:
         """Every plan of the sweep, cell by cell."""
         return [PlanSpec(problem, planner, test, g, pm, self.mode, i,
-                         plan_seed(self.seed, problem, planner, test, g, pm, self.mode, i))
+                         plan_seed(self.seed, problem, planner, test, g, pm, self.mode, i),
+                         self.rrt_expand)
                 for pm, problem, planner, test, g in self.cells()
                 for i in range(self.instances)]
 
@@ -233,9 +240,11 @@ def run_plan(spec: PlanSpec) -> dict[str, str] | None:
     from muexact.planning.planner_api import plan
 
     proto = protocol()
+    options = {"expand": spec.rrt_expand} if spec.planner == "rrt" else None
     r = plan(spec.problem, planner=spec.planner, test=spec.test, p_max=spec.p_max,
              seed=spec.seed, pool=int(proto["world_pool_size"]),
-             max_iterations=int(proto["max_iterations"]), mode=spec.mode, guarantee=spec.guarantee)
+             max_iterations=int(proto["max_iterations"]), mode=spec.mode, guarantee=spec.guarantee,
+             planner_options=options)
     if r.interrupted:
         return None
     pc = r.p_coll
