@@ -89,10 +89,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     interpreter exit. Run as the process (``argv`` None, the real streams), a command of
     :data:`FAST_EXIT` ends it here with ``os._exit`` once both streams are flushed: its outputs
     are written and closed by then, and the interpreter's teardown of numba and LLVM took
-    0.13 s of a 0.9 s ``muexact plan``.
+    0.13 s of a 0.9 s ``muexact plan``. Run as the process, a command that loaded the kernels
+    with numba's JIT starts their ahead-of-time build in the background, once
+    (:func:`muexact.planning.aot.make_build_later`).
     """
     command = ["muexact"]
     code = _main(argv, command)
+    if (argv is None and "muexact.planning.kernels" in sys.modules
+            and command[0] != "muexact warmup"):
+        from muexact.planning import aot  # a run that used numba's JIT: build ahead of time, once
+
+        aot.make_build_later()
     if (argv is None and command[0].removeprefix("muexact ") in FAST_EXIT
             and sys.stdout is sys.__stdout__ and sys.stderr is sys.__stderr__):
         try:

@@ -12,8 +12,12 @@ from __future__ import annotations
 
 import os
 
-import pytest
-from hypothesis import HealthCheck, settings
+# The kernels come from numba's JIT in every test (and every subprocess a test starts), whatever
+# build a user's cache holds; tests/test_aot.py compares the ahead-of-time build with it.
+os.environ["MUEXACT_AOT"] = "0"
+
+import pytest  # noqa: E402
+from hypothesis import HealthCheck, settings  # noqa: E402
 
 settings.register_profile(
     "ci", derandomize=True, deadline=None, print_blob=True,

@@ -25,10 +25,10 @@ import heapq
 import math
 
 import numpy as np
-from numba import njit
 
 from muexact import interrupt
 from muexact.errors import ParameterError
+from muexact.planning.compiled import njit
 from muexact.planning.contract import PlannerChecker, SearchResult
 
 XY_CELL = 0.25

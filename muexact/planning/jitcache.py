@@ -28,6 +28,8 @@ import sys
 from collections.abc import Iterable
 from typing import TextIO
 
+from muexact.planning import compiled
+
 #: the search's kernels (the checker's test and successors), compiled at the search's start
 SEARCH_KERNELS = (
     "muexact.planning.kernels:test_batch",
@@ -45,8 +47,9 @@ CERTIFY_KERNELS = (
     "muexact.planning.kernels:collide_worlds",
 )
 
-MESSAGE = ("muexact: compiling the collision kernels once for this installation (about 20 s; "
-           "later runs load them from the cache)...\n")
+MESSAGE = ("muexact: compiling the collision kernels once for this installation (about 20 s, "
+           "then a faster-starting build in the background; later runs load them from the "
+           "cache)...\n")
 
 _enabled = False
 _told = False
@@ -106,13 +109,18 @@ def certify_kernels(scene: object) -> tuple[str, ...]:
 ALL_KERNELS = SEARCH_KERNELS + RRT_KERNELS + HYBRID_ASTAR_KERNELS + CERTIFY_KERNELS + (
     "muexact.planning.kernels:in_region",
     "muexact.planning.kernels:place_footprint",
+    "muexact.planning.kernels:convex_hit_pair",
 )
 
 
 def loaded(spec: str) -> bool:
-    """Whether the kernel ``"module:function"`` is compiled or loaded in this process."""
+    """Whether the kernel ``"module:function"`` is compiled or loaded in this process.
+
+    Always true when the kernels come from the ahead-of-time build (:mod:`.compiled`).
+    """
     modname, _, name = spec.partition(":")
-    return bool(getattr(importlib.import_module(modname), name).signatures)
+    kernel = getattr(importlib.import_module(modname), name)
+    return compiled.active() or bool(kernel.signatures)
 
 
 def load_numba_np() -> None:
@@ -123,9 +131,11 @@ def load_numba_np() -> None:
     ``scipy.linalg`` package (its real folder, none of its ``__init__``) stands in, so only the
     small ``cython_blas`` module loads; then every ``scipy.linalg`` entry is removed again, so a
     later ``import scipy.linalg`` is the real one. Without scipy, or when numba's numpy support
-    or ``scipy.linalg`` is loaded already, this does nothing.
+    or ``scipy.linalg`` is loaded already, or the kernels come from the ahead-of-time build
+    (no numba at all), this does nothing.
     """
-    if "numba.np.arraymath" in sys.modules or "scipy.linalg" in sys.modules:
+    if ("numba.np.arraymath" in sys.modules or "scipy.linalg" in sys.modules
+            or compiled.active()):
         return
     import importlib.util
     import types

@@ -44,9 +44,9 @@ Kernels:
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from muexact.planning import jitcache
+from muexact.planning.compiled import njit
 
 jitcache.load_numba_np()  # before the first kernel loads: numba without scipy.linalg
 

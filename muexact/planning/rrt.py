@@ -22,10 +22,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from muexact import interrupt
 from muexact.errors import ParameterError
+from muexact.planning.compiled import njit
 from muexact.planning.contract import Node, PlannerChecker, SearchResult
 
 GOAL_BIAS = 0.3
