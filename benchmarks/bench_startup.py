@@ -1,9 +1,12 @@
 """Whole-process time of the ``muexact`` command (issue 15: plan and certify <= 0.5 s, --help
-< 0.3 s, median over the four problems and both planners, warm numba cache).
+< 0.3 s, median over the four problems and both planners, warm caches).
 
-Run: ``python benchmarks/bench_startup.py [--repeat 7] [--quick]``. Prints one median per command
-line and the median over the plan (and certify) lines. Every command runs once untimed first
-(numba's cache and Python's bytecode warm), as a user's second run would. Uses the ``muexact``
+Run: ``python benchmarks/bench_startup.py [--repeat 7] [--quick]``. Runs ``muexact warmup`` first
+(numba's cache and the ahead-of-time build), then times every command line with the kernels from
+the ahead-of-time build (``aot``) and from numba's JIT cache (``jit``, ``MUEXACT_AOT=0``), the two
+runs interleaved so both see the same load. Prints one median per command line and engine, and
+the medians over the plan (and certify) lines. Every command runs once untimed first (caches and
+Python's bytecode warm), as a user's second run would. Uses the ``muexact``
 executable next to the running Python, with ``PYTHONDONTWRITEBYTECODE`` removed from the
 environment (an installed package has its ``.pyc`` files; a process that may not write them
 compiles every module from source on every start).
@@ -33,7 +36,7 @@ FLOORS = {
     "python: import numpy": "import numpy",
     "python: import numba": "import numba",
     "python: one cached kernel": ("import numpy as np; from muexact.planning import kernels; "
-                                  "kernels.union_box(np.zeros((1, 1, 4)))"),
+                                  "kernels.convex_hit_pair(np.zeros((3, 2)), np.zeros((3, 2)))"),
 }
 
 
@@ -44,26 +47,34 @@ def main() -> None:
                     help="only --help, MG-SU with both planners and its certify")
     args = ap.parse_args()
     exe = shutil.which("muexact", path=str(Path(sys.executable).parent)) or "muexact"
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("PYTHONDONTWRITEBYTECODE", "MUEXACT_AOT")}
+    warm = subprocess.run([exe, "warmup"], capture_output=True, text=True, env=env, check=False)
+    print(warm.stdout.strip() or warm.stderr.strip(), flush=True)
+    envs = {"aot": {**env, "MUEXACT_AOT": "1"}, "jit": {**env, "MUEXACT_AOT": "0"}}
     with tempfile.TemporaryDirectory(prefix="muexact-startup-") as folder:
-        _run(exe, Path(folder), args.repeat, args.quick, env)
+        _run(exe, Path(folder), args.repeat, args.quick, envs)
 
 
-def _time(cmd: list[str], repeat: int, env: dict[str, str], name: str) -> float:
-    """Median wall seconds of ``cmd`` over ``repeat`` runs after one untimed run."""
-    subprocess.run(cmd, capture_output=True, check=False, env=env)
-    times = []
-    for _ in tqdm(range(repeat), desc=name, leave=False):
-        t0 = time.perf_counter()
+def _time(cmd: list[str], repeat: int, envs: dict[str, dict[str, str]],
+          name: str) -> dict[str, float]:
+    """Median wall seconds of ``cmd`` per environment, ``repeat`` runs each, interleaved."""
+    times: dict[str, list[float]] = {engine: [] for engine in envs}
+    for env in envs.values():
         subprocess.run(cmd, capture_output=True, check=False, env=env)
-        times.append(time.perf_counter() - t0)
-    med = statistics.median(times)
-    print(f"{name}: median {med * 1000:.0f} ms, min {min(times) * 1000:.0f} ms, "
-          f"max {max(times) * 1000:.0f} ms over {repeat} runs", flush=True)
-    return med
+    for _ in tqdm(range(repeat), desc=name, leave=False):
+        for engine, env in envs.items():
+            t0 = time.perf_counter()
+            subprocess.run(cmd, capture_output=True, check=False, env=env)
+            times[engine].append(time.perf_counter() - t0)
+    medians = {engine: statistics.median(ts) for engine, ts in times.items()}
+    shown = ", ".join(f"{engine} median {med * 1000:.0f} ms (min {min(times[engine]) * 1000:.0f})"
+                      for engine, med in medians.items())
+    print(f"{name}: {shown} over {repeat} runs", flush=True)
+    return medians
 
 
-def _run(exe: str, tmp: Path, repeat: int, quick: bool, env: dict[str, str]) -> None:
+def _run(exe: str, tmp: Path, repeat: int, quick: bool, envs: dict[str, dict[str, str]]) -> None:
     """Time the commands, writing inputs (the demo grid, planned paths) into ``tmp``."""
     from muexact.exact.examples import demo_grid, demo_path
     from muexact.exact.gridio import dump_grid
@@ -71,19 +82,21 @@ def _run(exe: str, tmp: Path, repeat: int, quick: bool, env: dict[str, str]) -> 
     inst, sol = tmp / "inst.json", tmp / "sol.json"
     dump_grid(demo_grid(), inst)
     sol.write_text(json.dumps({"status": "feasible", "path": [list(a) for a in demo_path()]}))
-    _time([exe, "--help"], repeat, env, "muexact --help")
+    env = envs["jit"]
+    _time([exe, "--help"], repeat, {"-": env}, "muexact --help")
     py = sys.executable
     for name, code in FLOORS.items():  # what any process that loads a kernel pays
-        _time([py, "-c", code], repeat, env, name)
+        _time([py, "-c", code], repeat, envs if "kernel" in name else {"-": env}, name)
     if not quick:
-        _time([exe, "check", str(inst), str(sol)], repeat, env, "muexact check (7x5 demo)")
-        _time([exe, "warmup"], repeat, env, "muexact warmup (warm)")
+        _time([exe, "check", str(inst), str(sol)], repeat, {"-": env}, "muexact check (7x5 demo)")
+        _time([exe, "warmup"], repeat, envs, "muexact warmup (warm)")
     problems = {"MG-SU": PROBLEMS["MG-SU"]} if quick else PROBLEMS
-    plans, certs = [], []
+    plans: list[dict[str, float]] = []
+    certs: list[dict[str, float]] = []
     for problem, p_max in problems.items():
         for planner in PLANNERS:
             cmd = [exe, "plan", problem, "--planner", planner, "--p-max", p_max]
-            plans.append(_time(cmd, repeat, env, " ".join(["muexact", *cmd[1:]])))
+            plans.append(_time(cmd, repeat, envs, " ".join(["muexact", *cmd[1:]])))
         for planner in PLANNERS:  # certify the first planner's solved path
             poses = tmp / f"{problem}-{planner}.json"
             subprocess.run([exe, "plan", problem, "--planner", planner, "--p-max", p_max,
@@ -92,13 +105,14 @@ def _run(exe: str, tmp: Path, repeat: int, quick: bool, env: dict[str, str]) -> 
                 continue
             cmd = [exe, "certify", problem, str(poses)]
             if subprocess.run(cmd, capture_output=True, check=False, env=env).returncode == 0:
-                certs.append(_time(cmd, repeat, env,
+                certs.append(_time(cmd, repeat, envs,
                                    f"muexact certify {problem} (its {planner} path)"))
                 break
-    print(f"plan: median over {len(plans)} command lines {statistics.median(plans):.3f} s")
-    if certs:
-        print(f"certify: median over {len(certs)} command lines "
-              f"{statistics.median(certs):.3f} s")
+    for what, rows in (("plan", plans), ("certify", certs)):
+        if rows:
+            shown = ", ".join(f"{engine} {statistics.median(r[engine] for r in rows):.3f} s"
+                              for engine in envs)
+            print(f"{what}: median over {len(rows)} command lines: {shown}")
 
 
 if __name__ == "__main__":
