@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -83,6 +84,18 @@ def test_a_first_run_builds_ahead_of_time_and_the_build_gives_the_jit_s_answers(
                  for on in (True, False)]
     assert certified[0].returncode == certified[1].returncode == 0
     assert _without_timings(certified[0].stdout) == _without_timings(certified[1].stdout)
+
+    # Ctrl-C inside a search whose kernels are the build's: exit 130, the file says interrupted
+    out = tmp_path / "long.json"
+    long_run = subprocess.Popen([sys.executable, "-m", "muexact", "plan", "BL", "--p-max", "0.25",
+                                 "--max-iterations", "10000000", "-o", str(out)],
+                                env=_env(cache, True), stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+    time.sleep(1.5)
+    long_run.send_signal(signal.SIGINT)
+    _, stderr = long_run.communicate(timeout=60)
+    assert long_run.returncode == 130 and "Traceback" not in stderr, stderr
+    assert json.loads(out.read_text())["interrupted"] is True
 
 
 def test_the_jit_is_used_when_the_build_is_turned_off_missing_stale_or_broken(
