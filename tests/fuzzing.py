@@ -474,8 +474,38 @@ def _cli_case(rnd: random.Random) -> Case:
     files = {"inst.json": c.grids["demo.json"], "sol.json": c.solutions[("demo.json",
                                                                          "min-cost-auto")],
              "scene.json": c.scenes["MG-SU.scene.json"], "poses.json": c.poses["MG-SU.scene.json"]}
-    command = rnd.choice(["oc", "oc", "plan", "certify", "solve", "render"])
-    if command == "oc":
+    def small() -> str:  # a size or count: bad text, or an int small enough to stay cheap
+        text = rnd.choice(TEXT_VALUES)
+        return str(rnd.randint(-3, 3)) if text.lstrip("+-").isdigit() else text
+
+    command = rnd.choice(["oc", "oc", "plan", "certify", "solve", "render", "suite", "witness",
+                          "bench", "oracle"])
+    if command == "suite":
+        argv = ["suite", "--out", "suite-out", "--count", "2", "--max-side", "4"]
+        flag = rnd.choice(["--count", "--seed", "--kinds", "--max-side", "--max-scenarios",
+                           "--p-max", "--p-max"])
+        argv += [flag, val() if flag in ("--seed", "--p-max", "--kinds") else small()]
+    elif command == "witness":
+        files["model.txt"] = rnd.choice([f"v {val()} 0\n", f"v 1 -2 {val()} 0\n", val(),
+                                         "v 1 2 3 4 5 0\n", "v 0\n", "c nothing\n"]).encode(
+            "utf-8", "surrogatepass")
+        files["paper.json"] = c.grids["paper.json"]
+        argv = ["witness", rnd.choice(["paper.json", "inst.json", "scene.json"]), "model.txt",
+                "-o", "out.json"]
+    elif command == "bench":
+        argv = ["bench", "table1", "--out", "t1", "--instances", "1", "--problems", "BL",
+                "--planners", "hybrid-astar", "--tests", "sprt", "--p-max", "0.25", "--no-plots"]
+        flag = rnd.choice(["--instances", "--problems", "--planners", "--tests", "--p-max",
+                           "--guarantee", "--seed", "--mode", "--workers"])
+        argv += [flag, small() if flag in ("--instances", "--workers") else val()]
+    elif command == "oracle":
+        argv = ["oracle", "--planner", "muexact.oracle.examples:exact_planner", "--generate",
+                "2", "--runs", "1"]
+        flag = rnd.choice(["--generate", "--seed", "--runs", "--max-violation-rate",
+                           "--min-success-rate", "--confidence", "--timeout", "--workers",
+                           "--planner"])
+        argv += [flag, small() if flag in ("--generate", "--runs", "--workers") else val()]
+    elif command == "oc":
         argv = ["oc", "--test", rnd.choice(["sprt", "ztest", "designed"]), "--p-max", "0.1",
                 "--true-p", "0.09"]
         for _ in range(rnd.randint(1, 2)):

@@ -19,7 +19,7 @@ pytestmark = pytest.mark.slow
 
 #: examples per kind in CI (about 0.1 s each; plan and certify cases about 0.3 s)
 EXAMPLES = {"grid": 50, "solution": 50, "false-claim": 60, "scene": 25, "poses": 30,
-            "dimacs": 50, "cli": 60}
+            "dimacs": 50, "cli": 90}
 
 
 @pytest.fixture(scope="module", autouse=True)
