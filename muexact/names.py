@@ -68,3 +68,8 @@ SUITE_KINDS = ("random", "reduced")
 RUN_OUTCOMES = ("path", "none", "infeasible", "failed")
 #: the oracle's verdicts
 VERDICTS = ("pass", "fail")
+
+#: Hybrid A*'s rule sets: ``muexact`` (the built-in default) or ``published`` (the rules of the
+#: paper's published code: cells by ceil, replacement on a smaller g + h, ties on the cell, every
+#: child tested; docs/hybrid_astar_vs_paper.md)
+HASTAR_RULES = ("muexact", "published")

@@ -29,6 +29,7 @@ from numba import njit
 
 from muexact import interrupt
 from muexact.errors import ParameterError
+from muexact.names import HASTAR_RULES
 from muexact.planning.contract import PlannerChecker, SearchResult
 
 XY_CELL = 0.25
@@ -41,15 +42,24 @@ def _cell(x: float, y: float, t: float, xy: float, th: float, nth: int) -> tuple
 
 
 @njit(cache=True)
-def _cells(ends, xy, th, nth):  # noqa: ANN001, ANN202
-    """Cells of end poses (k, 3) as an int array (k, 3), and their (x, y) (k, 2)."""
+def _cells(ends, xy, th, nth, up):  # noqa: ANN001, ANN202
+    """Cells of end poses (k, 3) as an int array (k, 3), and their (x, y) (k, 2).
+
+    ``up`` 0: x, y cells ``floor(x / xy)``, heading ``floor(t / th) mod nth`` (ours); 1: the
+    published rule, ``ceil(x / xy)`` and ``floor((t mod 2 pi) / th)``.
+    """
     k = ends.shape[0]
     out = np.empty((k, 3), dtype=np.int64)
     pts = np.empty((k, 2))
     for i in range(k):
-        out[i, 0] = np.floor(ends[i, 0] / xy)
-        out[i, 1] = np.floor(ends[i, 1] / xy)
-        out[i, 2] = np.floor(ends[i, 2] / th) % nth
+        if up:
+            out[i, 0] = np.ceil(ends[i, 0] / xy)
+            out[i, 1] = np.ceil(ends[i, 1] / xy)
+            out[i, 2] = np.floor((ends[i, 2] % (2 * np.pi)) / th)
+        else:
+            out[i, 0] = np.floor(ends[i, 0] / xy)
+            out[i, 1] = np.floor(ends[i, 1] / xy)
+            out[i, 2] = np.floor(ends[i, 2] / th) % nth
         pts[i, 0] = ends[i, 0]
         pts[i, 1] = ends[i, 1]
     return out, pts
@@ -57,12 +67,16 @@ def _cells(ends, xy, th, nth):  # noqa: ANN001, ANN202
 
 def warm_up() -> None:
     """Load (or compile) the compiled helper, so a timed search does not pay for it."""
-    _cells(np.zeros((1, 3)), XY_CELL, THETA_CELL, 4)
+    _cells(np.zeros((1, 3)), XY_CELL, THETA_CELL, 4, 0)
 
 
 def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
-                 xy_cell: float = XY_CELL, theta_cell: float = THETA_CELL) -> SearchResult:
+                 xy_cell: float = XY_CELL, theta_cell: float = THETA_CELL,
+                 rules: str = "muexact") -> SearchResult:
     """Best-first search on (cell, heading) bins from ``checker.root`` to the goal box.
+
+    ``rules``: ``"muexact"`` (the default, the module docstring) or ``"published"`` (the
+    published code's rules, :func:`published_hybrid_astar`).
 
     Example::
 
@@ -73,7 +87,12 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
         raise ParameterError("max_iterations", "must be >= 0")
     if not (xy_cell > 0 and theta_cell > 0):
         raise ParameterError("xy_cell", "cell sizes must be positive")
+    if rules not in HASTAR_RULES:
+        raise ParameterError("rules", f"unknown Hybrid A* rules {rules!r}; choose one of "
+                                      f"{', '.join(HASTAR_RULES)}")
     nth = max(1, round(2 * math.pi / theta_cell))
+    if rules == "published":
+        return published_hybrid_astar(checker, max_iterations, xy_cell, theta_cell)
     inf = math.inf
     gx, gy, _ = checker.goal_centre
     step = checker.step_cost
@@ -107,7 +126,7 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
             continue
         g = node.cost + step  # type: ignore[attr-defined]
         ends = successors(node)
-        cells, xy = _cells(ends, xy_cell, theta_cell, nth)
+        cells, xy = _cells(ends, xy_cell, theta_cell, nth, 0)
         # the children worth a test: open cell, better g; one per cell per round (a later
         # primitive into the same cell is tested only if the earlier ones were refused)
         waiting = []
@@ -136,6 +155,87 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
     return SearchResult(False, None, iterations)
 
 
+def published_hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
+                           xy_cell: float = XY_CELL,
+                           theta_cell: float = THETA_CELL) -> SearchResult:
+    """Hybrid A* under the rules of the paper's published code (docs/hybrid_astar_vs_paper.md).
+
+    Differs from :func:`hybrid_astar` in four rules: x, y cells are ``ceil(x / xy_cell)`` (so a
+    coordinate on a multiple of ``xy_cell`` joins the cell below it), heading bins
+    ``floor((t mod 2 pi) / theta_cell)``; a passing child replaces the queued node of its cell
+    when its ``g + h`` is smaller (at equal ``g``, the one nearer the goal wins); equal ``g + h``
+    break on the cell (x, then y, then heading, smallest first); every child is tested, except
+    one into a cell a passing sibling already took, and a passing child is dropped afterwards
+    when its cell is closed or queued with a ``g + h`` at most its own (it still takes its cell
+    from the later siblings). Same stopping rules and iteration count as :func:`hybrid_astar`.
+    """
+    if max_iterations < 0:
+        raise ParameterError("max_iterations", "must be >= 0")
+    if not (xy_cell > 0 and theta_cell > 0):
+        raise ParameterError("xy_cell", "cell sizes must be positive")
+    nth = max(1, round(2 * math.pi / theta_cell))
+    inf = math.inf
+    gx, gy, _ = checker.goal_centre
+    step = checker.step_cost
+    root = checker.root
+    rc, _ = _cells(np.asarray([root.pose], dtype=float), xy_cell, theta_cell, nth, 1)
+    c0 = tuple(rc[0].tolist())
+    x, y, _ = root.pose
+    f0 = math.hypot(x - gx, y - gy)
+    # entries (f, cx, cy, ct, counter, node); a replaced entry has a larger f than its
+    # replacement, so it pops after the cell has closed and is skipped
+    heap: list[tuple] = [(f0, *c0, 0, root)]
+    best_f = {c0: f0}
+    closed: set[tuple[int, int, int]] = set()
+    counter = iterations = 0
+    pop, push, hypot = heapq.heappop, heapq.heappush, math.hypot
+    requested = interrupt.requested
+    while heap and iterations < max_iterations:
+        if requested():
+            return SearchResult(False, None, iterations, interrupted=True)
+        entry = pop(heap)
+        node = entry[5]
+        cell = (entry[1], entry[2], entry[3])
+        if cell in closed:
+            continue
+        closed.add(cell)
+        iterations += 1
+        if checker.goal_reached(node):
+            return SearchResult(True, node, iterations)  # type: ignore[arg-type]
+        if checker.in_goal(node.pose):  # a goal candidate the gate refused (certified mode)
+            closed.discard(cell)
+            best_f.pop(cell, None)
+            continue
+        g = node.cost + step  # type: ignore[attr-defined]
+        cells, xy = _cells(checker.successors(node), xy_cell, theta_cell, nth, 1)
+        xy = xy.tolist()
+        untested = list(enumerate(map(tuple, cells.tolist())))
+        while untested:  # one round: the first untested child of each cell not yet taken
+            batch, later, seen = [], [], set()
+            for kc in untested:
+                (later if kc[1] in seen else batch).append(kc)
+                seen.add(kc[1])
+            taken = set()
+            for (k, c), child in zip(batch, checker.extend_many(node, [k for k, _ in batch]),
+                                     strict=True):
+                if child is None:
+                    continue
+                taken.add(c)
+                f = g + hypot(xy[k][0] - gx, xy[k][1] - gy)
+                if c not in closed and f < best_f.get(c, inf):
+                    best_f[c] = f
+                    counter += 1
+                    push(heap, (f, *c, counter, child))
+            untested = [kc for kc in later if kc[1] not in taken]
+    return SearchResult(False, None, iterations)
+
+
 def search(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int) -> SearchResult:
     """:func:`hybrid_astar` in the registry's shape (deterministic: ``rng`` is not used)."""
     return hybrid_astar(checker, max_iterations)
+
+
+def search_published(checker: PlannerChecker, rng: np.random.Generator,
+                     max_iterations: int) -> SearchResult:
+    """:func:`published_hybrid_astar` in the registry's shape (``rng`` is not used)."""
+    return published_hybrid_astar(checker, max_iterations)

@@ -23,14 +23,16 @@ from muexact.planning.contract import Planner
 
 __all__ = ["PLANNERS", "RegisteredPlanner", "register_planner", "get_planner", "planner_names"]
 
-#: the built-in planners (the ``--planner`` choices of ``muexact plan``)
-PLANNERS = ("rrt", "hybrid-astar", "greedy")
+#: the built-in planners (the ``--planner`` choices of ``muexact plan``); ``hybrid-astar-published``
+#: is Hybrid A* under the published code's rules (``muexact.planning.hybrid_astar``)
+PLANNERS = ("rrt", "hybrid-astar", "greedy", "hybrid-astar-published")
 
 #: built-in name -> (module, search function, warm-up function or "")
 _BUILTIN: dict[str, tuple[str, str, str]] = {
     "rrt": ("muexact.planning.rrt", "rrt", "warm_up"),
     "hybrid-astar": ("muexact.planning.hybrid_astar", "search", "warm_up"),
     "greedy": ("muexact.planning.examples_greedy", "search", ""),
+    "hybrid-astar-published": ("muexact.planning.hybrid_astar", "search_published", "warm_up"),
 }
 
 

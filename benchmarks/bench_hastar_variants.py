@@ -1,0 +1,244 @@
+"""Benchmark: which difference between muexact's Hybrid A* and the published one moves Table I?
+
+A Hybrid A* written against the planner contract only (``muexact.planning.contract``), whose
+every rule that differs between muexact's built-in search and the published code (as we read
+it, docs/hybrid_astar_vs_paper.md) is a switch:
+
+- ``cells``: ``floor`` (ours: x cell ``[k d, (k + 1) d)``) or ``ceil`` (published: ``(k d - d,
+  k d]``); they differ only for an x or y on a multiple of 0.25 m, which is where the start and
+  every straight-ahead node of MG-SU, HG-HU and BL lie (x = 5.0);
+- ``replace``: ``g`` (ours: a child into a queued cell replaces the queued node only if its
+  travelled length is shorter) or ``f`` (published: if its ``g + h`` is smaller, so at equal
+  ``g`` the child nearer the goal wins);
+- ``ties``: ``h`` (ours: equal ``g + h`` break on ``h``, then on insertion order) or ``cells``
+  (published: on the cell, lexicographically, x first);
+- ``tests``: ``lean`` (ours: a child is tested only if the search could keep it) or ``all``
+  (published: every child is tested, except one into a cell a passing sibling already took,
+  and is thrown away afterwards if its cell is closed or queued with a better value; it costs
+  checks, and a passing child that is thrown away still takes its cell from later siblings).
+
+``ours`` (floor, g, h, lean) makes the same search as the built-in ``hybrid-astar``;
+``published`` (ceil, f, cells, all) is the published one. Each variant flips one switch of one
+of the two. Prints, per cell and variant, the solved share, the mean / std of the Monte Carlo
+``p_coll`` (10 000 fresh worlds) of solved paths, the share of paths in the lower route family
+(``p_coll`` < ``--split``), the mean memo misses ("checks") and the |z| of the mean against the
+paper's (both sides' sampling error). Run::
+
+    python benchmarks/bench_hastar_variants.py --seeds 30
+    python benchmarks/bench_hastar_variants.py --seeds 30 --variants ours,published --csv out.csv
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import heapq
+import math
+import statistics
+from dataclasses import dataclass
+from pathlib import Path
+
+from tqdm import tqdm
+
+from muexact.planning.contract import Node, PlannerChecker, SearchResult
+from muexact.planning.planner_api import plan
+from muexact.planning.registry import planner_names, register_planner
+from muexact.planning.sceneio import builtin_scene
+
+PAPER = Path(__file__).resolve().parent / "data" / "anchors" / "table1_paper.csv"
+XY, TH = 0.25, math.pi / 2
+#: (problem, test, p_max): the 7 cells outside the paper's sampling error, then 3 inside
+CELLS = (("HG-HU", "sprt", "0.01"), ("HG-HU", "sprt", "0.1"), ("BL", "sprt", "0.25"),
+         ("BL", "ztest", "0.25"), ("MG-SU", "ztest", "0.1"), ("MG-SU", "sprt", "0.25"),
+         ("MG-SU", "ztest", "0.25"), ("MG-HU", "sprt", "0.1"), ("HG-HU", "ztest", "0.1"),
+         ("MG-SU", "sprt", "0.1"))
+
+
+@dataclass(frozen=True)
+class Rules:
+    """One combination of the four switches (see the module docstring)."""
+
+    cells: str = "floor"
+    replace: str = "g"
+    ties: str = "h"
+    tests: str = "lean"
+
+
+VARIANTS = {
+    "ours": Rules(),
+    "ours+ceil": Rules(cells="ceil"),
+    "ours+replace-f": Rules(replace="f"),
+    "ours+ties-cells": Rules(ties="cells"),
+    "ours+test-all": Rules(tests="all"),
+    "published": Rules("ceil", "f", "cells", "all"),
+    "published-floor": Rules("floor", "f", "cells", "all"),
+    "published-replace-g": Rules("ceil", "g", "cells", "all"),
+    "published-ties-h": Rules("ceil", "f", "h", "all"),
+}
+
+
+def _cell(pose: tuple[float, float, float], rounding: str) -> tuple[int, int, int]:
+    x, y, t = pose
+    r = math.ceil if rounding == "ceil" else math.floor
+    return (r(x / XY), r(y / XY), math.floor((t % (2 * math.pi)) / TH))
+
+
+def variant_hastar(checker: PlannerChecker, max_iterations: int, rules: Rules) -> SearchResult:
+    """Hybrid A* under ``rules``: best first on ``g + h``, one node per cell, goal test on pop."""
+    gx, gy, _ = checker.goal_centre
+    step = checker.step_cost
+    root = checker.root
+    heap: list[tuple] = []
+    counter = 0
+    queued: dict[tuple[int, int, int], tuple[float, float, int]] = {}  # cell -> (f, g, id)
+    closed: set[tuple[int, int, int]] = set()
+
+    def push(node: Node, cell: tuple[int, int, int], g: float, h: float) -> None:
+        nonlocal counter
+        counter += 1
+        f = g + h
+        key = (f, *cell) if rules.ties == "cells" else (f, h, counter)
+        queued[cell] = (f, g, counter)
+        heapq.heappush(heap, (*key, counter, node, cell))
+
+    x, y, _ = root.pose
+    push(root, _cell(root.pose, rules.cells), 0.0, math.hypot(x - gx, y - gy))
+    iterations = 0
+    while heap and iterations < max_iterations:
+        *_, cid, node, cell = heapq.heappop(heap)
+        if cell in closed or queued.get(cell, (0, 0, -1))[2] != cid:
+            continue  # a replaced entry
+        del queued[cell]
+        closed.add(cell)
+        iterations += 1  # the goal test's pop counts, as in the built-in search
+        if checker.goal_reached(node):
+            return SearchResult(True, node, iterations)
+        if checker.in_goal(node.pose):  # a refused goal candidate (certified mode): reopen
+            closed.discard(cell)
+            continue
+        g = node.cost + step
+        ends = checker.successors(node)
+        kids = []
+        for k in range(len(ends)):
+            e = (float(ends[k, 0]), float(ends[k, 1]), float(ends[k, 2]))
+            h = math.hypot(e[0] - gx, e[1] - gy)
+            kids.append((k, _cell(e, rules.cells), h))
+
+        def keeps(c: tuple[int, int, int], h: float, g: float = g) -> bool:
+            """Whether the search would keep a passing child into ``c``."""
+            if c in closed:
+                return False
+            q = queued.get(c)
+            if q is None:
+                return True
+            return g + h < q[0] if rules.replace == "f" else g < q[1]
+
+        if rules.tests == "lean":
+            kids = [kc for kc in kids if keeps(kc[1], kc[2])]
+        taken: set[tuple[int, int, int]] = set()  # cells a passing sibling took
+        while kids:
+            batch, rest, seen = [], [], set()
+            for kc in kids:  # the first untested child of each cell, in primitive order
+                (rest if kc[1] in seen else batch).append(kc)
+                seen.add(kc[1])
+            children = checker.extend_many(node, [k for k, _, _ in batch])
+            for (_, c, h), child in zip(batch, children, strict=True):
+                if child is None:
+                    continue
+                taken.add(c)
+                if keeps(c, h):
+                    push(child, c, g, h)
+            kids = [kc for kc in rest if kc[1] not in taken]
+            if rules.tests == "lean":
+                kids = [kc for kc in kids if keeps(kc[1], kc[2])]
+    return SearchResult(False, None, iterations)
+
+
+def _register(name: str) -> str:
+    pname = f"hastar-{name}"
+    if pname not in planner_names():
+        rules = VARIANTS[name]
+        register_planner(pname, lambda ch, rng, n: variant_hastar(ch, n, rules))
+    return pname
+
+
+def _paper() -> dict[tuple[str, str, str], dict[str, str]]:
+    with open(PAPER, newline="") as fh:
+        return {(r["problem"], r["test"], r["p_max"]): r for r in csv.DictReader(fh)
+                if r["planner"] == "HA*"}
+
+
+def z_mean(ours: list[float], mean: float, std: float, n_paper: int) -> float:
+    """Two-sample z of our mean against the paper's (both sides' sampling error)."""
+    if len(ours) < 2:
+        return math.nan
+    se = math.sqrt(statistics.variance(ours) / len(ours) + std ** 2 / n_paper)
+    return (statistics.fmean(ours) - mean) / se if se > 0 else math.nan
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=30)
+    ap.add_argument("--first-seed", type=int, default=5000)
+    ap.add_argument("--variants", default="ours,published",
+                    help=f"comma-separated, of {', '.join(VARIANTS)}")
+    ap.add_argument("--cells", default="all", help="comma-separated indices into CELLS, or all")
+    ap.add_argument("--split", type=float, default=0.02, help="lower route family: p_coll below")
+    ap.add_argument("--duration", type=float, default=None,
+                    help="primitive duration (s) instead of the protocol's 0.6 (0.5: what the "
+                         "published code drives, see docs/hybrid_astar_vs_paper.md); the step "
+                         "cost stays 0.48")
+    ap.add_argument("--csv", help="also write one row per plan here")
+    args = ap.parse_args()
+    names = args.variants.split(",")
+    for n in names:
+        if n not in VARIANTS and n != "builtin":
+            ap.error(f"unknown variant {n!r}")
+    cells = CELLS if args.cells == "all" else [CELLS[int(i)] for i in args.cells.split(",")]
+    paper = _paper()
+    tname = {"sprt": "SPRT", "ztest": "MC"}
+    rows = []
+    print("| problem | test | p_max | variant | solved % | p_coll MC mean ± std | low family % "
+          "| checks 1e6 | z mean |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    bar = tqdm(total=len(cells) * len(names) * args.seeds, unit="plan", desc="hastar variants")
+    for problem, test, pm in cells:
+        p = paper[(problem, tname[test], pm)]
+        scene = builtin_scene(problem)
+        if args.duration is not None:
+            scene = dataclasses.replace(scene, duration=args.duration)
+        for name in names:
+            planner = "hybrid-astar" if name == "builtin" else _register(name)
+            rs = []
+            for s in range(args.seeds):
+                r = plan(scene, planner=planner, test=test, p_max=pm,
+                         seed=args.first_seed + s, mode="endpoints", guarantee="none")
+                rs.append(r)
+                rows.append({"problem": problem, "test": test, "p_max": pm, "variant": name,
+                             "duration": scene.duration,
+                             "seed": args.first_seed + s, "solved": int(r.solved),
+                             "p_coll_mc": r.p_coll.mc if r.solved else "",
+                             "memo_misses": r.memo_misses, "cost": r.cost or "",
+                             "end_x": r.poses[-1][0] if r.solved else ""})
+                bar.update(1)
+            ok = [r.p_coll.mc for r in rs if r.solved]
+            mean = f"{statistics.fmean(ok):.3f} ± {statistics.pstdev(ok):.3f}" if ok else "-"
+            low = f"{100 * sum(v < args.split for v in ok) / len(ok):.0f}" if ok else "-"
+            z = z_mean(ok, float(p["p_coll_mean"]), float(p["p_coll_std"]), 200)
+            checks = statistics.fmean(r.memo_misses for r in rs) / 1e6
+            tqdm.write(f"| {problem} | {test} | {pm} | {name} | "
+                       f"{100 * len(ok) / args.seeds:.0f} | {mean} | {low} | {checks:.2f} | "
+                       f"{z:+.1f} |")
+        tqdm.write(f"| {problem} | {test} | {pm} | paper | {p['solved_percent']} | "
+                   f"{p['p_coll_mean']} ± {p['p_coll_std']} | | {p['checks_1e6_mean']} | |")
+    bar.close()
+    if args.csv:
+        with open(args.csv, "x", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+
+
+if __name__ == "__main__":
+    main()
