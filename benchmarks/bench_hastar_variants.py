@@ -25,7 +25,10 @@ of the two. Prints, per cell and variant, the solved share, the mean / std of th
 paper's (both sides' sampling error). Run::
 
     python benchmarks/bench_hastar_variants.py --seeds 30
-    python benchmarks/bench_hastar_variants.py --seeds 30 --variants ours,published --csv out.csv
+    python benchmarks/bench_hastar_variants.py --seeds 60 --variants ours@0.6,published@0.5
+
+(``NAME@DURATION`` runs a variant with primitives of that duration: 0.5 s is what the published
+code drives, docs/hybrid_astar_vs_paper.md.)
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ import statistics
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from tqdm import tqdm
 
 from muexact.planning.contract import Node, PlannerChecker, SearchResult
@@ -177,38 +181,77 @@ def z_mean(ours: list[float], mean: float, std: float, n_paper: int) -> float:
     return (statistics.fmean(ours) - mean) / se if se > 0 else math.nan
 
 
+def _variant(token: str, default: float | None) -> tuple[str, float | None]:
+    """``name`` or ``name@duration`` -> (name, duration or the default)."""
+    name, _, dur = token.partition("@")
+    if name not in VARIANTS and name != "builtin":
+        raise SystemExit(f"bench_hastar_variants: unknown variant {name!r}")
+    return name, float(dur) if dur else default
+
+
+def plot_paths(path: str, scene, runs: dict[str, list], split: float) -> None:  # noqa: ANN001
+    """One panel per variant: the returned paths (footprint centroids) over the scene."""
+    from matplotlib.figure import Figure
+
+    from muexact.planning.scene_plot import plot_scene
+    from muexact.planning.worlds import WorldPool
+
+    fig = Figure(figsize=(4.2 * len(runs), 4.6))
+    off = np.mean(np.asarray(scene.footprint, dtype=float), axis=0)
+    for i, (label, rs) in enumerate(runs.items()):
+        ax = fig.add_subplot(1, len(runs), i + 1)
+        plot_scene(scene, pool=WorldPool(scene, 40, 0), ax=ax, samples=40)
+        ok = [r for r in rs if r.solved]
+        low = sum(r.p_coll.mc < split for r in ok)
+        for r in ok:
+            xy = np.asarray(r.poses)[:, :2] + off
+            ax.plot(xy[:, 0], xy[:, 1], lw=0.8, alpha=0.6,
+                    color="tab:blue" if r.p_coll.mc < split else "tab:red")
+        ax.set_title(f"{label}: {low} of {len(ok)} paths with p_coll < {split}\n"
+                     f"(blue), the others red", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=30)
     ap.add_argument("--first-seed", type=int, default=5000)
     ap.add_argument("--variants", default="ours,published",
-                    help=f"comma-separated, of {', '.join(VARIANTS)}")
-    ap.add_argument("--cells", default="all", help="comma-separated indices into CELLS, or all")
+                    help=f"comma-separated NAME or NAME@DURATION, NAME of "
+                         f"{', '.join(VARIANTS)}, builtin")
+    ap.add_argument("--cells", default="all",
+                    help="comma-separated indices into CELLS, all (CELLS), or rest (the paper's "
+                         "other 10 Hybrid A* cells)")
     ap.add_argument("--split", type=float, default=0.02, help="lower route family: p_coll below")
     ap.add_argument("--duration", type=float, default=None,
                     help="primitive duration (s) instead of the protocol's 0.6 (0.5: what the "
                          "published code drives, see docs/hybrid_astar_vs_paper.md); the step "
                          "cost stays 0.48")
-    ap.add_argument("--csv", help="also write one row per plan here")
+    ap.add_argument("--csv", help="also write one row per plan here (a new file)")
+    ap.add_argument("--plot", help="draw the first cell's returned paths, one panel per variant")
     args = ap.parse_args()
-    names = args.variants.split(",")
-    for n in names:
-        if n not in VARIANTS and n != "builtin":
-            ap.error(f"unknown variant {n!r}")
-    cells = CELLS if args.cells == "all" else [CELLS[int(i)] for i in args.cells.split(",")]
+    variants = [_variant(t, args.duration) for t in args.variants.split(",")]
     paper = _paper()
     tname = {"sprt": "SPRT", "ztest": "MC"}
-    rows = []
-    print("| problem | test | p_max | variant | solved % | p_coll MC mean ± std | low family % "
-          "| checks 1e6 | z mean |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    bar = tqdm(total=len(cells) * len(names) * args.seeds, unit="plan", desc="hastar variants")
-    for problem, test, pm in cells:
+    if args.cells == "all":
+        cells = list(CELLS)
+    elif args.cells == "rest":
+        test_of = {v: k for k, v in tname.items()}
+        cells = [(pr, test_of[t], pm) for pr, t, pm in paper if (pr, test_of[t], pm) not in CELLS]
+    else:
+        cells = [CELLS[int(i)] for i in args.cells.split(",")]
+    rows, drawn = [], {}
+    print("| problem | test | p_max | variant | duration s | solved % | p_coll MC mean ± std "
+          "| low family % | checks 1e6 | z mean |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    bar = tqdm(total=len(cells) * len(variants) * args.seeds, unit="plan", desc="hastar variants")
+    for ci, (problem, test, pm) in enumerate(cells):
         p = paper[(problem, tname[test], pm)]
-        scene = builtin_scene(problem)
-        if args.duration is not None:
-            scene = dataclasses.replace(scene, duration=args.duration)
-        for name in names:
+        for name, dur in variants:
+            scene = builtin_scene(problem)
+            if dur is not None:
+                scene = dataclasses.replace(scene, duration=dur)
             planner = "hybrid-astar" if name == "builtin" else _register(name)
             rs = []
             for s in range(args.seeds):
@@ -216,21 +259,22 @@ def main() -> None:
                          seed=args.first_seed + s, mode="endpoints", guarantee="none")
                 rs.append(r)
                 rows.append({"problem": problem, "test": test, "p_max": pm, "variant": name,
-                             "duration": scene.duration,
-                             "seed": args.first_seed + s, "solved": int(r.solved),
+                             "duration": scene.duration, "seed": args.first_seed + s,
+                             "solved": int(r.solved),
                              "p_coll_mc": r.p_coll.mc if r.solved else "",
-                             "memo_misses": r.memo_misses, "cost": r.cost or "",
-                             "end_x": r.poses[-1][0] if r.solved else ""})
+                             "memo_misses": r.memo_misses, "cost": r.cost or ""})
                 bar.update(1)
+            if ci == 0:
+                drawn[f"{name} ({scene.duration:g} s)"] = (scene, rs)
             ok = [r.p_coll.mc for r in rs if r.solved]
             mean = f"{statistics.fmean(ok):.3f} ± {statistics.pstdev(ok):.3f}" if ok else "-"
             low = f"{100 * sum(v < args.split for v in ok) / len(ok):.0f}" if ok else "-"
             z = z_mean(ok, float(p["p_coll_mean"]), float(p["p_coll_std"]), 200)
             checks = statistics.fmean(r.memo_misses for r in rs) / 1e6
-            tqdm.write(f"| {problem} | {test} | {pm} | {name} | "
+            tqdm.write(f"| {problem} | {test} | {pm} | {name} | {scene.duration:g} | "
                        f"{100 * len(ok) / args.seeds:.0f} | {mean} | {low} | {checks:.2f} | "
                        f"{z:+.1f} |")
-        tqdm.write(f"| {problem} | {test} | {pm} | paper | {p['solved_percent']} | "
+        tqdm.write(f"| {problem} | {test} | {pm} | paper | | {p['solved_percent']} | "
                    f"{p['p_coll_mean']} ± {p['p_coll_std']} | | {p['checks_1e6_mean']} | |")
     bar.close()
     if args.csv:
@@ -238,6 +282,9 @@ def main() -> None:
             w = csv.DictWriter(fh, fieldnames=list(rows[0]))
             w.writeheader()
             w.writerows(rows)
+    if args.plot:
+        first = next(iter(drawn.values()))[0]
+        plot_paths(args.plot, first, {k: v[1] for k, v in drawn.items()}, args.split)
 
 
 if __name__ == "__main__":
