@@ -21,8 +21,9 @@ it, docs/hybrid_astar_vs_paper.md) is a switch:
 ``published`` (ceil, f, cells, all) is the published one. Each variant flips one switch of one
 of the two. Prints, per cell and variant, the solved share, the mean / std of the Monte Carlo
 ``p_coll`` (10 000 fresh worlds) of solved paths, the share of paths in the lower route family
-(``p_coll`` < ``--split``), the mean memo misses ("checks") and the |z| of the mean against the
-paper's (both sides' sampling error). Run::
+(``p_coll`` < ``--split``), the mean memo misses ("checks") and the z of the mean against the
+paper's (both sides' sampling error; then also the error of the paper's shared truth pool).
+Run::
 
     python benchmarks/bench_hastar_variants.py --seeds 30
     python benchmarks/bench_hastar_variants.py --seeds 60 --variants ours@0.6,published@0.5
@@ -173,12 +174,20 @@ def _paper() -> dict[tuple[str, str, str], dict[str, str]]:
                 if r["planner"] == "HA*"}
 
 
-def z_mean(ours: list[float], mean: float, std: float, n_paper: int) -> float:
-    """Two-sample z of our mean against the paper's (both sides' sampling error)."""
-    if len(ours) < 2:
+def z_mean(ours: list[float], mean: float, std: float, n_paper: int,
+           truth_pool: int | None = None) -> float:
+    """Welch z of our mean against the paper's (population sds, as docs/benchmarks/table1).
+
+    ``truth_pool``: also count the error of the paper's one shared truth pool of that many
+    worlds, ``mean (1 - mean) / truth_pool`` on the variance (an upper bound on it; see
+    docs/hybrid_astar_vs_paper.md).
+    """
+    if len(ours) < 2 or n_paper < 2:
         return math.nan
-    se = math.sqrt(statistics.variance(ours) / len(ours) + std ** 2 / n_paper)
-    return (statistics.fmean(ours) - mean) / se if se > 0 else math.nan
+    var = statistics.pvariance(ours) / (len(ours) - 1) + std ** 2 / (n_paper - 1)
+    if truth_pool:
+        var += mean * (1 - mean) / truth_pool
+    return (statistics.fmean(ours) - mean) / math.sqrt(var) if var > 0 else math.nan
 
 
 def _variant(token: str, default: float | None) -> tuple[str, float | None]:
@@ -243,8 +252,8 @@ def main() -> None:
         cells = [CELLS[int(i)] for i in args.cells.split(",")]
     rows, drawn = [], {}
     print("| problem | test | p_max | variant | duration s | solved % | p_coll MC mean ± std "
-          "| low family % | checks 1e6 | z mean |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "| low family % | checks 1e6 | z mean | z mean, truth pool |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     bar = tqdm(total=len(cells) * len(variants) * args.seeds, unit="plan", desc="hastar variants")
     for ci, (problem, test, pm) in enumerate(cells):
         p = paper[(problem, tname[test], pm)]
@@ -269,13 +278,15 @@ def main() -> None:
             ok = [r.p_coll.mc for r in rs if r.solved]
             mean = f"{statistics.fmean(ok):.3f} ± {statistics.pstdev(ok):.3f}" if ok else "-"
             low = f"{100 * sum(v < args.split for v in ok) / len(ok):.0f}" if ok else "-"
-            z = z_mean(ok, float(p["p_coll_mean"]), float(p["p_coll_std"]), 200)
+            n_paper = round(2 * float(p["solved_percent"]))
+            pm_, ps_ = float(p["p_coll_mean"]), float(p["p_coll_std"])
+            z, zp = z_mean(ok, pm_, ps_, n_paper), z_mean(ok, pm_, ps_, n_paper, 10_000)
             checks = statistics.fmean(r.memo_misses for r in rs) / 1e6
             tqdm.write(f"| {problem} | {test} | {pm} | {name} | {scene.duration:g} | "
                        f"{100 * len(ok) / args.seeds:.0f} | {mean} | {low} | {checks:.2f} | "
-                       f"{z:+.1f} |")
+                       f"{z:+.1f} | {zp:+.1f} |")
         tqdm.write(f"| {problem} | {test} | {pm} | paper | | {p['solved_percent']} | "
-                   f"{p['p_coll_mean']} ± {p['p_coll_std']} | | {p['checks_1e6_mean']} | |")
+                   f"{p['p_coll_mean']} ± {p['p_coll_std']} | | {p['checks_1e6_mean']} | | |")
     bar.close()
     if args.csv:
         with open(args.csv, "x", newline="") as fh:
