@@ -14,6 +14,10 @@ refused goal candidate is not expanded and its cell reopens), when the queue is 
 ``interrupted``). Ties break on ``h``, then on
 insertion order, so a run is a deterministic function of the checker's answers.
 
+``rules="published"`` (:func:`published_hybrid_astar`, planner ``hybrid-astar-published``) runs
+the rules of the paper's published code instead; docs/hybrid_astar_vs_paper.md lists the
+differences and what they do to Table I.
+
 Example::
 
     result = hybrid_astar(checker, max_iterations=5000)
