@@ -43,10 +43,12 @@ def warm_up() -> None:
     from muexact.planning.sceneio import builtin_scene
 
     scene = builtin_scene("BL")
-    for planner in ("rrt", "hybrid-astar"):
+    options = ({"expand": "one"}, {"expand": "all"}, {"rules": "muexact"}, {"rules": "published"})
+    for planner, option in zip(("rrt", "rrt", "hybrid-astar", "hybrid-astar"), options,
+                               strict=True):
         for mode in MODES:
             plan(scene, planner=planner, p_max="0.25", pool=50, max_iterations=20, mode=mode,
-                 guarantee="none", certify=False)
+                 guarantee="none", certify=False, planner_options=option)
     for mode in MODES:
         certify_path(scene, [scene.start, scene.start], mode=mode, samples=100, mc_samples=100)
     square = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]

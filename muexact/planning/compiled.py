@@ -123,14 +123,15 @@ def active() -> bool:
 def njit(*args: Any, **options: Any) -> Any:
     """numba's ``njit`` (same arguments), or the build's function when the build is loaded.
 
-    In the build, a function the build does not export (one inlined into the others) stays the
-    plain Python function.
+    A function the build does not export (one only ever called from other kernels) becomes a
+    :class:`LazyJit`: numba compiles it if Python ever calls it.
     """
 
     def decorate(func: Callable[..., Any]) -> Any:
         module = build()
         if module is not None:
-            return getattr(module, export_name(func.__module__, func.__name__), func)
+            built = getattr(module, export_name(func.__module__, func.__name__), None)
+            return built if built is not None else LazyJit(func, options)
         from numba import njit as numba_njit
 
         return numba_njit(**options)(func)
@@ -140,3 +141,23 @@ def njit(*args: Any, **options: Any) -> Any:
     if args:
         raise TypeError("njit takes only keyword options here (no signatures)")
     return decorate
+
+
+class LazyJit:
+    """A kernel the build does not hold: compiled by numba's JIT on its first call from Python.
+
+    Functions called only from other kernels are inside the build's functions already and are
+    never called this way; the stand-in keeps any other call compiled and correct.
+    """
+
+    def __init__(self, func: Callable[..., Any], options: dict[str, Any]) -> None:
+        self.py_func = func
+        self._options = options
+        self._compiled: Any = None
+
+    def __call__(self, *args: Any) -> Any:
+        if self._compiled is None:
+            from numba import njit as numba_njit
+
+            self._compiled = numba_njit(**self._options)(self.py_func)
+        return self._compiled(*args)

@@ -36,11 +36,13 @@ SEARCH_KERNELS = (
     "muexact.planning.kernels:successors",
 )
 #: the RRT's own kernels
-RRT_KERNELS = ("muexact.planning.rrt:_nearest", "muexact.planning.rrt:pick_primitive")
+RRT_KERNELS = ("muexact.planning.rrt:_nearest", "muexact.planning.rrt:pick_primitive",
+               "muexact.planning.rrt:_closest")
 #: Hybrid A*'s own kernel
 HYBRID_ASTAR_KERNELS = ("muexact.planning.hybrid_astar:_cells",)
 #: each built-in planner's own kernels (a planner not listed has none)
-PLANNER_KERNELS = {"rrt": RRT_KERNELS, "hybrid-astar": HYBRID_ASTAR_KERNELS}
+PLANNER_KERNELS = {"rrt": RRT_KERNELS, "hybrid-astar": HYBRID_ASTAR_KERNELS,
+                   "hybrid-astar-published": HYBRID_ASTAR_KERNELS}
 #: the kernels of a certification: per-obstacle samples, Monte Carlo worlds
 CERTIFY_KERNELS = (
     "muexact.planning.kernels:sample_hits",
