@@ -178,6 +178,8 @@ def test_other_arguments_are_refused(reference: Path, tmp_path: Path,
     ["--planners", "greedy"], ["--tests", "sprt,sprt"], ["--guarantee", "maybe"],
     ["--executor", "slurm"], ["--scheduler", "tcp://127.0.0.1:1"], ["--workers", "0"],
     ["--mode", "both"], ["--problems", "BL", "--p-max", "0.1"], ["--rrt-expand", "every"],
+    ["--hastar-rules", "theirs"], ["--primitive-duration", "0"],
+    ["--primitive-duration", "half"], ["--primitive-duration", "1/0"],
 ])
 def test_bad_flags_exit_2_with_one_line(tmp_path: Path, bad: list[str],
                                         capsys: pytest.CaptureFixture[str]) -> None:
@@ -191,7 +193,10 @@ def test_bad_flags_exit_2_with_one_line(tmp_path: Path, bad: list[str],
 
 def test_rrt_expand_is_in_the_manifest_and_reaches_the_planner(
         reference: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import dataclasses
     import json
+
+    from muexact.planning.sceneio import builtin_scene
 
     assert json.loads((reference / "manifest.json").read_text())["arguments"]["rrt_expand"] \
         == "one"
@@ -203,8 +208,9 @@ def test_rrt_expand_is_in_the_manifest_and_reaches_the_planner(
     (row,) = _rows(out)
     kw = dict(planner="rrt", test="sprt", p_max="0.25", seed=int(row["seed"]), mode="endpoints",
               guarantee="none", certify=False)
-    want = plan("MG-SU", planner_options={"expand": "all"}, **kw)
-    other = plan("MG-SU", planner_options={"expand": "one"}, **kw)
+    half = dataclasses.replace(builtin_scene("MG-SU"), duration=0.5)  # the preset's primitives
+    want = plan(half, planner_options={"expand": "all"}, **kw)
+    other = plan(half, planner_options={"expand": "one"}, **kw)
     assert (row["iterations"], row["memo_misses"]) == (str(want.iterations),
                                                        str(want.memo_misses))
     assert (want.iterations, want.memo_misses) != (other.iterations, other.memo_misses)
@@ -215,6 +221,44 @@ def test_rrt_expand_is_in_the_manifest_and_reaches_the_planner(
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--rrt-expand all there, one here" in err
     assert (out / "runs.csv").read_bytes() == before
+
+
+def test_the_paper_preset_runs_hybrid_astar_as_the_paper_s_code(tmp_path: Path) -> None:
+    import dataclasses
+    import json
+
+    from muexact.planning.sceneio import builtin_scene
+
+    out = tmp_path / "paper"
+    assert main(["bench", "table1", "--out", str(out), "--preset", "paper", "--instances", "1",
+                 "--problems", "MG-SU", "--planners", "hybrid-astar", "--p-max", "0.25",
+                 "--tests", "sprt", "--no-plots"]) == 0
+    args = json.loads((out / "manifest.json").read_text())["arguments"]
+    assert (args["hastar_rules"], args["primitive_duration"]) == ("published", "1/2")
+    (row,) = _rows(out)
+    kw = dict(planner="hybrid-astar", test="sprt", p_max="0.25", seed=int(row["seed"]),
+              mode="endpoints", guarantee="none", certify=False)
+    half = dataclasses.replace(builtin_scene("MG-SU"), duration=0.5)
+    want = plan(half, planner_options={"rules": "published"}, **kw)
+    assert (row["iterations"], row["memo_misses"], row["cost"]) == (
+        str(want.iterations), str(want.memo_misses), repr(want.cost))
+    others = [plan("MG-SU", planner_options={"rules": "published"}, **kw),
+              plan(half, planner_options={"rules": "muexact"}, **kw)]
+    assert all((o.iterations, o.memo_misses) != (want.iterations, want.memo_misses)
+               for o in others)
+
+
+def test_the_p_coll_z_counts_the_paper_s_shared_truth_pool() -> None:
+    # ours: 0.05 and 0.09 -> mean 0.07, population sd 0.02 over 2 paths; the paper's cell has its
+    # spread over round(share * 200) paths plus the error of its one pool of 10 000 worlds
+    (cell,) = aggregate([_run("MG-SU", 1, "0.05", "0.10"), _run("MG-SU", 1, "0.09", "0.12")])
+    a = next(a for a in anchors() if (a["p_max"], a["problem"], a["planner"], a["test"]) ==
+             ("0.1", "MG-SU", "RRT", "SPRT"))
+    m2, s2 = float(a["p_coll_mean"]), float(a["p_coll_std"])
+    n2 = round(float(a["solved_percent"]) / 100 * 200)
+    var = 0.02 ** 2 / 1 + s2 ** 2 / (n2 - 1) + m2 * (1 - m2) / 10_000
+    assert cell["p_coll_z"] == pytest.approx((0.07 - m2) / var ** 0.5)
+    assert abs(cell["p_coll_z"]) < abs((0.07 - m2) / (var - m2 * (1 - m2) / 10_000) ** 0.5)
 
 
 def test_bad_out_and_missing_benchmark(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -16,7 +16,7 @@ def _list(text: str) -> tuple[str, ...]:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    from muexact.names import EXECUTORS, MODES, RRT_EXPANSIONS
+    from muexact.names import EXECUTORS, HASTAR_RULES, MODES, RRT_EXPANSIONS
 
     sub = p.add_subparsers(dest="benchmark", metavar="BENCHMARK")
     t = sub.add_parser("table1", help=TABLE1_HELP, description=TABLE1_HELP)
@@ -38,14 +38,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "both)")
     t.add_argument("--preset", choices=("paper",), default=None,
                    help="paper: sprt and ztest with guarantee none (the paper's 40 cells) and "
-                        "designed with certified (20 cells), the RRT expanding as the paper's "
-                        "code (--rrt-expand all); --tests/--guarantee filter it")
+                        "designed with certified (20 cells), the planners as the paper's code "
+                        "runs them (--rrt-expand all --hastar-rules published "
+                        "--primitive-duration 0.5); --tests/--guarantee filter it")
     t.add_argument("--mode", choices=MODES, default="endpoints",
                    help="check end poses only (default, as the paper) or the swept footprint")
     t.add_argument("--rrt-expand", choices=RRT_EXPANSIONS, default=None,
                    help="the RRT's expansion: one primitive per iteration (default), or all of "
                         "the nearest node's at once as the paper's code (default with --preset "
                         "paper)")
+    t.add_argument("--hastar-rules", choices=HASTAR_RULES, default=None,
+                   help="Hybrid A*'s rules: muexact's (default) or the paper's code's "
+                        "(default with --preset paper; docs/hybrid_astar_vs_paper.md)")
+    t.add_argument("--primitive-duration", default=None, metavar="S",
+                   help="seconds each motion primitive drives (default: the scene's 0.6 s; "
+                        "0.5 with --preset paper, what the paper's code drives)")
     t.add_argument("--seed", type=int, default=0, help="base seed of the sweep (default 0)")
     t.add_argument("--workers", type=int, default=1,
                    help="worker processes (default 1: plans run in this process)")
@@ -86,11 +93,14 @@ def _table1(args: argparse.Namespace) -> int:
     tests = args.tests or ("sprt,ztest,designed" if preset == "paper" else "sprt,ztest")
     guarantee = args.guarantee or ("none,certified" if preset == "paper" else "none")
     expand = args.rrt_expand or ("all" if preset == "paper" else "one")
+    rules = args.hastar_rules or ("published" if preset == "paper" else "muexact")
+    duration = args.primitive_duration or ("0.5" if preset == "paper" else "")
     spec = SweepSpec(instances=args.instances,
                      problems=tuple(p.upper() for p in _list(args.problems)),
                      planners=_list(args.planners), tests=_list(tests),
                      guarantees=_list(guarantee), p_max=_list(args.p_max), preset=preset,
-                     mode=args.mode, seed=args.seed, rrt_expand=expand)
+                     mode=args.mode, seed=args.seed, rrt_expand=expand, hastar_rules=rules,
+                     primitive_duration=duration)
     jitcache.enable()
     outcome = run_sweep(spec, args.out, workers=args.workers, executor=args.executor,
                         scheduler=args.scheduler)

@@ -25,7 +25,7 @@ import hashlib
 import io
 import os
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from fractions import Fraction
 from functools import lru_cache
 from importlib import resources
@@ -37,6 +37,7 @@ from muexact.errors import FormatError, InputError, ParameterError
 from muexact.names import (
     BUILTIN_PROBLEMS,
     GUARANTEES,
+    HASTAR_RULES,
     MODES,
     RRT_EXPANSIONS,
     SWEEP_PLANNERS,
@@ -92,6 +93,8 @@ class PlanSpec:
     instance: int
     seed: int
     rrt_expand: str = "one"
+    hastar_rules: str = "muexact"
+    primitive_duration: str = ""
 
     def key(self) -> tuple[str, ...]:
         """The identity of the plan as the strings of its ``runs.csv`` row."""
@@ -140,6 +143,8 @@ class SweepSpec:
     mode: str = "endpoints"
     seed: int = 0
     rrt_expand: str = "one"
+    hastar_rules: str = "muexact"
+    primitive_duration: str = ""
 
     def __post_init__(self) -> None:
         if isinstance(self.instances, bool) or not isinstance(self.instances, int) \
@@ -155,6 +160,10 @@ class SweepSpec:
         _choices((self.preset,), SWEEP_PRESETS, "--preset")
         _choices((self.mode,), MODES, "--mode")
         _choices((self.rrt_expand,), RRT_EXPANSIONS, "--rrt-expand")
+        _choices((self.hastar_rules,), HASTAR_RULES, "--hastar-rules")
+        if self.primitive_duration:
+            object.__setattr__(self, "primitive_duration",
+                               fraction_to_str(_duration(self.primitive_duration)))
         spelled = tuple(spell_p_max(_p_max(p)) for p in self.p_max)
         _choices(spelled, spelled, "--p-max")
         object.__setattr__(self, "p_max", spelled)
@@ -187,7 +196,7 @@ class SweepSpec:
         """Every plan of the sweep, cell by cell."""
         return [PlanSpec(problem, planner, test, g, pm, self.mode, i,
                          plan_seed(self.seed, problem, planner, test, g, pm, self.mode, i),
-                         self.rrt_expand)
+                         self.rrt_expand, self.hastar_rules, self.primitive_duration)
                 for pm, problem, planner, test, g in self.cells()
                 for i in range(self.instances)]
 
@@ -208,6 +217,26 @@ def _p_max(text: str) -> Fraction:
     if not 0 < value < 1:
         raise ParameterError("--p-max", f"{text!r} must lie strictly between 0 and 1")
     return value
+
+
+def _duration(text: str) -> Fraction:
+    try:
+        value = parse_rational(str(text))
+    except (ValueError, ZeroDivisionError) as exc:
+        raise ParameterError("--primitive-duration", f"{text!r}: {exc}") from None
+    if not 0 < value <= 10:
+        raise ParameterError("--primitive-duration", f"{text!r} must lie in (0, 10] seconds")
+    return value
+
+
+def scene_for(spec: PlanSpec) -> Any:
+    """The built-in scene of the plan, its primitives driven ``primitive_duration`` s if set."""
+    from muexact.planning.sceneio import builtin_scene
+
+    scene = builtin_scene(spec.problem)
+    if spec.primitive_duration:
+        scene = replace(scene, duration=float(Fraction(spec.primitive_duration)))
+    return scene
 
 
 def _cell(value: Any) -> str:
@@ -240,8 +269,9 @@ def run_plan(spec: PlanSpec) -> dict[str, str] | None:
     from muexact.planning.planner_api import plan
 
     proto = protocol()
-    options = {"expand": spec.rrt_expand} if spec.planner == "rrt" else None
-    r = plan(spec.problem, planner=spec.planner, test=spec.test, p_max=spec.p_max,
+    options = ({"expand": spec.rrt_expand} if spec.planner == "rrt" else
+               {"rules": spec.hastar_rules} if spec.planner == "hybrid-astar" else None)
+    r = plan(scene_for(spec), planner=spec.planner, test=spec.test, p_max=spec.p_max,
              seed=spec.seed, pool=int(proto["world_pool_size"]),
              max_iterations=int(proto["max_iterations"]), mode=spec.mode, guarantee=spec.guarantee,
              planner_options=options)

@@ -94,11 +94,22 @@ def _two_proportions(k1: int, n1: int, p2: float, n2: int) -> float | None:
     return (k1 / n1 - p2) / math.sqrt(var)
 
 
+#: the paper scored every path of a problem against one pool of this many worlds (its
+#: experiment.py; shared/scenarios/README.md), so each of its cell means carries one common error
+PAPER_TRUTH_POOL = 10_000
+
+
 def _two_means(m1: float, s1: float, n1: int, m2: float, s2: float, n2: int) -> float | None:
-    """Welch's z of the difference of two means, ``None`` with fewer than two on a side."""
+    """Welch's z of the difference of two means, ``None`` with fewer than two on a side.
+
+    The second mean is the paper's: beside its spread over paths it counts the error of the
+    one truth pool all its paths were scored on, ``m2 (1 - m2) / PAPER_TRUTH_POOL`` (a common
+    offset of every path's estimate, which the spread over paths cannot show).
+    """
     if n1 < 2 or n2 < 2:
         return None
     var = s1 * s1 / (n1 - 1) + s2 * s2 / (n2 - 1)  # population sds -> unbiased variances
+    var += max(m2 * (1 - m2), 0.0) / PAPER_TRUTH_POOL
     if var <= 0:
         return 0.0 if m1 == m2 else None
     return (m1 - m2) / math.sqrt(var)
