@@ -434,16 +434,27 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
             par = parent[node]
             fills += k
             o = seg_off[node]
+            ux0 = ubox[node, 0]
+            uy0 = ubox[node, 1]
+            ux1 = ubox[node, 2]
+            uy1 = ubox[node, 3]
             for i in range(k):
                 w = lv[lvl, i]
                 if par >= 0 and state[par, w] == HIT:
                     state[node, w] = HIT
-                else:
-                    hit = segment_hits_world(w, start, verts, nv, aabb, pfw, pbox, fpn, o,
-                                             o + seg_len[node], ubox[node, 0], ubox[node, 1],
-                                             ubox[node, 2], ubox[node, 3])
-                    state[node, w] = HIT if hit else FREE
-                    checks += 1
+                    continue
+                checks += 1
+                # broad phase written out here, not called: a call taking arrays (inlined or
+                # not) costs two atomic reference counts per array, most of a check's time
+                near = False
+                for p in range(start[w], start[w + 1]):
+                    if not (aabb[p, 0] > ux1 or aabb[p, 2] < ux0 or aabb[p, 1] > uy1
+                            or aabb[p, 3] < uy0):
+                        near = True
+                        break
+                hit = near and segment_hits_world(w, start, verts, nv, aabb, pfw, pbox, fpn, o,
+                                                  o + seg_len[node], ux0, uy0, ux1, uy1)
+                state[node, w] = HIT if hit else FREE
         for j in range(drawn, cp):
             if state[idx, draws[dpos + j]] == HIT:
                 hits += 1
