@@ -417,9 +417,8 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
                 k = 0
                 for i in range(nsrc):
                     w = lv[levels - 1, i]
-                    if state[cur, w] == UNKNOWN:
-                        lv[levels, k] = w
-                        k += 1
+                    lv[levels, k] = w  # kept only if unknown here (no branch to mispredict)
+                    k += state[cur, w] == UNKNOWN
                 if k == 0:
                     break
                 nodes[levels, 0] = cur
