@@ -151,8 +151,10 @@ class ChanceConstraintChecker:
         self._dpos = 0
         # node storage: accepted nodes, plus one row for the candidate under test
         self._store = NodeStore(self._size, pool.footprint, cps[-1])
+        self._kernel_tail: tuple[np.ndarray, ...] | None = None  # see _tail
         self.nodes: list[Node] = []
-        self._succ: dict[int, tuple[np.ndarray, list[bool] | None]] = {}
+        #: node index -> (end poses, checked poses, offsets, inside, end poses as tuples' lists)
+        self._succ: dict[int, tuple[Any, ...]] = {}
         self._tested: dict[tuple[int, int], Node | None] = {}
         self.checks = 0
         #: (node, world) results filled in, as the paper's memo misses (checks + short cuts)
@@ -177,8 +179,9 @@ class ChanceConstraintChecker:
         self.nodes.append(self.root)
 
     # ------------------------------------------------------------------ geometry helpers
-    def _successors(self, node: Node) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[bool]]:
-        """(end poses (k, 3), checked poses of all primitives (M, 3), offsets (k + 1), inside)."""
+    def _successors(self, node: Node) -> tuple[Any, ...]:
+        """(end poses (k, 3), checked poses of all primitives (M, 3), offsets (k + 1), inside,
+        end poses as lists of floats)."""
         s = self._succ.get(node.index)
         if s is None:
             # the unicycle commutes with rigid motions: rotate the primitives' checked poses
@@ -189,7 +192,7 @@ class ChanceConstraintChecker:
                                                    self._local, self._local_off, fp.verts,
                                                    fp.nv, fp.centroid, g.region, st.start,
                                                    st.verts, st.nv, st.aabb)
-            s = (ends, cat, self._local_off, inside.tolist())
+            s = (ends, cat, self._local_off, inside.tolist(), ends.tolist())
             self._succ[node.index] = s
         return s
 
@@ -270,6 +273,13 @@ class ChanceConstraintChecker:
         """The reference engine's test of row ``row``: (accepted, drawn, checks, fills)."""
         return python_test(self._store, row, draws, self._checkpoints, self._verdicts, self.pool)
 
+    def _tail(self) -> tuple[np.ndarray, ...]:
+        """The compiled test's arguments after ``dpos``: the store's arrays (replaced when they
+        grow), the draws (replaced per block), the table and the pool."""
+        fp, ps = self._fp, self._ps
+        return (*self._store.arrays(), self._draws, self._cp_arr, self._verdict_arr, fp.verts,
+                fp.nv, fp.centroid, ps.start, ps.verts, ps.nv, ps.aabb)
+
     def _run_batch(self, parent: int, cand: np.ndarray, cat: np.ndarray,
                    off: np.ndarray) -> list[int]:
         """Test candidates (children of ``parent`` by primitives ``cand``) one after another.
@@ -298,11 +308,12 @@ class ChanceConstraintChecker:
                 else:
                     st.state[row] = UNKNOWN
         else:
-            fp, ps = self._fp, self._ps
-            r, drawn, checks, fills = kernels.test_batch(
-                first, parent, cand, cat, off, *st.arrays(), self._draws, self._dpos,
-                self._cp_arr, self._verdict_arr, fp.verts, fp.nv, fp.centroid, ps.start,
-                ps.verts, ps.nv, ps.aabb)
+            tail = self._kernel_tail
+            if tail is None or tail[0] is not st.state or tail[4] is not st.segs \
+                    or tail[8] is not st.lv or tail[11] is not self._draws:
+                tail = self._kernel_tail = self._tail()
+            r, drawn, checks, fills = kernels.test_batch(first, parent, cand, cat, off,
+                                                         self._dpos, *tail)
             rows = r.tolist()
         self._dpos += drawn
         self.samples += drawn
@@ -333,7 +344,7 @@ class ChanceConstraintChecker:
             kids = checker.extend_many(checker.root, range(checker.n_primitives))
             accepted = [k for k in kids if k is not None]
         """
-        ends, cat, off, inside = self._successors(node)
+        _, cat, off, inside, ends = self._successors(node)
         out: list[Node | None] = []
         todo: list[int] = []
         slots: list[int] = []
@@ -342,14 +353,14 @@ class ChanceConstraintChecker:
         tested = self._tested
         nidx = node.index
         dead = self._gated.get(nidx) is False  # a goal candidate the gate refused
+        nprim = self.n_primitives
         for k in primitives:
             if type(k) is not int:
                 if isinstance(k, bool) or not isinstance(k, (int, np.integer)):
                     raise ParameterError("primitive", f"expected an integer, got {k!r}")
                 k = int(k)
-            if not 0 <= k < self.n_primitives:
-                raise ParameterError("primitive", f"expected 0..{self.n_primitives - 1}, got "
-                                                  f"{k!r}")
+            if not 0 <= k < nprim:
+                raise ParameterError("primitive", f"expected 0..{nprim - 1}, got {k!r}")
             key = (nidx, k)
             out.append(None)
             if key in tested or key in pending:
@@ -383,9 +394,8 @@ class ChanceConstraintChecker:
             for j, k in enumerate(todo):
                 key = (nidx, k)
                 if rows[j] >= 0:
-                    e = ends[k]
-                    child = Node(rows[j], (float(e[0]), float(e[1]), float(e[2])), nidx, k,
-                                 depth, cost)
+                    e = ends[k]  # a list of Python floats, the same values as the array's
+                    child = Node(rows[j], (e[0], e[1], e[2]), nidx, k, depth, cost)
                     nodes.append(child)
                     tested[key] = child
                     out[slots[j]] = child

@@ -34,9 +34,9 @@ Kernels:
 - ``successors(x, y, t, local (M, 3), off (k + 1,) i8, fp, fpnv, fpc, region, start, verts, nv,
   aabb) -> (ends (k, 3), checked (M, 3), inside (k,) b1)``: the primitives' checked poses from a
   pose, and whether each primitive stays inside.
-- ``test_batch(first, par, cand (c,) i8, cat, off, <the memo's arrays>, draws (D,) i8, dpos, cps
-  (C,) i8, verdict (C, N + 1) i1, fp, fpnv, fpc, <the pool's pieces>) -> (rows (c,) i8, drawn,
-  checks, fills)``: sequential tests of candidate children, one after another; see
+- ``test_batch(first, par, cand (c,) i8, cat, off, dpos, <the memo's arrays>, draws (D,) i8,
+  cps (C,) i8, verdict (C, N + 1) i1, fp, fpnv, fpc, <the pool's pieces>) -> (rows (c,) i8,
+  drawn, checks, fills)``: sequential tests of candidate children, one after another; see
   :class:`muexact.planning.memo.NodeStore` for the memo's arrays and the states
   :data:`UNKNOWN`, :data:`FREE`, :data:`HIT`.
 """
@@ -348,8 +348,16 @@ def in_region(poses, fp, fpnv, fpc, region, start, verts, nv, aabb):  # noqa: AN
             uy0 = min(uy0, fbox[i, f, 1])
             ux1 = max(ux1, fbox[i, f, 2])
             uy1 = max(uy1, fbox[i, f, 3])
-        out[i] = ok and not segment_hits_world(0, start, verts, nv, aabb, fw, fbox, fpnv, i,
-                                               i + 1, ux0, uy0, ux1, uy1)
+        if not ok:
+            continue
+        near = False  # the broad phase written out: see _test_row
+        for p in range(start[0], start[1]):
+            if not (aabb[p, 0] > ux1 or aabb[p, 2] < ux0 or aabb[p, 1] > uy1
+                    or aabb[p, 3] < uy0):
+                near = True
+                break
+        out[i] = not (near and segment_hits_world(0, start, verts, nv, aabb, fw, fbox, fpnv, i,
+                                                  i + 1, ux0, uy0, ux1, uy1))
     return out
 
 
@@ -465,8 +473,8 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
 
 
 @njit(cache=True)
-def test_batch(first, par, cand, cat, off, state, parent, seg_off,  # noqa: ANN001, ANN201
-               seg_len, segs, pfw, pbox, ubox, lv, nodes, mark, draws, dpos, cps, verdict,
+def test_batch(first, par, cand, cat, off, dpos, state, parent,  # noqa: ANN001, ANN201
+               seg_off, seg_len, segs, pfw, pbox, ubox, lv, nodes, mark, draws, cps, verdict,
                fpv, fpn, fpc, start, verts, nv, aabb):
     """Test the candidates (children of row ``par`` by primitives ``cand``) one after another.
 
