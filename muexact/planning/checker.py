@@ -344,14 +344,16 @@ class ChanceConstraintChecker:
             kids = checker.extend_many(checker.root, range(checker.n_primitives))
             accepted = [k for k in kids if k is not None]
         """
-        _, cat, off, inside, ends = self._successors(node)
+        nidx = node.index
+        succ = self._succ.get(nidx)
+        if succ is None:
+            succ = self._successors(node)
+        _, cat, off, inside, ends = succ
         out: list[Node | None] = []
-        todo: list[int] = []
+        todo: list[int] = []  # the primitives to test now (pending: never a repeat of these)
         slots: list[int] = []
         later: list[tuple[int, tuple[int, int]]] = []
-        pending = set()
         tested = self._tested
-        nidx = node.index
         dead = self._gated.get(nidx) is False  # a goal candidate the gate refused
         nprim = self.n_primitives
         for k in primitives:
@@ -362,19 +364,18 @@ class ChanceConstraintChecker:
             if not 0 <= k < nprim:
                 raise ParameterError("primitive", f"expected 0..{nprim - 1}, got {k!r}")
             key = (nidx, k)
-            out.append(None)
-            if key in tested or key in pending:
+            if key in tested or k in todo:
                 self.repeats += 1
-                later.append((len(out) - 1, key))
+                later.append((len(out), key))
             elif not inside[k]:
                 self.refused_static += 1
                 tested[key] = None
             elif dead:
                 tested[key] = None
             else:
-                pending.add(key)
                 todo.append(k)
-                slots.append(len(out) - 1)
+                slots.append(len(out))
+            out.append(None)
         if todo:
             n = len(self.nodes)
             lens = self._local_len

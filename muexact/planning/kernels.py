@@ -108,10 +108,8 @@ def place_footprint(poses, fp, fpnv, fpc, fw, fbox):  # noqa: ANN001, ANN201
         tx = poses[i, 0] + fpc[0]
         ty = poses[i, 1] + fpc[1]
         for f in range(fp.shape[0]):
-            x0 = np.inf
-            y0 = np.inf
-            x1 = -np.inf
-            y1 = -np.inf
+            x0 = y0 = np.inf
+            x1 = y1 = -np.inf
             for v in range(fp.shape[1]):
                 wx, wy = place_point(c, s, tx, ty, fp[f, v, 0], fp[f, v, 1])
                 fw[i, f, v, 0] = wx
@@ -143,10 +141,7 @@ def union_box(fbox):  # noqa: ANN001, ANN201
 @njit(cache=True, inline="always")
 def _piece_hits_rows(verts, nv, aabb, p, fw, fbox, fpnv, lo, hi):  # noqa: ANN001, ANN202
     """Does piece ``p`` touch the footprint placed at any of rows ``lo:hi``?"""
-    bx0 = aabb[p, 0]
-    by0 = aabb[p, 1]
-    bx1 = aabb[p, 2]
-    by1 = aabb[p, 3]
+    bx0, by0, bx1, by1 = aabb[p, 0], aabb[p, 1], aabb[p, 2], aabb[p, 3]
     for i in range(lo, hi):
         for f in range(fw.shape[1]):
             if (bx0 > fbox[i, f, 2] or bx1 < fbox[i, f, 0]
@@ -167,6 +162,11 @@ def segment_hits_world(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi,  # noq
         if _piece_hits_rows(verts, nv, aabb, p, fw, fbox, fpnv, lo, hi):
             return True
     return False
+
+
+#: :func:`segment_hits_world` as a called function compiled without reference counting (it
+#: allocates nothing): the narrow phase of the checker's walk, reached only past its broad phase
+_segment_hits = njit(cache=True, _nrt=False)(segment_hits_world.py_func)
 
 
 @njit(cache=True)
@@ -214,10 +214,7 @@ def _pose_grid(fbox, u):  # noqa: ANN001, ANN202
 def _piece_hits(verts, nv, aabb, p, fw, fbox, fpnv, u, grid, cell, nx, ny,  # noqa: ANN001, ANN202
                 gstart, gitems):
     """Does piece ``p`` touch the footprint at any placed pose (through the grid if ``grid``)?"""
-    bx0 = aabb[p, 0]
-    by0 = aabb[p, 1]
-    bx1 = aabb[p, 2]
-    by1 = aabb[p, 3]
+    bx0, by0, bx1, by1 = aabb[p, 0], aabb[p, 1], aabb[p, 2], aabb[p, 3]
     if bx0 > u[2] or bx1 < u[0] or by0 > u[3] or by1 < u[1]:
         return False
     if not grid:
@@ -308,10 +305,8 @@ def sample_hits(poses, fp, fpnv, fpc, samples, ov, onv, oc):  # noqa: ANN001, AN
         tx = samples[k, 0] + oc[0]
         ty = samples[k, 1] + oc[1]
         for p in range(ov.shape[0]):
-            b[0, 0] = np.inf
-            b[0, 1] = np.inf
-            b[0, 2] = -np.inf
-            b[0, 3] = -np.inf
+            b[0, :2] = np.inf
+            b[0, 2:] = -np.inf
             pn[0] = onv[p]
             for v in range(onv[p]):
                 x, y = place_point(c, s, tx, ty, ov[p, v, 0], ov[p, v, 1])
@@ -334,10 +329,8 @@ def in_region(poses, fp, fpnv, fpc, region, start, verts, nv, aabb):  # noqa: AN
     fw, fbox = _placed(poses, fp, fpnv, fpc)
     out = np.zeros(poses.shape[0], dtype=np.bool_)
     for i in range(poses.shape[0]):
-        ux0 = np.inf
-        uy0 = np.inf
-        ux1 = -np.inf
-        uy1 = -np.inf
+        ux0 = uy0 = np.inf
+        ux1 = uy1 = -np.inf
         ok = True
         for f in range(fp.shape[0]):
             if (fbox[i, f, 0] < region[0] or fbox[i, f, 1] < region[1]
@@ -356,8 +349,8 @@ def in_region(poses, fp, fpnv, fpc, region, start, verts, nv, aabb):  # noqa: AN
                     or aabb[p, 3] < uy0):
                 near = True
                 break
-        out[i] = not (near and segment_hits_world(0, start, verts, nv, aabb, fw, fbox, fpnv, i,
-                                                  i + 1, ux0, uy0, ux1, uy1))
+        out[i] = not (near and _segment_hits(0, start, verts, nv, aabb, fw, fbox, fpnv, i,
+                                             i + 1, ux0, uy0, ux1, uy1))
     return out
 
 
@@ -441,26 +434,21 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
             par = parent[node]
             fills += k
             o = seg_off[node]
-            ux0 = ubox[node, 0]
-            uy0 = ubox[node, 1]
-            ux1 = ubox[node, 2]
-            uy1 = ubox[node, 3]
+            ux0, uy0, ux1, uy1 = ubox[node, 0], ubox[node, 1], ubox[node, 2], ubox[node, 3]
             for i in range(k):
                 w = lv[lvl, i]
                 if par >= 0 and state[par, w] == HIT:
                     state[node, w] = HIT
                     continue
                 checks += 1
-                # broad phase written out here, not called: a call taking arrays (inlined or
-                # not) costs two atomic reference counts per array, most of a check's time
-                near = False
+                near = False  # broad phase inline: a call costs 2 atomic refcounts per array
                 for p in range(start[w], start[w + 1]):
                     if not (aabb[p, 0] > ux1 or aabb[p, 2] < ux0 or aabb[p, 1] > uy1
                             or aabb[p, 3] < uy0):
                         near = True
                         break
-                hit = near and segment_hits_world(w, start, verts, nv, aabb, pfw, pbox, fpn, o,
-                                                  o + seg_len[node], ux0, uy0, ux1, uy1)
+                hit = near and _segment_hits(w, start, verts, nv, aabb, pfw, pbox, fpn, o,
+                                             o + seg_len[node], ux0, uy0, ux1, uy1)
                 state[node, w] = HIT if hit else FREE
         for j in range(drawn, cp):
             if state[idx, draws[dpos + j]] == HIT:
