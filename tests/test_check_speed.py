@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 import pytest
 
 from muexact.planning.planner_api import PlanResult, plan
@@ -75,3 +76,24 @@ def test_compiled_equals_python_engine_paper_sizes(problem: str, planner: str,
                                  mc_samples=500)
         assert compiled["checks"] > 0
         assert compiled == python
+
+
+def test_child_poses_are_the_successor_rows() -> None:
+    """A child's pose is its parent's successor row, float for float (the checker now reads
+    it from a cached list instead of converting the array's entries one by one)."""
+    from muexact.planning.checker import ChanceConstraintChecker
+    from muexact.planning.hybrid_astar import hybrid_astar
+    from muexact.planning.sceneio import builtin_scene
+    from muexact.planning.worlds import WorldPool
+    from muexact.sequential import decision_table
+
+    scene = builtin_scene("MG-HU")
+    rng = np.random.default_rng(4)
+    c = ChanceConstraintChecker(scene, WorldPool(scene, 100, rng), decision_table("sprt", 0.25),
+                                rng=rng, mode="swept")
+    hybrid_astar(c, 30)
+    assert len(c.nodes) > 20
+    for n in c.nodes[1:]:
+        row = c.successors(c.nodes[n.parent])[n.primitive]
+        assert n.pose == (float(row[0]), float(row[1]), float(row[2]))
+        assert all(type(v) is float for v in n.pose)

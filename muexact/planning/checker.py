@@ -392,18 +392,21 @@ class ChanceConstraintChecker:
             depth = node.depth + 1
             cost = node.cost + self.step_cost
             nodes = self.nodes
+            refused = grown = 0
             for j, k in enumerate(todo):
-                key = (nidx, k)
-                if rows[j] >= 0:
-                    e = ends[k]  # a list of Python floats, the same values as the array's
-                    child = Node(rows[j], (e[0], e[1], e[2]), nidx, k, depth, cost)
+                r = rows[j]
+                if r >= 0:
+                    # the end pose as a list of Python floats: the same values as the array's
+                    child = Node(r, tuple(ends[k]), nidx, k, depth, cost)  # type: ignore[arg-type]
                     nodes.append(child)
-                    tested[key] = child
+                    tested[nidx, k] = child
                     out[slots[j]] = child
-                    st.seg_end += lens[k]
+                    grown += lens[k]
                 else:
-                    self.refused_test += 1
-                    tested[key] = None
+                    refused += 1
+                    tested[nidx, k] = None
+            st.seg_end += grown
+            self.refused_test += refused
         for slot, key in later:
             out[slot] = self._tested[key]
         return out
