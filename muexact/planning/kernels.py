@@ -164,9 +164,11 @@ def segment_hits_world(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi,  # noq
     return False
 
 
-#: :func:`segment_hits_world` as a called function compiled without reference counting (it
-#: allocates nothing): the narrow phase of the checker's walk, reached only past its broad phase
-_segment_hits = njit(cache=True, _nrt=False)(segment_hits_world.py_func)
+@njit(cache=True, _nrt=False)
+def _segment_hits(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi,  # noqa: ANN001, ANN202
+                  ux0, uy0, ux1, uy1):
+    """:func:`segment_hits_world` as a call compiled without reference counts (narrow phase)."""
+    return segment_hits_world(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi, ux0, uy0, ux1, uy1)
 
 
 @njit(cache=True)
@@ -390,10 +392,7 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
     the worlds the candidate does not know are walked up the tree to the first node that knows
     them, then down, evaluating a segment only where its prefix is still free.
     """
-    checks = 0
-    fills = 0
-    drawn = 0
-    hits = 0
+    checks = fills = drawn = hits = 0
     for c in range(cps.shape[0]):
         cp = cps[c]
         # the new draws the candidate does not know, once each: level 0 of the walk
@@ -471,9 +470,7 @@ def test_batch(first, par, cand, cat, off, dpos, state, parent,  # noqa: ANN001,
     """
     rows = np.full(cand.shape[0], -1, dtype=np.int64)
     row = first
-    drawn = 0
-    checks = 0
-    fills = 0
+    drawn = checks = fills = 0
     for j in range(cand.shape[0]):
         k = cand[j]
         o = seg_off[row - 1] + seg_len[row - 1]
