@@ -34,9 +34,9 @@ Kernels:
 - ``successors(x, y, t, local (M, 3), off (k + 1,) i8, fp, fpnv, fpc, region, start, verts, nv,
   aabb) -> (ends (k, 3), checked (M, 3), inside (k,) b1)``: the primitives' checked poses from a
   pose, and whether each primitive stays inside.
-- ``test_batch(first, par, cand (c,) i8, cat, off, <the memo's arrays>, draws (D,) i8, dpos, cps
-  (C,) i8, verdict (C, N + 1) i1, fp, fpnv, fpc, <the pool's pieces>) -> (rows (c,) i8, drawn,
-  checks, fills)``: sequential tests of candidate children, one after another; see
+- ``test_batch(first, par, cand (c,) i8, cat, off, dpos, <the memo's arrays>, draws (D,) i8,
+  cps (C,) i8, verdict (C, N + 1) i1, fp, fpnv, fpc, <the pool's pieces>) -> (rows (c,) i8,
+  drawn, checks, fills)``: sequential tests of candidate children, one after another; see
   :class:`muexact.planning.memo.NodeStore` for the memo's arrays and the states
   :data:`UNKNOWN`, :data:`FREE`, :data:`HIT`.
 """
@@ -108,10 +108,8 @@ def place_footprint(poses, fp, fpnv, fpc, fw, fbox):  # noqa: ANN001, ANN201
         tx = poses[i, 0] + fpc[0]
         ty = poses[i, 1] + fpc[1]
         for f in range(fp.shape[0]):
-            x0 = np.inf
-            y0 = np.inf
-            x1 = -np.inf
-            y1 = -np.inf
+            x0 = y0 = np.inf
+            x1 = y1 = -np.inf
             for v in range(fp.shape[1]):
                 wx, wy = place_point(c, s, tx, ty, fp[f, v, 0], fp[f, v, 1])
                 fw[i, f, v, 0] = wx
@@ -143,10 +141,7 @@ def union_box(fbox):  # noqa: ANN001, ANN201
 @njit(cache=True, inline="always")
 def _piece_hits_rows(verts, nv, aabb, p, fw, fbox, fpnv, lo, hi):  # noqa: ANN001, ANN202
     """Does piece ``p`` touch the footprint placed at any of rows ``lo:hi``?"""
-    bx0 = aabb[p, 0]
-    by0 = aabb[p, 1]
-    bx1 = aabb[p, 2]
-    by1 = aabb[p, 3]
+    bx0, by0, bx1, by1 = aabb[p, 0], aabb[p, 1], aabb[p, 2], aabb[p, 3]
     for i in range(lo, hi):
         for f in range(fw.shape[1]):
             if (bx0 > fbox[i, f, 2] or bx1 < fbox[i, f, 0]
@@ -167,6 +162,13 @@ def segment_hits_world(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi,  # noq
         if _piece_hits_rows(verts, nv, aabb, p, fw, fbox, fpnv, lo, hi):
             return True
     return False
+
+
+@njit(cache=True, _nrt=False)
+def _segment_hits(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi,  # noqa: ANN001, ANN202
+                  ux0, uy0, ux1, uy1):
+    """:func:`segment_hits_world` as a call compiled without reference counts (narrow phase)."""
+    return segment_hits_world(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi, ux0, uy0, ux1, uy1)
 
 
 @njit(cache=True)
@@ -214,10 +216,7 @@ def _pose_grid(fbox, u):  # noqa: ANN001, ANN202
 def _piece_hits(verts, nv, aabb, p, fw, fbox, fpnv, u, grid, cell, nx, ny,  # noqa: ANN001, ANN202
                 gstart, gitems):
     """Does piece ``p`` touch the footprint at any placed pose (through the grid if ``grid``)?"""
-    bx0 = aabb[p, 0]
-    by0 = aabb[p, 1]
-    bx1 = aabb[p, 2]
-    by1 = aabb[p, 3]
+    bx0, by0, bx1, by1 = aabb[p, 0], aabb[p, 1], aabb[p, 2], aabb[p, 3]
     if bx0 > u[2] or bx1 < u[0] or by0 > u[3] or by1 < u[1]:
         return False
     if not grid:
@@ -308,10 +307,8 @@ def sample_hits(poses, fp, fpnv, fpc, samples, ov, onv, oc):  # noqa: ANN001, AN
         tx = samples[k, 0] + oc[0]
         ty = samples[k, 1] + oc[1]
         for p in range(ov.shape[0]):
-            b[0, 0] = np.inf
-            b[0, 1] = np.inf
-            b[0, 2] = -np.inf
-            b[0, 3] = -np.inf
+            b[0, :2] = np.inf
+            b[0, 2:] = -np.inf
             pn[0] = onv[p]
             for v in range(onv[p]):
                 x, y = place_point(c, s, tx, ty, ov[p, v, 0], ov[p, v, 1])
@@ -334,10 +331,8 @@ def in_region(poses, fp, fpnv, fpc, region, start, verts, nv, aabb):  # noqa: AN
     fw, fbox = _placed(poses, fp, fpnv, fpc)
     out = np.zeros(poses.shape[0], dtype=np.bool_)
     for i in range(poses.shape[0]):
-        ux0 = np.inf
-        uy0 = np.inf
-        ux1 = -np.inf
-        uy1 = -np.inf
+        ux0 = uy0 = np.inf
+        ux1 = uy1 = -np.inf
         ok = True
         for f in range(fp.shape[0]):
             if (fbox[i, f, 0] < region[0] or fbox[i, f, 1] < region[1]
@@ -348,8 +343,16 @@ def in_region(poses, fp, fpnv, fpc, region, start, verts, nv, aabb):  # noqa: AN
             uy0 = min(uy0, fbox[i, f, 1])
             ux1 = max(ux1, fbox[i, f, 2])
             uy1 = max(uy1, fbox[i, f, 3])
-        out[i] = ok and not segment_hits_world(0, start, verts, nv, aabb, fw, fbox, fpnv, i,
-                                               i + 1, ux0, uy0, ux1, uy1)
+        if not ok:
+            continue
+        near = False  # the broad phase written out: see _test_row
+        for p in range(start[0], start[1]):
+            if not (aabb[p, 0] > ux1 or aabb[p, 2] < ux0 or aabb[p, 1] > uy1
+                    or aabb[p, 3] < uy0):
+                near = True
+                break
+        out[i] = not (near and _segment_hits(0, start, verts, nv, aabb, fw, fbox, fpnv, i,
+                                             i + 1, ux0, uy0, ux1, uy1))
     return out
 
 
@@ -389,10 +392,7 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
     the worlds the candidate does not know are walked up the tree to the first node that knows
     them, then down, evaluating a segment only where its prefix is still free.
     """
-    checks = 0
-    fills = 0
-    drawn = 0
-    hits = 0
+    checks = fills = drawn = hits = 0
     for c in range(cps.shape[0]):
         cp = cps[c]
         # the new draws the candidate does not know, once each: level 0 of the walk
@@ -417,9 +417,8 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
                 k = 0
                 for i in range(nsrc):
                     w = lv[levels - 1, i]
-                    if state[cur, w] == UNKNOWN:
-                        lv[levels, k] = w
-                        k += 1
+                    lv[levels, k] = w  # kept only if unknown here (no branch to mispredict)
+                    k += state[cur, w] == UNKNOWN
                 if k == 0:
                     break
                 nodes[levels, 0] = cur
@@ -434,16 +433,22 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
             par = parent[node]
             fills += k
             o = seg_off[node]
+            ux0, uy0, ux1, uy1 = ubox[node, 0], ubox[node, 1], ubox[node, 2], ubox[node, 3]
             for i in range(k):
                 w = lv[lvl, i]
                 if par >= 0 and state[par, w] == HIT:
                     state[node, w] = HIT
-                else:
-                    hit = segment_hits_world(w, start, verts, nv, aabb, pfw, pbox, fpn, o,
-                                             o + seg_len[node], ubox[node, 0], ubox[node, 1],
-                                             ubox[node, 2], ubox[node, 3])
-                    state[node, w] = HIT if hit else FREE
-                    checks += 1
+                    continue
+                checks += 1
+                near = False  # broad phase inline: a call costs 2 atomic refcounts per array
+                for p in range(start[w], start[w + 1]):
+                    if not (aabb[p, 0] > ux1 or aabb[p, 2] < ux0 or aabb[p, 1] > uy1
+                            or aabb[p, 3] < uy0):
+                        near = True
+                        break
+                hit = near and _segment_hits(w, start, verts, nv, aabb, pfw, pbox, fpn, o,
+                                             o + seg_len[node], ux0, uy0, ux1, uy1)
+                state[node, w] = HIT if hit else FREE
         for j in range(drawn, cp):
             if state[idx, draws[dpos + j]] == HIT:
                 hits += 1
@@ -455,8 +460,8 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
 
 
 @njit(cache=True)
-def test_batch(first, par, cand, cat, off, state, parent, seg_off,  # noqa: ANN001, ANN201
-               seg_len, segs, pfw, pbox, ubox, lv, nodes, mark, draws, dpos, cps, verdict,
+def test_batch(first, par, cand, cat, off, dpos, state, parent,  # noqa: ANN001, ANN201
+               seg_off, seg_len, segs, pfw, pbox, ubox, lv, nodes, mark, draws, cps, verdict,
                fpv, fpn, fpc, start, verts, nv, aabb):
     """Test the candidates (children of row ``par`` by primitives ``cand``) one after another.
 
@@ -465,9 +470,7 @@ def test_batch(first, par, cand, cat, off, state, parent, seg_off,  # noqa: ANN0
     """
     rows = np.full(cand.shape[0], -1, dtype=np.int64)
     row = first
-    drawn = 0
-    checks = 0
-    fills = 0
+    drawn = checks = fills = 0
     for j in range(cand.shape[0]):
         k = cand[j]
         o = seg_off[row - 1] + seg_len[row - 1]
