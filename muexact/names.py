@@ -65,7 +65,7 @@ EXECUTORS = ("local", "dask")
 #: how the built-in RRT grows its tree per iteration: ``one`` primitive of the nearest node (the
 #: default), or ``all`` of them tested at once, the passing child nearest the target joining the
 #: tree (the paper's published code)
-RRT_EXPANSIONS = ("one", "all")
+RRT_EXPANSIONS = ("one", "all", "published")
 #: the instance kinds of ``muexact suite`` (random grids, reduced random 3-SAT formulas)
 SUITE_KINDS = ("random", "reduced")
 #: what one planner run of ``muexact oracle`` ends in

@@ -204,12 +204,13 @@ def test_rrt_expand_is_in_the_manifest_and_reaches_the_planner(
     cell = ["--instances", "1", "--problems", "MG-SU", "--planners", "rrt", "--p-max", "0.25",
             "--tests", "sprt", "--no-plots"]
     assert main(["bench", "table1", "--out", str(out), "--preset", "paper", *cell]) == 0
-    assert json.loads((out / "manifest.json").read_text())["arguments"]["rrt_expand"] == "all"
+    assert json.loads((out / "manifest.json").read_text())["arguments"]["rrt_expand"] == \
+        "published"
     (row,) = _rows(out)
     kw = dict(planner="rrt", test="sprt", p_max="0.25", seed=int(row["seed"]), mode="endpoints",
               guarantee="none", certify=False)
     half = dataclasses.replace(builtin_scene("MG-SU"), duration=0.5)  # the preset's primitives
-    want = plan(half, planner_options={"expand": "all"}, **kw)
+    want = plan(half, planner_options={"expand": "published"}, **kw)
     other = plan(half, planner_options={"expand": "one"}, **kw)
     assert (row["iterations"], row["memo_misses"]) == (str(want.iterations),
                                                        str(want.memo_misses))
@@ -219,7 +220,7 @@ def test_rrt_expand_is_in_the_manifest_and_reaches_the_planner(
     assert main(["bench", "table1", "--out", str(out), "--preset", "paper", "--rrt-expand",
                  "one", *cell]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "--rrt-expand all there, one here" in err
+    assert err.count("\n") == 1 and "--rrt-expand published there, one here" in err
     assert (out / "runs.csv").read_bytes() == before
 
 

@@ -38,8 +38,12 @@ def _closest(poses: np.ndarray, qx: float, qy: float, qt: float) -> int:
 
 
 def reference_expand_all(checker: PlannerChecker, rng: np.random.Generator,
-                         max_iterations: int) -> SearchResult:
-    """The published expansion, entry by entry (targets: four uniforms per iteration)."""
+                         max_iterations: int, retest: bool = False) -> SearchResult:
+    """The published expansion, entry by entry (targets: four uniforms per iteration).
+
+    ``retest``: as the published code, an entry repeating a node expanded before has the
+    node's primitives tested again (the checker told to forget its answers first).
+    """
     x0, y0, x1, y1 = checker.region
     gx, gy, gt = checker.goal_centre
     root = checker.root
@@ -63,6 +67,9 @@ def reference_expand_all(checker: PlannerChecker, rng: np.random.Generator,
             return SearchResult(False, None, it)
         i = live[_closest(poses[live], qx, qy, qt)]
         if actions[i] is None:
+            if retest and any(a is not None and tree[e].index == tree[i].index
+                              for e, a in enumerate(actions) if e != i):
+                checker.retest(tree[i])  # type: ignore[attr-defined]
             actions[i] = [c for c in checker.extend_many(tree[i], everything)
                           if c is not None and c.index not in refused]
         kids = actions[i]
@@ -84,6 +91,8 @@ def reference_expand_all(checker: PlannerChecker, rng: np.random.Generator,
 
 
 register_planner("test-reference-expand-all", reference_expand_all, replace=True)
+register_planner("test-reference-published",
+                 lambda c, rng, n: reference_expand_all(c, rng, n, retest=True), replace=True)
 
 
 coord = st.floats(-10, 10, allow_nan=False)
@@ -123,15 +132,21 @@ def _same(a, b) -> None:  # noqa: ANN001
     ("MG-SU", "0.01", 2, "endpoints", "certified"),  # goal candidates refused by the gate
     ("HG-HU", "0.1", 3, "swept", "none"),
 ])
+@pytest.mark.parametrize("expand", ["all", "published"])
 def test_expand_all_matches_the_reference(problem: str, p_max: str, seed: int, mode: str,
-                                          guarantee: str) -> None:
+                                          guarantee: str, expand: str) -> None:
     kw = dict(test="sprt", p_max=p_max, seed=seed, pool=200, max_iterations=1500, mode=mode,
               guarantee=guarantee, certify=False, mc_samples=200)
-    ours = plan(problem, planner="rrt", planner_options={"expand": "all"}, **kw)
-    ref = plan(problem, planner="test-reference-expand-all", **kw)
+    ours = plan(problem, planner="rrt", planner_options={"expand": expand}, **kw)
+    reference = "test-reference-expand-all" if expand == "all" else "test-reference-published"
+    ref = plan(problem, planner=reference, **kw)
     _same(ours, ref)
-    assert ours.gate_tries >= 2 if guarantee == "certified" else ours.solved
-    assert ours.planner_options == {"expand": "all"} and ref.planner_options == {}
+    if expand == "all":
+        assert ours.gate_tries >= 2 if guarantee == "certified" else ours.solved
+    assert ours.planner_options == {"expand": expand} and ref.planner_options == {}
+    if expand == "published":  # the re-tests change the search: more tests than "all"
+        plain = plan(problem, planner="rrt", planner_options={"expand": "all"}, **kw)
+        assert ours.tests > plain.tests
     one = plan(problem, planner="rrt", **kw)
     # a different search: the nine-at-once expansion tests more of each node
     assert (one.tests, one.poses) != (ours.tests, ours.poses)
@@ -220,3 +235,40 @@ def test_cli_option_errors_are_one_line_exit_2(argv: list[str], tmp_path) -> Non
     assert p.returncode == 2 and p.stdout == ""
     assert len(p.stderr.strip().splitlines()) == 1 and "--rrt-expand" in p.stderr
     assert not (tmp_path / "never-made").exists()
+
+
+def test_a_retest_makes_new_children_but_no_second_gate_try() -> None:
+    import dataclasses
+
+    from muexact.planning.checker import ChanceConstraintChecker
+    from muexact.planning.sceneio import builtin_scene
+    from muexact.planning.worlds import WorldPool
+    from muexact.sequential import decision_table
+
+    base = builtin_scene("BL")  # every pose of the region is in this goal box
+    scene = dataclasses.replace(base, goal_box=((base.region[0], base.region[2]),
+                                                (base.region[1], base.region[3])))
+    asked: list[int] = []
+
+    def refuse(path: list) -> bool:  # noqa: ANN001
+        asked.append(len(path))
+        return False
+
+    rng = np.random.default_rng(5)
+    checker = ChanceConstraintChecker(scene, WorldPool(scene, 100, rng),
+                                      decision_table("sprt", "0.25"), rng=rng,
+                                      mode="endpoints", goal_gate=refuse)
+    everything = range(checker.n_primitives)
+    first = [c for c in checker.extend_many(checker.root, everything) if c is not None]
+    assert first and checker.extend_many(checker.root, everything)[0] in (first[0], None)
+    tests = checker.tests
+    assert not any(checker.goal_reached(c) for c in first) and len(asked) == len(first)
+    checker.retest(checker.root)
+    again = [c for c in checker.extend_many(checker.root, everything) if c is not None]
+    assert checker.tests > tests  # tested afresh, on new draws
+    assert {c.index for c in again}.isdisjoint(c.index for c in first)  # new nodes
+    assert not any(checker.goal_reached(c) for c in again)
+    pairs = {(c.parent, c.primitive) for c in first}
+    assert pairs & {(c.parent, c.primitive) for c in again}  # the same paths passed again
+    # ... and the gate was asked once per path, not once per node
+    assert len(asked) == len(pairs | {(c.parent, c.primitive) for c in again})

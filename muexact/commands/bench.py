@@ -39,14 +39,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     t.add_argument("--preset", choices=("paper",), default=None,
                    help="paper: sprt and ztest with guarantee none (the paper's 40 cells) and "
                         "designed with certified (20 cells), the planners as the paper's code "
-                        "runs them (--rrt-expand all --hastar-rules published "
+                        "runs them (--rrt-expand published --hastar-rules published "
                         "--primitive-duration 0.5); --tests/--guarantee filter it")
     t.add_argument("--mode", choices=MODES, default="endpoints",
                    help="check end poses only (default, as the paper) or the swept footprint")
     t.add_argument("--rrt-expand", choices=RRT_EXPANSIONS, default=None,
-                   help="the RRT's expansion: one primitive per iteration (default), or all of "
-                        "the nearest node's at once as the paper's code (default with --preset "
-                        "paper)")
+                   help="the RRT's expansion: one primitive per iteration (default); all of "
+                        "the nearest node's at once; published: all, and a repeated node's "
+                        "retested, as the paper's code (default with --preset paper)")
     t.add_argument("--hastar-rules", choices=HASTAR_RULES, default=None,
                    help="Hybrid A*'s rules: muexact's (default) or the paper's code's "
                         "(default with --preset paper; docs/hybrid_astar_vs_paper.md)")
@@ -92,7 +92,7 @@ def _table1(args: argparse.Namespace) -> int:
     preset = args.preset or "none"
     tests = args.tests or ("sprt,ztest,designed" if preset == "paper" else "sprt,ztest")
     guarantee = args.guarantee or ("none,certified" if preset == "paper" else "none")
-    expand = args.rrt_expand or ("all" if preset == "paper" else "one")
+    expand = args.rrt_expand or ("published" if preset == "paper" else "one")
     rules = args.hastar_rules or ("published" if preset == "paper" else "muexact")
     duration = args.primitive_duration or ("0.5" if preset == "paper" else "")
     spec = SweepSpec(instances=args.instances,

@@ -19,8 +19,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planner", choices=PLANNERS, default="rrt",
                    help="the search algorithm (default rrt; greedy is the docs' example)")
     p.add_argument("--rrt-expand", choices=RRT_EXPANSIONS, default=None,
-                   help="--planner rrt only: ask one primitive per iteration (default) or test "
-                        "all of the nearest node's at once, as the paper's code")
+                   help="--planner rrt only: ask one primitive per iteration (default), test "
+                        "all of the nearest node's at once (all), or that and a repeated node's "
+                        "again on fresh draws, as the paper's code (published)")
     p.add_argument("--test", choices=PLAN_TESTS,
                    default="sprt", help="the chance-constraint test or a baseline (default sprt)")
     p.add_argument("--p-max", default=None,

@@ -167,6 +167,8 @@ class ChanceConstraintChecker:
         self.goal_gate = goal_gate
         #: node index -> the gate's answer (False: refused; such a node grows no children)
         self._gated: dict[int, bool] = {}
+        #: (parent index, primitive) -> the gate's answer: one try per path, re-tests included
+        self._gated_paths: dict[tuple[int, int], bool] = {}
         self.refused_goal = 0
         start = tuple(float(v) for v in scene.start)
         seg = np.asarray([start], dtype=float)
@@ -217,9 +219,13 @@ class ChanceConstraintChecker:
             return True
         answer = self._gated.get(node.index)
         if answer is None:
-            answer = self._gated[node.index] = bool(gate(self.path(node)))
-            if not answer:
-                self.refused_goal += 1
+            pair = (node.parent, node.primitive)
+            answer = self._gated_paths.get(pair)
+            if answer is None:
+                answer = self._gated_paths[pair] = bool(gate(self.path(node)))
+                if not answer:
+                    self.refused_goal += 1
+            self._gated[node.index] = answer
         return answer
 
     def path(self, node: Node) -> list[tuple[float, float, float]]:
@@ -322,6 +328,20 @@ class ChanceConstraintChecker:
         return rows
 
     # ------------------------------------------------------------------ the planner's call
+    def retest(self, node: Node) -> None:
+        """Forget the answers about ``node``'s children: asked again, they are tested afresh.
+
+        For a faithful rerun of the paper's published RRT, which does this without saying so:
+        a node that entered its tree twice has all its primitives tested again, on fresh world
+        draws, the first time its second entry is picked (docs/table1.md). Each child that
+        passes again is a new node with its own memo row, so its checks count again. A goal
+        candidate the gate refused stays refused (the gate answers once per parent and
+        primitive), so a re-test buys no second try at the guarantee.
+        """
+        nidx = node.index
+        for k in range(self.n_primitives):
+            self._tested.pop((nidx, k), None)
+
     def extend(self, node: Node, primitive: int) -> Node | None:
         """The child of ``node`` by ``primitive`` if its path passes the test, else ``None``.
 

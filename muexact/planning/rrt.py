@@ -18,6 +18,9 @@ passing children stay with it. Each iteration adds the passing child nearest the
 metric, same rule, over those children) as a new tree entry, even if that child is in the tree
 already (a repeat costs the iteration; it is never picked while its first copy can grow). A
 node with no passing child, and each of its repeats once picked, leaves the nearest-node search.
+``expand="published"`` adds the one step of the published code this leaves out: a repeat is an
+entry of its own, and the first time it is picked its node's primitives are tested again, on
+fresh world draws (``checker.retest``), so a dead end gets another try per repeat.
 
 Example::
 
@@ -226,8 +229,9 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
     if expand not in RRT_EXPANSIONS:
         raise ParameterError("expand", f"unknown expansion {expand!r}; choose one of "
                                        f"{', '.join(RRT_EXPANSIONS)}")
-    if expand == "all":
-        return _rrt_all(checker, rng, int(max_iterations), goal_bias)
+    if expand in ("all", "published"):
+        return _rrt_all(checker, rng, int(max_iterations), goal_bias,
+                        retest=expand == "published")
     root = checker.root
     if checker.goal_reached(root):
         return SearchResult(True, root, 0)
@@ -322,11 +326,13 @@ class _Children:
 
 
 def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int,
-             goal_bias: float) -> SearchResult:
+             goal_bias: float, retest: bool = False) -> SearchResult:
     """:func:`rrt` with ``expand="all"``: the published code's expansion (module docstring).
 
     The targets come from the same stream, four numbers an iteration, as ``expand="one"``. A
     goal candidate the checker refuses (certified mode) leaves its parent's children for good.
+    ``retest`` (``expand="published"``): every entry has children of its own, and an entry
+    repeating a node expanded before has them tested again (``checker.retest``).
     """
     root = checker.root
     if checker.goal_reached(root):
@@ -345,7 +351,8 @@ def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: 
     xs[0], ys[0] = root.pose[0], root.pose[1]
     cs[0], sn[0] = math.cos(root.pose[2]), math.sin(root.pose[2])
     n = 1
-    kids: dict[int, _Children] = {}  # node index -> its passing children
+    kids: dict[int, _Children] = {}  # node index (entry index with retest) -> passing children
+    expanded: set[int] = set()  # with retest: the nodes expanded once already
     block = max(1, min(max_iterations, 4096))
     u = rng.random((block, 4)).tolist()
     ui = 0
@@ -369,9 +376,14 @@ def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: 
         if j < 0:  # no entry can grow: the tree is finished
             return SearchResult(False, None, it)
         near = entries[j]
-        ch = kids.get(near.index)
+        slot = j if retest else near.index
+        ch = kids.get(slot)
         if ch is None:
-            ch = kids[near.index] = _Children(
+            if retest:
+                if near.index in expanded:
+                    checker.retest(near)  # type: ignore[attr-defined]
+                expanded.add(near.index)
+            ch = kids[slot] = _Children(
                 [c for c in checker.extend_many(near, everything) if c is not None])
         if ch.left == 0:
             alive[j] = False
