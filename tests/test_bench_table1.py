@@ -303,6 +303,13 @@ def test_paper_preset_is_the_committed_set() -> None:
     pairs = {(c[3], c[4]) for c in spec.cells()}
     assert pairs == {("sprt", "none"), ("ztest", "none"), ("designed", "certified")}
     assert len(spec.cells()) == 60 and len(SweepSpec(instances=1).cells()) == 40
+    paper = SweepSpec(instances=1, tests=("sprt", "ztest", "designed"),
+                      guarantees=("none", "certified"), preset="paper", rrt_expand="published",
+                      hastar_rules="published", primitive_duration="0.5")
+    how = {(p.test, p.rrt_expand, p.hastar_rules, p.primitive_duration) for p in paper.plans()}
+    assert how == {("sprt", "published", "published", "1/2"),
+                   ("ztest", "published", "published", "1/2"),
+                   ("designed", "one", "muexact", "")}  # muexact's row: its own planners
 
 
 def _run(problem: str, solved: int, mc: str, upper: str, lower: str = "0") -> dict[str, str]:

@@ -128,9 +128,12 @@ class SweepSpec:
     test/guarantee pairs filtered by them) and ``instances`` plans per cell.
 
     ``p_max`` entries are decimal or ``a/b`` texts, read exactly; BL runs only at the protocol's
-    ``p_max_used_for_BL``. ``rrt_expand`` is the built-in RRT's ``expand`` option (``one`` or
-    ``all``, the published code's expansion); it is in the manifest, not in the plans' seeds, so
-    the two expansions of one instance plan against the same worlds.
+    ``p_max_used_for_BL``. ``rrt_expand`` is the built-in RRT's ``expand`` option,
+    ``hastar_rules`` Hybrid A*'s ``rules``, ``primitive_duration`` the seconds a primitive drives
+    (empty: the scene's own); they are in the manifest, not in the plans' seeds, so every
+    variant of one instance plans against the same worlds. With the ``paper`` preset they apply
+    to the paper's cells (SPRT, z-test); the designed test's cells, muexact's own row, run
+    muexact's planners with their defaults.
     """
 
     instances: int = 200
@@ -194,11 +197,17 @@ class SweepSpec:
 
     def plans(self) -> list[PlanSpec]:
         """Every plan of the sweep, cell by cell."""
-        return [PlanSpec(problem, planner, test, g, pm, self.mode, i,
-                         plan_seed(self.seed, problem, planner, test, g, pm, self.mode, i),
-                         self.rrt_expand, self.hastar_rules, self.primitive_duration)
-                for pm, problem, planner, test, g in self.cells()
-                for i in range(self.instances)]
+        out = []
+        for pm, problem, planner, test, g in self.cells():
+            # the paper preset's own row (the designed test) runs muexact's planners as they are
+            own = self.preset == "paper" and test == "designed"
+            how = ("one", "muexact", "") if own else (self.rrt_expand, self.hastar_rules,
+                                                      self.primitive_duration)
+            out += [PlanSpec(problem, planner, test, g, pm, self.mode, i,
+                             plan_seed(self.seed, problem, planner, test, g, pm, self.mode, i),
+                             *how)
+                    for i in range(self.instances)]
+        return out
 
     def manifest(self) -> dict[str, Any]:
         """The arguments that fix the results (not the executor or the workers)."""
