@@ -19,6 +19,7 @@ with its z-score against the paper's (Welch, both sides' error), the mean memo m
 ("checks"), and for ``retest`` how many expansions were repeats. Run::
 
     python benchmarks/bench_rrt_expansion.py --seeds 30
+    python benchmarks/bench_rrt_expansion.py --seeds 30 --test ztest --cells MG-HU:0.1,HG-HU:0.25
 """
 
 from __future__ import annotations
@@ -106,14 +107,16 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=30)
     ap.add_argument("--cells", default=None, help="e.g. MG-HU:0.1,BL:0.25 (default: seven)")
+    ap.add_argument("--test", choices=("sprt", "ztest"), default="sprt")
     args = ap.parse_args()
     cells = CELLS if args.cells is None else tuple(tuple(c.split(":")) for c in
                                                     args.cells.split(","))
     if "retest" not in planner_names():
         register_planner("retest", retest_rrt)
     with open(PAPER, newline="") as fh:
+        want = {"sprt": "SPRT", "ztest": "MC"}[args.test]
         paper = {(r["problem"], r["p_max"]): r for r in csv.DictReader(fh)
-                 if r["planner"] == "RRT" and r["test"] == "SPRT"}
+                 if r["planner"] == "RRT" and r["test"] == want}
     print("| problem | p_max | variant | solved % | p_coll MC mean | z vs paper | checks 1e6 | "
           "repeat expansions |")
     print("|---|---|---|---|---|---|---|---|")
@@ -126,7 +129,7 @@ def main() -> None:
         for name, planner, options in variants:
             rs, rep = [], [0, 0]
             for s in range(args.seeds):
-                rs.append(plan(problem, planner=planner, test="sprt", p_max=pm, seed=5000 + s,
+                rs.append(plan(problem, planner=planner, test=args.test, p_max=pm, seed=5000 + s,
                                mode="endpoints", guarantee="none", planner_options=options))
                 rep = [rep[0] + REPEATS[0], rep[1] + REPEATS[1]] if planner == "retest" else rep
                 bar.update(1)
