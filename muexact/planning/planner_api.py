@@ -31,6 +31,7 @@ Example::
 
 from __future__ import annotations
 
+import gc
 import os
 import time
 from collections.abc import Mapping
@@ -265,8 +266,14 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     if interrupt.requested():  # Ctrl-C during set-up (a first compilation, say)
         found = SearchResult(False, None, 0, interrupted=True)
     else:
-        found = search.search(checker, np.random.default_rng(s_plan), int(max_iterations),
-                              **popts)
+        collecting = gc.isenabled()
+        gc.disable()  # the search's garbage is freed by reference counts; the cycle collector
+        try:          # walking the tree took 3-4 % of it
+            found = search.search(checker, np.random.default_rng(s_plan), int(max_iterations),
+                                  **popts)
+        finally:
+            if collecting:
+                gc.enable()
         if gate is not None and found.solved and found.goal is not None \
                 and not checker.goal_reached(found.goal):  # a planner that stopped on in_goal
             found = SearchResult(False, None, found.iterations, found.interrupted)
