@@ -7,12 +7,12 @@ Three RRTs on the same cells, seeds and worlds, end poses, ``--guarantee none``,
 - ``all``: the built-in RRT, ``expand="all"`` (the published code's expansion: every primitive
   of the nearest node tested once, the passing child nearest the target joins the tree as a new
   entry, repeats included; see :mod:`muexact.planning.rrt`);
-- ``retest``: ``all`` plus the one thing of the published code a planner under muexact's contract
-  cannot do. There each tree entry, a repeat of a node included, caches the result of its *own*
+- ``retest``: ``all`` plus the re-test of the published code, written here as a contract-level
+  planner. There each tree entry, a repeat of a node included, caches the result of its *own*
   expansion, so when a node is exhausted (no passing child) each repeat of it, once picked, tests
-  the same nine children again on fresh world draws. Our checker answers a repeated ask with its
-  first answer (``checker.extend``), so this variant forgets those answers first (it clears the
-  checker's private ``_tested`` entries of the node: a measurement only, not a planner to use).
+  the same nine children again on fresh world draws. The checker answers a repeated ask with its
+  first answer, so this variant has it forget them first (``checker.retest``); it is what the
+  built-in ``expand="published"`` does.
 
 Prints, per cell and variant, the solved share, the mean Monte Carlo ``p_coll`` of solved paths
 with its z-score against the paper's (Welch, both sides' error), the mean memo misses
@@ -82,8 +82,7 @@ def retest_rrt(checker, rng: np.random.Generator, max_iterations: int) -> Search
             REPEATS[1] += 1
             if node.index in expanded:  # a repeat entry: its own test, on fresh draws
                 REPEATS[0] += 1
-                for k in everything:
-                    checker._tested.pop((node.index, k), None)  # measurement only
+                checker.retest(node)
             expanded.add(node.index)
             actions[i] = [c for c in checker.extend_many(node, everything) if c is not None]
         kids = actions[i]
