@@ -155,8 +155,10 @@ def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     try:
         path = make_build()
-    except (MuexactError, OSError) as exc:
-        sys.stderr.write(f"muexact: the ahead-of-time build failed: {exc}\n")
+    except Exception as exc:  # noqa: BLE001 - one line, whatever failed (numba, the compiler)
+        reason = str(exc).strip().splitlines()
+        sys.stderr.write(f"muexact: the ahead-of-time build failed ({type(exc).__name__}: "
+                         f"{reason[0] if reason else ''})\n")
         return 2
     if "--quiet" not in args:
         sys.stdout.write(f"{path}\n")

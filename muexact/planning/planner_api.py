@@ -266,9 +266,10 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     if interrupt.requested():  # Ctrl-C during set-up (a first compilation, say)
         found = SearchResult(False, None, 0, interrupted=True)
     else:
+        # no cycle collection during the search (3-4 % of it): reference counts free its garbage
         collecting = gc.isenabled()
-        gc.disable()  # the search's garbage is freed by reference counts; the cycle collector
-        try:          # walking the tree took 3-4 % of it
+        gc.disable()
+        try:
             found = search.search(checker, np.random.default_rng(s_plan), int(max_iterations),
                                   **popts)
         finally:

@@ -31,6 +31,7 @@ Example::
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -235,8 +236,6 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
     root = checker.root
     if checker.goal_reached(root):
         return SearchResult(True, root, 0)
-    x0, y0, x1, y1 = checker.region
-    gx, gy, gt = checker.goal_centre
     cap = 1024
     xs = np.empty(cap)
     ys = np.empty(cap)
@@ -251,26 +250,11 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
     n = 1
     seen = {root.index}
     full = (1 << checker.n_primitives) - 1
-    # random numbers in blocks (the same stream as one draw at a time, in the same order)
-    block = max(1, min(max_iterations, 4096))
-    u = rng.random((block, 4)).tolist()
-    ui = 0
-    two_pi = 2.0 * math.pi
     requested = interrupt.requested
-    for it in range(1, max_iterations + 1):
+    targets = _targets(checker, rng, max_iterations, goal_bias)
+    for it, (qx, qy, qt) in enumerate(targets, start=1):
         if requested():  # Ctrl-C inside a deferred region: stop between kernel calls
             return SearchResult(False, None, it - 1, interrupted=True)
-        if ui == block:
-            u = rng.random((block, 4)).tolist()
-            ui = 0
-        r0, r1, r2, r3 = u[ui]
-        ui += 1
-        if r0 < goal_bias:
-            qx, qy, qt = gx, gy, gt
-        else:
-            qx = x0 + (x1 - x0) * r1
-            qy = y0 + (y1 - y0) * r2
-            qt = -math.pi + two_pi * r3
         j = _nearest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch)
         if j < 0:  # every node's every primitive was asked: the tree cannot grow
             return SearchResult(False, None, it)
@@ -337,8 +321,6 @@ def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: 
     root = checker.root
     if checker.goal_reached(root):
         return SearchResult(True, root, 0)
-    x0, y0, x1, y1 = checker.region
-    gx, gy, gt = checker.goal_centre
     everything = list(range(checker.n_primitives))
     cap = 1024
     xs = np.empty(cap)
@@ -353,25 +335,10 @@ def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: 
     n = 1
     kids: dict[int, _Children] = {}  # node index (entry index with retest) -> passing children
     expanded: set[int] = set()  # with retest: the nodes expanded once already
-    block = max(1, min(max_iterations, 4096))
-    u = rng.random((block, 4)).tolist()
-    ui = 0
-    two_pi = 2.0 * math.pi
     requested = interrupt.requested
-    for it in range(1, max_iterations + 1):
+    for it, (qx, qy, qt) in enumerate(_targets(checker, rng, max_iterations, goal_bias), start=1):
         if requested():
             return SearchResult(False, None, it - 1, interrupted=True)
-        if ui == block:
-            u = rng.random((block, 4)).tolist()
-            ui = 0
-        r0, r1, r2, r3 = u[ui]
-        ui += 1
-        if r0 < goal_bias:
-            qx, qy, qt = gx, gy, gt
-        else:
-            qx = x0 + (x1 - x0) * r1
-            qy = y0 + (y1 - y0) * r2
-            qt = -math.pi + two_pi * r3
         j = _closest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch)
         if j < 0:  # no entry can grow: the tree is finished
             return SearchResult(False, None, it)
@@ -381,7 +348,7 @@ def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: 
         if ch is None:
             if retest:
                 if near.index in expanded:
-                    checker.retest(near)  # type: ignore[attr-defined]
+                    checker.retest(near)  # type: ignore[attr-defined]  # ChanceConstraintChecker
                 expanded.add(near.index)
             ch = kids[slot] = _Children(
                 [c for c in checker.extend_many(near, everything) if c is not None])
@@ -409,3 +376,22 @@ def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: 
         if reached:
             return SearchResult(True, child, it)
     return SearchResult(False, None, max_iterations)
+
+
+def _targets(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int,
+             goal_bias: float) -> Iterator[tuple[float, float, float]]:
+    """The iterations' targets: the goal box centre with probability ``goal_bias``, else a
+    uniform configuration of the region; four uniforms an iteration, drawn in blocks (the same
+    stream as one draw at a time, in the same order)."""
+    x0, y0, x1, y1 = checker.region
+    goal = checker.goal_centre
+    two_pi = 2.0 * math.pi
+    block = max(1, min(max_iterations, 4096))
+    left = max_iterations
+    while left > 0:
+        for r0, r1, r2, r3 in rng.random((block, 4)).tolist()[:left]:
+            if r0 < goal_bias:
+                yield goal
+            else:
+                yield x0 + (x1 - x0) * r1, y0 + (y1 - y0) * r2, -math.pi + two_pi * r3
+        left -= block
