@@ -83,6 +83,12 @@ VARIANTS = {
 }
 
 
+def _euclid(dx: float, dy: float) -> float:
+    """The heuristic's distance as both searches compute it, ``sqrt(dx * dx + dy * dy)``
+    (``math.hypot`` rounds differently in the last bit)."""
+    return math.sqrt(dx * dx + dy * dy)
+
+
 def _cell(pose: tuple[float, float, float], rounding: str) -> tuple[int, int, int]:
     x, y, t = pose
     r = math.ceil if rounding == "ceil" else math.floor
@@ -108,7 +114,7 @@ def variant_hastar(checker: PlannerChecker, max_iterations: int, rules: Rules) -
         heapq.heappush(heap, (*key, counter, node, cell))
 
     x, y, _ = root.pose
-    push(root, _cell(root.pose, rules.cells), 0.0, math.hypot(x - gx, y - gy))
+    push(root, _cell(root.pose, rules.cells), 0.0, _euclid(x - gx, y - gy))
     iterations = 0
     while heap and iterations < max_iterations:
         *_, cid, node, cell = heapq.heappop(heap)
@@ -127,7 +133,7 @@ def variant_hastar(checker: PlannerChecker, max_iterations: int, rules: Rules) -
         kids = []
         for k in range(len(ends)):
             e = (float(ends[k, 0]), float(ends[k, 1]), float(ends[k, 2]))
-            h = math.hypot(e[0] - gx, e[1] - gy)
+            h = _euclid(e[0] - gx, e[1] - gy)
             kids.append((k, _cell(e, rules.cells), h))
 
         def keeps(c: tuple[int, int, int], h: float, g: float = g) -> bool:

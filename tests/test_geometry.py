@@ -31,10 +31,11 @@ coord = st.floats(-3, 3, allow_nan=False, allow_infinity=False)
 
 @st.composite
 def convex(draw: st.DrawFn) -> Polygon:
-    """The hull of 3 to 8 random points (retried until it has area)."""
+    """The hull of 3 to 8 random points (a fixed triangle when it has no area, or when GEOS
+    returns a ring that is not simple: seen for points 1e-203 apart)."""
     pts = draw(st.lists(st.tuples(coord, coord), min_size=3, max_size=8))
     hull = MultiPoint(pts).convex_hull
-    if not isinstance(hull, Polygon) or hull.area < 1e-3:
+    if not isinstance(hull, Polygon) or hull.area < 1e-3 or not hull.is_valid:
         hull = Polygon([(pts[0][0], pts[0][1]), (pts[0][0] + 1, pts[0][1]),
                         (pts[0][0], pts[0][1] + 0.7)])
     return hull

@@ -77,6 +77,37 @@ def test_a_request_stops_the_search_at_its_next_iteration(planner: str) -> None:
     assert done.solved and not done.interrupted and done.iterations > res.iterations
 
 
+def test_a_request_stops_the_compiled_hybrid_astar_loop_at_its_next_return(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The compiled loop returns to Python every POP_BUDGET pops; a request is seen there and
+    the loop is not entered again."""
+    from muexact.planning import hybrid_astar_loop as loop
+
+    monkeypatch.setattr(loop, "POP_BUDGET", 3)
+    original = loop._search
+    calls = [0]
+
+    def search(*args):  # type: ignore[no-untyped-def]
+        calls[0] += 1
+        if calls[0] == 12:
+            interrupt.request()
+        return original(*args)
+
+    monkeypatch.setattr(loop, "_search", search)
+    checker = _checker()
+    assert checker.kernel_binding() is not None  # the compiled loop runs
+    with interrupt.deferred():
+        res = hybrid_astar(checker, max_iterations=100_000)
+    assert res.interrupted and not res.solved and res.goal is None
+    assert calls[0] == 12  # no kernel call after the request
+    assert 0 < res.iterations <= 12 * 3
+    # the checker holds the tree grown so far, consistently
+    assert checker.stats().accepted == len(checker.nodes) - 1 > 0
+    interrupt.clear()
+    done = hybrid_astar(_checker(), max_iterations=100_000)
+    assert done.solved and not done.interrupted and done.iterations > res.iterations
+
+
 def test_certify_path_stops_between_kernels_on_a_request() -> None:
     from muexact.planning.certify import certify_path
 
@@ -192,10 +223,11 @@ def test_cold_detection_reads_numba_s_cache_index(tmp_path: Path) -> None:
     code = ("from muexact.planning import jitcache as j; "
             "ks = j.search_kernels('hybrid-astar') + j.CERTIFY_KERNELS; "
             "print([j.is_cold(k) for k in ks])")
+    n = len(jitcache.search_kernels("hybrid-astar") + jitcache.CERTIFY_KERNELS)
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     warm = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True,
                           text=True, timeout=120)
     cold = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
                           env={**env, "NUMBA_CACHE_DIR": str(tmp_path)}, timeout=120)
-    assert warm.stdout.strip() == str([False] * 5), warm.stderr
-    assert cold.stdout.strip() == str([True] * 5), cold.stderr
+    assert warm.stdout.strip() == str([False] * n), warm.stderr
+    assert cold.stdout.strip() == str([True] * n), cold.stderr

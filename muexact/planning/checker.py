@@ -46,6 +46,7 @@ from muexact.errors import InputError, ParameterError
 from muexact.names import ENGINES, MODES
 from muexact.planning import kernels
 from muexact.planning.contract import Node
+from muexact.planning.kernel_binding import KernelBinding
 from muexact.planning.memo import HIT, UNKNOWN, NodeStore, python_test
 
 __all__ = ["ChanceConstraintChecker", "CheckerStats", "Node", "MODES", "ENGINES", "DRAW_BLOCK"]
@@ -327,6 +328,25 @@ class ChanceConstraintChecker:
         self.memo_misses += fills
         return rows
 
+    # ------------------------------------------------------------------ compiled planners
+    def kernel_binding(self) -> KernelBinding | None:
+        """The checker as a compiled planner's loop calls it, or None: the reference engine, or
+        a planner's calls replaced (a subclass or an instance overriding ``extend_many``,
+        ``extend``, ``successors`` or ``in_goal`` wants them called).
+
+        A built-in planner whose loop is compiled (:mod:`~muexact.planning.hybrid_astar_loop`)
+        runs :meth:`extend_many`'s algorithm on these arrays through the same kernels
+        (``kernels.successors``, ``kernels.test_batch``), then hands the tree back with
+        :meth:`KernelBinding.adopt`, so the checker ends as if the Python calls had been made.
+        """
+        if self.engine != "compiled":
+            return None
+        own = vars(self)
+        for name, method in _PLANNER_CALLS.items():
+            if name in own or getattr(type(self), name) is not method:
+                return None
+        return KernelBinding(self)
+
     # ------------------------------------------------------------------ the planner's call
     def retest(self, node: Node) -> None:
         """Forget the answers about ``node``'s children: asked again, they are tested afresh.
@@ -430,3 +450,9 @@ class ChanceConstraintChecker:
         for slot, key in later:
             out[slot] = self._tested[key]
         return out
+
+
+
+#: the checker's methods a compiled planner's loop does the work of (see ``kernel_binding``)
+_PLANNER_CALLS = {name: getattr(ChanceConstraintChecker, name)
+                  for name in ("extend_many", "extend", "successors", "in_goal")}

@@ -33,54 +33,33 @@ import numpy as np
 from muexact import interrupt
 from muexact.errors import ParameterError
 from muexact.names import HASTAR_RULES
-from muexact.planning.compiled import njit
+from muexact.planning import hybrid_astar_loop
+from muexact.planning.checker import ChanceConstraintChecker
 from muexact.planning.contract import PlannerChecker, SearchResult
+from muexact.planning.hybrid_astar_loop import cell_of, compiled_search, distance, end_cells
 
 XY_CELL = 0.25
 THETA_CELL = math.pi / 2
-
-
-def _cell(x: float, y: float, t: float, xy: float, th: float, nth: int) -> tuple[int, int, int]:
-    """The cell of a configuration (heading bins taken modulo a full turn)."""
-    return (math.floor(x / xy), math.floor(y / xy), math.floor(t / th) % nth)
-
-
-@njit(cache=True)
-def _cells(ends, xy, th, nth, up):  # noqa: ANN001, ANN202
-    """Cells of end poses (k, 3) as an int array (k, 3), and their (x, y) (k, 2).
-
-    ``up`` 0: x, y cells ``floor(x / xy)``, heading ``floor(t / th) mod nth`` (ours); 1: the
-    published rule, ``ceil(x / xy)`` and ``floor((t mod 2 pi) / th)``.
-    """
-    k = ends.shape[0]
-    out = np.empty((k, 3), dtype=np.int64)
-    pts = np.empty((k, 2))
-    for i in range(k):
-        if up:
-            out[i, 0] = np.ceil(ends[i, 0] / xy)
-            out[i, 1] = np.ceil(ends[i, 1] / xy)
-            out[i, 2] = np.floor((ends[i, 2] % (2 * np.pi)) / th)
-        else:
-            out[i, 0] = np.floor(ends[i, 0] / xy)
-            out[i, 1] = np.floor(ends[i, 1] / xy)
-            out[i, 2] = np.floor(ends[i, 2] / th) % nth
-        pts[i, 0] = ends[i, 0]
-        pts[i, 1] = ends[i, 1]
-    return out, pts
+#: where the search's loop runs (:func:`hybrid_astar`'s ``loop``)
+LOOPS = ("compiled", "python")
 
 
 def warm_up() -> None:
-    """Load (or compile) the compiled helper, so a timed search does not pay for it."""
-    _cells(np.zeros((1, 3)), XY_CELL, THETA_CELL, 4, 0)
+    """Load (or compile) the compiled parts, so a timed search does not pay for it."""
+    hybrid_astar_loop.warm_up()
 
 
 def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
                  xy_cell: float = XY_CELL, theta_cell: float = THETA_CELL,
-                 rules: str = "muexact") -> SearchResult:
+                 rules: str = "muexact", loop: str = "compiled") -> SearchResult:
     """Best-first search on (cell, heading) bins from ``checker.root`` to the goal box.
 
     ``rules``: ``"muexact"`` (the default, the module docstring) or ``"published"`` (the
-    published code's rules, :func:`published_hybrid_astar`).
+    published code's rules, :func:`published_hybrid_astar`). ``loop``: ``"compiled"`` runs the
+    search's loop compiled on the checker's arrays when the checker offers them
+    (:meth:`~muexact.planning.checker.ChanceConstraintChecker.kernel_binding`), else in
+    Python; ``"python"`` always in Python against the checker's methods. Both give the same
+    search, answers, draws and counts (tested).
 
     Example::
 
@@ -94,9 +73,19 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
     if rules not in HASTAR_RULES:
         raise ParameterError("rules", f"unknown Hybrid A* rules {rules!r}; choose one of "
                                       f"{', '.join(HASTAR_RULES)}")
+    if loop not in LOOPS:
+        raise ParameterError("loop", f"expected one of {', '.join(LOOPS)}, got {loop!r}")
     nth = max(1, round(2 * math.pi / theta_cell))
     if rules == "published":
         return published_hybrid_astar(checker, max_iterations, xy_cell, theta_cell)
+    # the compiled loop needs the checker's arrays: only our checker has them (a stand-in
+    # exposing just the contract runs the Python loop)
+    binding = (checker.kernel_binding()
+               if loop == "compiled" and isinstance(checker, ChanceConstraintChecker) else None)
+    if binding is not None:
+        found = compiled_search(checker, binding, max_iterations, xy_cell, theta_cell, nth)
+        if found is not None:
+            return found
     inf = math.inf
     gx, gy, _ = checker.goal_centre
     step = checker.step_cost
@@ -104,13 +93,13 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
     x, y, t = root.pose
     open_heap: list[tuple[float, float, int, object, tuple[int, int, int]]] = []
     counter = 0
-    h0 = math.hypot(x - gx, y - gy)
-    c0 = _cell(x, y, t, xy_cell, theta_cell, nth)
+    h0 = distance(x - gx, y - gy)
+    c0 = cell_of(x, y, t, xy_cell, theta_cell, nth)
     heapq.heappush(open_heap, (h0, h0, counter, root, c0))
     best_g = {c0: 0.0}
     closed: set[tuple[int, int, int]] = set()
     iterations = 0
-    pop, push, hypot = heapq.heappop, heapq.heappush, math.hypot
+    pop, push = heapq.heappop, heapq.heappush
     successors, extend_many = checker.successors, checker.extend_many
     goal_reached, in_goal = checker.goal_reached, checker.in_goal
     requested = interrupt.requested
@@ -130,7 +119,7 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
             continue
         g = node.cost + step  # type: ignore[attr-defined]
         ends = successors(node)
-        cells, xy = _cells(ends, xy_cell, theta_cell, nth, 0)
+        cells, xy = end_cells(ends, xy_cell, theta_cell, nth, 0)
         # the children worth a test: open cell, better g; one per cell per round (a later
         # primitive into the same cell is tested only if the earlier ones were refused)
         waiting = []
@@ -152,7 +141,7 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
                     continue
                 won.add(c)
                 best_g[c] = g
-                h = hypot(xy[k][0] - gx, xy[k][1] - gy)
+                h = distance(xy[k][0] - gx, xy[k][1] - gy)
                 counter += 1
                 push(open_heap, (g + h, h, counter, child, c))
             waiting = [kc for kc in rest if kc[1] not in won] if rest else rest
@@ -182,17 +171,17 @@ def published_hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
     gx, gy, _ = checker.goal_centre
     step = checker.step_cost
     root = checker.root
-    rc, _ = _cells(np.asarray([root.pose], dtype=float), xy_cell, theta_cell, nth, 1)
+    rc, _ = end_cells(np.asarray([root.pose], dtype=float), xy_cell, theta_cell, nth, 1)
     c0 = tuple(rc[0].tolist())
     x, y, _ = root.pose
-    f0 = math.hypot(x - gx, y - gy)
+    f0 = distance(x - gx, y - gy)
     # entries (f, cx, cy, ct, counter, node); a replaced entry has a larger f than its
     # replacement, so it pops after the cell has closed and is skipped
     heap: list[tuple] = [(f0, *c0, 0, root)]
     best_f = {c0: f0}
     closed: set[tuple[int, int, int]] = set()
     counter = iterations = 0
-    pop, push, hypot = heapq.heappop, heapq.heappush, math.hypot
+    pop, push = heapq.heappop, heapq.heappush
     requested = interrupt.requested
     while heap and iterations < max_iterations:
         if requested():
@@ -211,7 +200,7 @@ def published_hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
             best_f.pop(cell, None)
             continue
         g = node.cost + step  # type: ignore[attr-defined]
-        cells, xy = _cells(checker.successors(node), xy_cell, theta_cell, nth, 1)
+        cells, xy = end_cells(checker.successors(node), xy_cell, theta_cell, nth, 1)
         xy = xy.tolist()
         untested = list(enumerate(map(tuple, cells.tolist())))
         while untested:  # one round: the first untested child of each cell not yet taken
@@ -225,7 +214,7 @@ def published_hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
                 if child is None:
                     continue
                 taken.add(c)
-                f = g + hypot(xy[k][0] - gx, xy[k][1] - gy)
+                f = g + distance(xy[k][0] - gx, xy[k][1] - gy)
                 if c not in closed and f < best_f.get(c, inf):
                     best_f[c] = f
                     counter += 1
@@ -235,9 +224,9 @@ def published_hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
 
 
 def search(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int,
-           rules: str = "muexact") -> SearchResult:
+           rules: str = "muexact", loop: str = "compiled") -> SearchResult:
     """:func:`hybrid_astar` in the registry's shape (deterministic: ``rng`` is not used)."""
-    return hybrid_astar(checker, max_iterations, rules=rules)
+    return hybrid_astar(checker, max_iterations, rules=rules, loop=loop)
 
 
 def search_published(checker: PlannerChecker, rng: np.random.Generator,

@@ -39,7 +39,8 @@ SEARCH_KERNELS = (
 RRT_KERNELS = ("muexact.planning.rrt:_nearest", "muexact.planning.rrt:pick_primitive",
                "muexact.planning.rrt:_closest")
 #: Hybrid A*'s own kernel
-HYBRID_ASTAR_KERNELS = ("muexact.planning.hybrid_astar:_cells",)
+HYBRID_ASTAR_KERNELS = ("muexact.planning.hybrid_astar_loop:end_cells",
+                        "muexact.planning.hybrid_astar_loop:_search")
 #: each built-in planner's own kernels (a planner not listed has none)
 PLANNER_KERNELS = {"rrt": RRT_KERNELS, "hybrid-astar": HYBRID_ASTAR_KERNELS,
                    "hybrid-astar-published": HYBRID_ASTAR_KERNELS}

@@ -1,0 +1,164 @@
+"""Hybrid A*'s compiled loop against its Python loop: the same search, tree, answers and draws.
+
+The Python loop (``loop="python"``) drives the checker through its public calls; the compiled
+one (:mod:`muexact.planning.hybrid_astar_loop`) runs on the checker's arrays. Two checkers built
+alike must end in the same state, node for node and draw for draw, also when the compiled loop
+has to come back to Python at every turn (a budget of one pop, tiny draw blocks, a store that
+grows from two rows) and when a goal gate refuses candidates.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pytest
+
+from muexact.planning import checker as checker_mod
+from muexact.planning import hybrid_astar_loop
+from muexact.planning.checker import ChanceConstraintChecker
+from muexact.planning.hybrid_astar import hybrid_astar
+from muexact.planning.memo import NodeStore
+from muexact.planning.planner_api import plan
+from muexact.planning.sceneio import builtin_scene
+from muexact.planning.worlds import WorldPool
+from muexact.sequential import decision_table
+
+
+def _checker(problem: str, seed: int, p_max: float, mode: str,
+             gate: Callable[[list[Any]], bool] | None = None) -> ChanceConstraintChecker:
+    rng = np.random.default_rng(seed)
+    scene = builtin_scene(problem)
+    return ChanceConstraintChecker(scene, WorldPool(scene, 400, rng), decision_table("sprt", p_max),
+                                   rng=rng, mode=mode, goal_gate=gate)
+
+
+def _state(c: ChanceConstraintChecker, res: Any) -> dict[str, Any]:
+    """Everything a search leaves behind that a caller or a later call can see."""
+    return {
+        "result": (res.solved, res.iterations, res.interrupted,
+                   c.path(res.goal) if res.goal is not None else None),
+        "nodes": list(c.nodes),
+        "answers": [(k, None if v is None else v.index) for k, v in c._tested.items()],
+        "stats": c.stats(),
+        "dpos": c._dpos,
+        "draws": c._draws.tolist(),
+        "rng": c._rng.bit_generator.state,
+        "memo": c._store.state[:len(c.nodes)].tobytes(),
+    }
+
+
+def _both(make: Callable[[], ChanceConstraintChecker], iterations: int = 5000
+          ) -> tuple[dict[str, Any], dict[str, Any]]:
+    a, b = make(), make()
+    assert b.kernel_binding() is not None
+    ra = hybrid_astar(a, iterations, loop="python")
+    rb = hybrid_astar(b, iterations)
+    return _state(a, ra), _state(b, rb)
+
+
+@pytest.mark.parametrize("problem", ["MG-SU", "HG-HU", "MG-HU", "BL"])
+@pytest.mark.parametrize("mode", ["endpoints", "swept"])
+def test_the_compiled_loop_grows_the_python_loop_s_tree(problem: str, mode: str) -> None:
+    py, comp = _both(lambda: _checker(problem, 3, 0.1, mode), 1500)
+    assert py == comp
+    assert py["stats"].tests > 50  # a real search, not an empty one
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_issue_s_cell_hg_hu_at_0_01(seed: int) -> None:
+    py, comp = _both(lambda: _checker("HG-HU", seed, 0.01, "endpoints"))
+    assert py == comp
+
+
+def test_every_return_to_python_resumes_exactly(monkeypatch: pytest.MonkeyPatch) -> None:
+    """One pop per call, 300-draw blocks, a store of two rows: every status is met many times."""
+    monkeypatch.setattr(hybrid_astar_loop, "POP_BUDGET", 1)
+    monkeypatch.setattr(checker_mod, "DRAW_BLOCK", 300)
+    monkeypatch.setattr(checker_mod, "NodeStore",
+                        lambda size, fp, nmax: NodeStore(size, fp, nmax, cap=2))
+    calls = [0]
+    original = hybrid_astar_loop._search
+
+    def counted(*args: Any) -> int:
+        calls[0] += 1
+        return original(*args)
+
+    monkeypatch.setattr(hybrid_astar_loop, "_search", counted)
+    for problem, mode in (("MG-SU", "endpoints"), ("HG-HU", "swept")):
+        calls[0] = 0
+        py, comp = _both(lambda: _checker(problem, 5, 0.1, mode), 400)
+        assert py == comp
+        assert calls[0] > py["result"][1]  # at least one call per iteration
+
+
+def test_a_refusing_gate_reopens_the_cell_in_both_loops() -> None:
+    """A gate refusing the first three goal candidates: the search goes on, identically."""
+    def make() -> ChanceConstraintChecker:
+        asked: list[int] = []
+
+        def gate(path: list[Any]) -> bool:
+            asked.append(len(path))
+            return len(asked) > 3
+
+        return _checker("MG-SU", 2, 0.1, "endpoints", gate)
+
+    py, comp = _both(make)
+    assert py == comp
+    assert py["stats"].refused_goal == 3 and py["result"][0]
+
+
+def test_plans_agree_with_the_certified_guarantee() -> None:
+    fields = ("solved", "iterations", "poses", "cost", "p_coll", "checks", "memo_misses",
+              "tests", "samples", "gate_tries")
+    for problem in ("HG-HU", "MG-SU"):
+        runs = [plan(problem, planner="hybrid-astar", p_max="0.05", seed=4, mode="endpoints",
+                     guarantee="certified", planner_options={"loop": loop}).to_json()
+                for loop in ("python", "compiled")]
+        assert {f: runs[0][f] for f in fields} == {f: runs[1][f] for f in fields}
+
+
+def test_a_grid_too_large_falls_back_to_the_python_loop(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(hybrid_astar_loop, "MAX_GRID", 1)
+
+    def refuse(*args: Any) -> int:
+        raise AssertionError("the compiled loop ran")
+
+    monkeypatch.setattr(hybrid_astar_loop, "_search", refuse)
+    py, comp = _both(lambda: _checker("BL", 0, 0.25, "endpoints"), 300)
+    assert py == comp
+
+
+def test_no_binding_where_the_python_calls_must_run() -> None:
+    c = _checker("BL", 0, 0.25, "endpoints")
+    assert c.kernel_binding() is not None
+    c.extend_many = c.extend_many  # type: ignore[method-assign]
+    assert c.kernel_binding() is None  # an instance's own extend_many wants calling
+
+    class Logged(ChanceConstraintChecker):
+        def successors(self, node: Any) -> Any:
+            return super().successors(node)
+
+    rng = np.random.default_rng(0)
+    scene = builtin_scene("BL")
+    sub = Logged(scene, WorldPool(scene, 50, rng), decision_table("sprt", 0.25), rng=rng)
+    assert sub.kernel_binding() is None
+    ref = ChanceConstraintChecker(scene, WorldPool(scene, 50, rng), decision_table("sprt", 0.25),
+                                  rng=rng, engine="python")
+    assert ref.kernel_binding() is None
+
+
+def test_the_warm_up_compiles_the_signature_a_search_uses() -> None:
+    """One signature after the warm-up and real searches in both modes (else the warm-up's
+    argument types are off, and the ahead-of-time build would refuse two signatures)."""
+    hybrid_astar_loop.warm_up()
+    for mode in ("endpoints", "swept"):
+        hybrid_astar(_checker("BL", 1, 0.25, mode), 50)
+    signatures = getattr(hybrid_astar_loop._search, "nopython_signatures", None)
+    if signatures is not None:  # numba's JIT (the tests run with MUEXACT_AOT=0)
+        assert len(signatures) == 1
+    types = [f"{a.dtype}:{a.ndim}" for a in signatures[0].args] if signatures else []
+    names = {"int64": "i8", "float64": "f8", "int8": "i1", "bool": "b1"}
+    assert " ".join(f"{names[t.split(':')[0]]}:{t.split(':')[1]}" for t in types) == \
+        hybrid_astar_loop.SEARCH_ARGS
