@@ -88,7 +88,7 @@ def test_every_return_to_python_resumes_exactly(monkeypatch: pytest.MonkeyPatch)
     monkeypatch.setattr(hybrid_astar_loop, "_search", counted)
     for problem, mode in (("MG-SU", "endpoints"), ("HG-HU", "swept")):
         calls[0] = 0
-        py, comp = _both(lambda: _checker(problem, 5, 0.1, mode), 400)
+        py, comp = _both(lambda p=problem, m=mode: _checker(p, 5, 0.1, m), 400)
         assert py == comp
         assert calls[0] > py["result"][1]  # at least one call per iteration
 
