@@ -5,9 +5,11 @@ For each cell (the issue's two quiet rows; ``--cells all`` adds its three other 
 paper's protocol (``--mode endpoints --guarantee none``) it plans ``--seeds`` seeds twice:
 once plain (the search's wall time, ``PlanResult.time_s``, and its CPU time, the thread's
 ``time.thread_time`` around the planner's search), once with every call of the compiled test
-(``kernels.test_batch``, dispatch included) timed. The cost of one check is the kernel's total
-time over its total checks; a plan's floor is its checks times that cost; the median search is
-compared with the floor and with the paper's code.
+(``kernels.test_batch``, dispatch included) timed; Hybrid A* runs that pass with its Python
+loop (its compiled loop calls the kernel inside), whose median is printed too. The cost of one
+check is the kernel's total time, less the price of its calls from Python (an empty call's
+time, times the calls), over its total checks; a plan's floor is its checks times that cost;
+the median search is compared with the floor and with the paper's code.
 
 ``--against DIR`` (another checkout, e.g. the code before a change) runs the CPU-time pass in
 fresh processes, alternately with ``PYTHONPATH=DIR`` and with this checkout, ``--rounds`` times,
@@ -55,28 +57,34 @@ def run_cell(cell: tuple[str, str, str, str], seeds: int, kernel: bool) -> dict[
     orig = get_planner(planner)
     cpu = [0.0]
 
-    def search(checker: Any, rng: Any, iters: int) -> Any:
+    def search(checker: Any, rng: Any, iters: int, **kw: Any) -> Any:
         t0 = time.thread_time()
         try:
-            return orig.search(checker, rng, iters)
+            return orig.search(checker, rng, iters, **kw)
         finally:
             cpu[0] = time.thread_time() - t0
 
-    register_planner(planner, search, warm_up=orig.warm_up, replace=True)
+    register_planner(planner, search, warm_up=orig.warm_up, replace=True, options=orig.options)
     inner = kernels.test_batch
     spent = [0.0, 0.0]
+    calls: list[Any] = [0, None]  # calls, the last call's arguments
 
     def timed(*a: Any) -> Any:
         t0, c0 = time.perf_counter(), time.thread_time()
         out = inner(*a)
         spent[0] += time.perf_counter() - t0
         spent[1] += time.thread_time() - c0
+        calls[0] += 1
+        calls[1] = a
         return out
 
     opts = dict(planner=planner, test=test, p_max=p_max, mode="endpoints", guarantee="none",
                 certify=False)
     out: dict[str, list[float]] = {"wall": [], "cpu": [], "checks": [], "kwall": [],
-                                   "kcpu": []}
+                                   "kcpu": [], "pywall": []}
+    # the kernel is timed where Python calls it: Hybrid A*'s compiled loop calls it inside,
+    # so that pass runs its Python loop (the same search, tests/test_hybrid_astar_loop.py)
+    py_loop = {"planner_options": {"loop": "python"}} if "loop" in orig.options else {}
     try:
         plan(problem, seed=10**6, **opts)  # load the kernels, untimed
         for seed in range(seeds):
@@ -88,13 +96,31 @@ def run_cell(cell: tuple[str, str, str, str], seeds: int, kernel: bool) -> dict[
             kernels.test_batch = timed
             for seed in range(seeds):
                 spent[0] = spent[1] = 0.0
-                plan(problem, seed=seed, **opts)
+                r = plan(problem, seed=seed, **opts, **py_loop)
+                out["pywall"].append(r.time_s)
                 out["kwall"].append(spent[0])
                 out["kcpu"].append(spent[1])
+            out["calls"] = [float(calls[0])]
+            out["dispatch"] = [_dispatch(inner, calls[1])]
     finally:
         kernels.test_batch = inner
-        register_planner(planner, orig.search, warm_up=orig.warm_up, replace=True)
+        register_planner(planner, orig.search, warm_up=orig.warm_up, replace=True,
+                         options=orig.options)
     return out
+
+
+def _dispatch(kernel: Any, args: tuple[Any, ...]) -> float:
+    """Seconds of one call of the kernel that tests nothing (the same arrays, no candidate):
+    the price of a call from Python, the least of 300."""
+    import numpy as np
+
+    empty = (*args[:2], np.zeros(0, dtype=np.int64), *args[3:])
+    best = float("inf")
+    for _ in range(300):
+        t0 = time.perf_counter()
+        kernel(*empty)
+        best = min(best, time.perf_counter() - t0)
+    return best
 
 
 def _name(cell: tuple[str, str, str, str]) -> str:
@@ -110,13 +136,17 @@ def report(which: str, seeds: int) -> None:
         r = run_cell(cell, seeds, kernel=True)
         med, cpu = statistics.median(r["wall"]), statistics.median(r["cpu"])
         checks = statistics.median(r["checks"])
-        per = sum(r["kwall"]) / sum(r["checks"])
-        per_cpu = sum(r["kcpu"]) / sum(r["checks"])
+        # the kernel's time less the price of its calls from Python, per check
+        per = (sum(r["kwall"]) - r["calls"][0] * r["dispatch"][0]) / sum(r["checks"])
+        per_cpu = (sum(r["kcpu"]) - r["calls"][0] * r["dispatch"][0]) / sum(r["checks"])
         floor = checks * per
-        print(f"{_name(cell)}: median search {med * 1e3:.1f} ms (CPU {cpu * 1e3:.1f} ms) over "
-              f"{seeds} seeds; median checks {checks:.0f}; {per * 1e9:.1f} ns per check in the "
-              f"kernel (CPU {per_cpu * 1e9:.1f}); floor {floor * 1e3:.1f} ms; median / floor "
-              f"{med / floor:.2f}; in the kernel {sum(r['kwall']) / sum(r['wall']):.0%}; "
+        loop = (f" (with the Python loop {statistics.median(r['pywall']) * 1e3:.1f} ms)"
+                if r["pywall"] and "hybrid" in cell[1] else "")
+        print(f"{_name(cell)}: median search {med * 1e3:.1f} ms{loop} (CPU {cpu * 1e3:.1f} ms) "
+              f"over {seeds} seeds; median checks {checks:.0f}; {per * 1e9:.1f} ns per check in "
+              f"the kernel (CPU {per_cpu * 1e9:.1f}; {r['dispatch'][0] * 1e6:.2f} us a call of it "
+              f"from Python, not counted); floor {floor * 1e3:.1f} ms; median / floor "
+              f"{med / floor:.2f}; "
               f"paper's code {paper} s / median = {paper / med:.0f}x", flush=True)
 
 
