@@ -162,3 +162,12 @@ def test_the_warm_up_compiles_the_signature_a_search_uses() -> None:
     names = {"int64": "i8", "float64": "f8", "int8": "i1", "bool": "b1"}
     assert " ".join(f"{names[t.split(':')[0]]}:{t.split(':')[1]}" for t in types) == \
         hybrid_astar_loop.SEARCH_ARGS
+
+
+def test_the_warm_up_call_reads_and_writes_nothing() -> None:
+    """The warm-up's one-element arrays are not a tree: the loop must return before using them
+    (an out-of-bounds write there once crashed a sweep's workers)."""
+    args = hybrid_astar_loop.warm_up_args()
+    before = [a.copy() for a in args]
+    assert hybrid_astar_loop._search(*args) == hybrid_astar_loop._FAIL
+    assert all(np.array_equal(a, b) for a, b in zip(args, before, strict=True))

@@ -421,16 +421,19 @@ SEARCH_ARGS = ("i8:1 f8:2 i8:2 i1:1 f8:1 i8:1 f8:1 i8:1 i8:2 i8:1 f8:2 f8:1 i8:1
                "f8:3 f8:2 i8:2 i8:2 b1:1 i8:1 i8:1 i1:2 f8:3 i8:1 f8:1 i8:1 f8:3 i8:1 f8:2")
 
 
-def warm_up() -> None:
-    """Load (or compile) the compiled parts, so a timed search does not pay for them.
-
-    The loop runs on one-element arrays with an empty heap, so it returns at once.
-    """
-    end_cells(np.zeros((1, 3)), 0.25, math.pi / 2, 4, 0)
+def warm_up_args() -> list[np.ndarray]:
+    """Arguments of :func:`_search` of the types a search passes (:data:`SEARCH_ARGS`), one
+    element each, on which it returns ``_FAIL`` at once: no expansion under way, an empty heap
+    (it reads nothing else and writes nothing; tested)."""
     dtypes = {"i8": np.int64, "f8": np.float64, "i1": np.int8, "b1": np.bool_}
-    args = []
-    for spec in SEARCH_ARGS.split():
-        code, ndim = spec.split(":")
-        args.append(np.zeros((1,) * int(ndim), dtype=dtypes[code]))
-    args[0] = np.zeros(_SAVED_LEN, dtype=np.int64)  # iv: empty heap, so _FAIL at once
-    _search(*args)
+    args = [np.zeros((1,) * int(spec[3:]), dtype=dtypes[spec[:2]]) for spec in SEARCH_ARGS.split()]
+    iv = np.zeros(_SAVED_LEN, dtype=np.int64)
+    iv[_CUR] = -1
+    args[0] = iv
+    return args
+
+
+def warm_up() -> None:
+    """Load (or compile) the compiled parts, so a timed search does not pay for them."""
+    end_cells(np.zeros((1, 3)), 0.25, math.pi / 2, 4, 0)
+    _search(*warm_up_args())

@@ -36,8 +36,10 @@ SEARCH_KERNELS = (
     "muexact.planning.kernels:successors",
 )
 #: the RRT's own kernels
-RRT_KERNELS = ("muexact.planning.rrt:_nearest", "muexact.planning.rrt:pick_primitive",
-               "muexact.planning.rrt:_closest")
+RRT_KERNELS = ("muexact.planning.rrt_loop:nearest_kernel",
+               "muexact.planning.rrt_loop:pick_primitive",
+               "muexact.planning.rrt_loop:closest_kernel",
+               "muexact.planning.rrt_loop:_rrt_search")
 #: Hybrid A*'s own kernel
 HYBRID_ASTAR_KERNELS = ("muexact.planning.hybrid_astar_loop:end_cells",
                         "muexact.planning.hybrid_astar_loop:_search")

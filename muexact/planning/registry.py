@@ -29,7 +29,7 @@ PLANNERS = ("rrt", "hybrid-astar", "greedy", "hybrid-astar-published")
 
 #: built-in name -> (module, search function, warm-up function or "", keyword options)
 _BUILTIN: dict[str, tuple[str, str, str, tuple[str, ...]]] = {
-    "rrt": ("muexact.planning.rrt", "rrt", "warm_up", ("expand",)),
+    "rrt": ("muexact.planning.rrt", "rrt", "warm_up", ("expand", "loop")),
     "hybrid-astar": ("muexact.planning.hybrid_astar", "search", "warm_up", ("rules", "loop")),
     "greedy": ("muexact.planning.examples_greedy", "search", "", ()),
     "hybrid-astar-published": ("muexact.planning.hybrid_astar", "search_published", "warm_up",

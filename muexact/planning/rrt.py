@@ -38,10 +38,17 @@ import numpy as np
 from muexact import interrupt
 from muexact.errors import ParameterError
 from muexact.names import RRT_EXPANSIONS
-from muexact.planning.compiled import njit
+from muexact.planning import rrt_loop
+from muexact.planning.checker import ChanceConstraintChecker
 from muexact.planning.contract import Node, PlannerChecker, SearchResult
+from muexact.planning.rrt_loop import closest_kernel, compiled_rrt, nearest_kernel, pick_primitive
+
+__all__ = ["rrt", "nearest_node", "nearest_entry", "pick_primitive", "warm_up", "GOAL_BIAS",
+           "METRIC_PICK", "LOOPS"]
 
 GOAL_BIAS = 0.3
+#: where the default loop runs (:func:`rrt`'s ``loop``)
+LOOPS = ("compiled", "python")
 #: choose the primitive by the nearest-node metric over the candidates (True) or plane distance
 METRIC_PICK = True
 
@@ -60,7 +67,7 @@ def nearest_node(xs: np.ndarray, ys: np.ndarray, ts: np.ndarray, qx: float, qy: 
     if n == 0 or len(ys) != n or len(ts) != n:
         raise ParameterError("xs", "needs one or more nodes, with equal-length coordinates")
     t = np.asarray(ts, float)
-    return int(_nearest(np.asarray(xs, float), np.asarray(ys, float), np.cos(t), np.sin(t),
+    return int(nearest_kernel(np.asarray(xs, float), np.asarray(ys, float), np.cos(t), np.sin(t),
                         np.ones(n, dtype=np.bool_), n, qx, qy, qt, np.empty((n, 2))))
 
 
@@ -78,134 +85,23 @@ def nearest_entry(xs: np.ndarray, ys: np.ndarray, ts: np.ndarray, qx: float, qy:
     if n == 0 or len(ys) != n or len(ts) != n:
         raise ParameterError("xs", "needs one or more entries, with equal-length coordinates")
     t = np.asarray(ts, float)
-    return int(_closest(np.asarray(xs, float), np.asarray(ys, float), np.cos(t), np.sin(t),
+    return int(closest_kernel(np.asarray(xs, float), np.asarray(ys, float), np.cos(t), np.sin(t),
                         np.ones(n, dtype=np.bool_), n, qx, qy, qt, np.empty((n, 2))))
 
 
-@njit(cache=True)
-def _nearest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):  # noqa: ANN001, ANN202
-    """The metric's argmin over the first ``n`` nodes still ``alive`` (-1 if none)."""
-    cq = np.cos(qt)
-    sq = np.sin(qt)
-    mx = 0.0
-    ma = 0.0
-    for i in range(n):
-        if not alive[i]:
-            continue
-        dx = xs[i] - qx
-        dy = ys[i] - qy
-        d = dx * dx + dy * dy
-        a = 1.0 - (cs[i] * cq + sn[i] * sq)  # 1 - cos(theta_i - qt)
-        a *= a
-        scratch[i, 0] = d
-        scratch[i, 1] = a
-        mx = max(mx, d)
-        ma = max(ma, a)
-    sx = 0.5 / mx if mx > 0 else 0.0
-    sa = 0.5 / ma if ma > 0 else 0.0
-    best = -1
-    bscore = np.inf
-    for i in range(n):
-        if not alive[i]:
-            continue
-        score = sx * scratch[i, 0] + sa * scratch[i, 1]
-        if score < bscore:
-            bscore = score
-            best = i
-    return best
-
-
-@njit(cache=True)
-def pick_primitive(ends, mask, qx, qy, qt, metric):  # noqa: ANN001, ANN201
-    """The primitive whose end pose is nearest to the target, among bits not set in ``mask``.
-
-    ``metric`` False: squared distance in the plane; True: the nearest-node metric, normalised
-    over the candidates.
-    """
-    n = ends.shape[0]
-    dd = np.empty(n)
-    aa = np.empty(n)
-    mx = 0.0
-    ma = 0.0
-    for k in range(n):
-        dx = ends[k, 0] - qx
-        dy = ends[k, 1] - qy
-        a = 1.0 - np.cos(ends[k, 2] - qt)
-        dd[k] = dx * dx + dy * dy
-        aa[k] = a * a
-        if not mask >> k & 1:
-            mx = max(mx, dd[k])
-            ma = max(ma, aa[k])
-    sx = 1.0
-    sa = 0.0
-    if metric:
-        sx = 0.5 / mx if mx > 0 else 0.0
-        sa = 0.5 / ma if ma > 0 else 0.0
-    best = -1
-    bd = np.inf
-    for k in range(n):
-        if mask >> k & 1:
-            continue
-        d = sx * dd[k] + sa * aa[k]
-        if d < bd:
-            bd = d
-            best = k
-    return best
-
-
-@njit(cache=True)
-def _closest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):  # noqa: ANN001, ANN202
-    """The published code's nearest rule over the first ``n`` entries still ``alive``.
-
-    The metric of :func:`_nearest`, except that when either maximum is below ``1e-5`` the first
-    alive entry wins (-1 if none is alive).
-    """
-    cq = np.cos(qt)
-    sq = np.sin(qt)
-    mx = 0.0
-    ma = 0.0
-    first = -1
-    for i in range(n):
-        if not alive[i]:
-            continue
-        if first < 0:
-            first = i
-        dx = xs[i] - qx
-        dy = ys[i] - qy
-        d = dx * dx + dy * dy
-        a = 1.0 - (cs[i] * cq + sn[i] * sq)
-        a *= a
-        scratch[i, 0] = d
-        scratch[i, 1] = a
-        mx = max(mx, d)
-        ma = max(ma, a)
-    if first < 0 or mx < 1e-5 or ma < 1e-5:
-        return first
-    sx = 0.5 / mx
-    sa = 0.5 / ma
-    best = first
-    bscore = np.inf
-    for i in range(first, n):
-        if not alive[i]:
-            continue
-        score = sx * scratch[i, 0] + sa * scratch[i, 1]
-        if score < bscore:
-            bscore = score
-            best = i
-    return best
-
-
 def warm_up() -> None:
-    """Load (or compile) the RRT's compiled helpers, so a timed search does not pay for it."""
+    """Load (or compile) the RRT's compiled parts, so a timed search does not pay for them."""
+    rrt_loop.warm_up()
     nearest_node(np.zeros(1), np.zeros(1), np.zeros(1), 0.0, 0.0, 0.0)
     pick_primitive(np.zeros((1, 3)), 0, 0.0, 0.0, 0.0, False)
-    _closest(np.zeros(1), np.zeros(1), np.ones(1), np.zeros(1), np.ones(1, dtype=np.bool_), 1,
-             0.0, 0.0, 0.0, np.empty((1, 2)))
+    closest_kernel(np.zeros(1), np.zeros(1), np.ones(1), np.zeros(1),
+                   np.ones(1, dtype=np.bool_), 1, 0.0, 0.0, 0.0, np.empty((1, 2)))
 
 
 def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int = 5000,
         goal_bias: float = GOAL_BIAS, untried: bool = True,
-        prune: bool = False, metric: bool = METRIC_PICK, expand: str = "one") -> SearchResult:
+        prune: bool = False, metric: bool = METRIC_PICK, expand: str = "one",
+        loop: str = "compiled") -> SearchResult:
     """Grow a tree from ``checker.root`` until a node reaches the goal box.
 
     ``expand``: ``"one"`` (default) asks one primitive per iteration as below; ``"all"`` tests
@@ -217,6 +113,12 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
     ``prune``: a node whose primitives were all asked leaves the nearest-node search;
     ``metric`` (default): "nearest" primitive under the protocol's metric normalised over the
     candidates, else by distance in the plane.
+
+    ``loop``: ``"compiled"`` runs the default loop (``expand="one"``, ``untried``) compiled on
+    the checker's arrays when the checker offers them
+    (:meth:`~muexact.planning.checker.ChanceConstraintChecker.kernel_binding`,
+    :mod:`muexact.planning.rrt_loop`), else in Python; ``"python"`` always in Python. Both
+    give the same tree, answers, draws and counts (tested).
 
     Example::
 
@@ -233,9 +135,15 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
     if expand in ("all", "published"):
         return _rrt_all(checker, rng, int(max_iterations), goal_bias,
                         retest=expand == "published")
+    if loop not in LOOPS:
+        raise ParameterError("loop", f"expected one of {', '.join(LOOPS)}, got {loop!r}")
     root = checker.root
     if checker.goal_reached(root):
         return SearchResult(True, root, 0)
+    binding = (checker.kernel_binding() if loop == "compiled" and untried
+               and isinstance(checker, ChanceConstraintChecker) else None)
+    if binding is not None:
+        return compiled_rrt(checker, binding, rng, int(max_iterations), goal_bias, prune, metric)
     cap = 1024
     xs = np.empty(cap)
     ys = np.empty(cap)
@@ -255,7 +163,7 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
     for it, (qx, qy, qt) in enumerate(targets, start=1):
         if requested():  # Ctrl-C inside a deferred region: stop between kernel calls
             return SearchResult(False, None, it - 1, interrupted=True)
-        j = _nearest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch)
+        j = nearest_kernel(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch)
         if j < 0:  # every node's every primitive was asked: the tree cannot grow
             return SearchResult(False, None, it)
         near = nodes[j]
@@ -339,7 +247,7 @@ def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: 
     for it, (qx, qy, qt) in enumerate(_targets(checker, rng, max_iterations, goal_bias), start=1):
         if requested():
             return SearchResult(False, None, it - 1, interrupted=True)
-        j = _closest(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch)
+        j = closest_kernel(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch)
         if j < 0:  # no entry can grow: the tree is finished
             return SearchResult(False, None, it)
         near = entries[j]
@@ -355,7 +263,7 @@ def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: 
         if ch.left == 0:
             alive[j] = False
             continue
-        c = _closest(ch.xs, ch.ys, ch.cs, ch.sn, ch.alive, len(ch.nodes), qx, qy, qt,
+        c = closest_kernel(ch.xs, ch.ys, ch.cs, ch.sn, ch.alive, len(ch.nodes), qx, qy, qt,
                      ch.scratch)
         child = ch.nodes[c]
         reached = checker.goal_reached(child)
