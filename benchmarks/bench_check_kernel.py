@@ -54,8 +54,10 @@ def record(problem: str, planner: str, p_max: str, seed: int) -> tuple[list[Any]
 
     kernels.test_batch = rec
     try:
+        # the Python loops: the compiled ones call the kernel inside, out of the recorder's
+        # reach (the same calls, tests/test_hybrid_astar_loop.py, tests/test_rrt_loop.py)
         r = plan(problem, planner=planner, p_max=p_max, seed=seed, mode="endpoints",
-                 guarantee="none", certify=False)
+                 guarantee="none", certify=False, planner_options={"loop": "python"})
     finally:
         kernels.test_batch = inner
     return calls, r.checks

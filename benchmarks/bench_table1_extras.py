@@ -40,10 +40,11 @@ def anchors(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(fh))
 
 
-def run_one(row: dict[str, str], seed: int) -> dict[str, object]:
-    """One planning instance of a Table I cell."""
+def run_one(row: dict[str, str], seed: int, loop: str = "compiled") -> dict[str, object]:
+    """One planning instance of a Table I cell (``loop``: where the planner's loop runs)."""
     r = plan(row["problem"], planner=PLANNER[row["planner"]], test=TEST[row["test"]],
-             p_max=row["p_max"], seed=seed, pool=1000, max_iterations=5000, mode="endpoints")
+             p_max=row["p_max"], seed=seed, pool=1000, max_iterations=5000, mode="endpoints",
+             planner_options={"loop": loop})
     pc = r.p_coll
     return {
         "p_max": row["p_max"], "problem": row["problem"], "planner": row["planner"],
@@ -126,7 +127,8 @@ def profile(rows: list[dict[str, str]], out: Path) -> None:
             spent[0] = 0.0
             total = 0.0
             for seed in range(1000, 1005):
-                total += float(run_one(row, seed)["time_s"])  # type: ignore[arg-type]
+                # the Python loops: the compiled ones call the kernel inside, out of reach
+                total += float(run_one(row, seed, "python")["time_s"])  # type: ignore[arg-type]
             lines.append(f"| {row['p_max']} | {row['problem']} | {row['planner']} | "
                          f"{row['test']} | {total:.3f} | {spent[0]:.3f} | "
                          f"{100 * spent[0] / max(total, 1e-12):.0f} % |")

@@ -140,8 +140,10 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
     root = checker.root
     if checker.goal_reached(root):
         return SearchResult(True, root, 0)
+    # the compiled loop keeps a node's asked primitives in an int64 bit mask
     binding = (checker.kernel_binding() if loop == "compiled" and untried
-               and isinstance(checker, ChanceConstraintChecker) else None)
+               and isinstance(checker, ChanceConstraintChecker)
+               and checker.n_primitives <= 62 else None)
     if binding is not None:
         return compiled_rrt(checker, binding, rng, int(max_iterations), goal_bias, prune, metric)
     cap = 1024
