@@ -5,8 +5,8 @@ For each cell (the issue's two quiet rows; ``--cells all`` adds its three other 
 paper's protocol (``--mode endpoints --guarantee none``) it plans ``--seeds`` seeds twice:
 once plain (the search's wall time, ``PlanResult.time_s``, and its CPU time, the thread's
 ``time.thread_time`` around the planner's search), once with every call of the compiled test
-(``kernels.test_batch``, dispatch included) timed; Hybrid A* runs that pass with its Python
-loop (its compiled loop calls the kernel inside), whose median is printed too. The cost of one
+(``kernels.test_batch``, dispatch included) timed; the built-in planners run that pass with
+their Python loops (their compiled loops call the kernel inside), whose median is printed too. The cost of one
 check is the kernel's total time, less the price of its calls from Python (an empty call's
 time, times the calls), over its total checks; a plan's floor is its checks times that cost;
 the median search is compared with the floor and with the paper's code.
@@ -82,8 +82,8 @@ def run_cell(cell: tuple[str, str, str, str], seeds: int, kernel: bool) -> dict[
                 certify=False)
     out: dict[str, list[float]] = {"wall": [], "cpu": [], "checks": [], "kwall": [],
                                    "kcpu": [], "pywall": []}
-    # the kernel is timed where Python calls it: Hybrid A*'s compiled loop calls it inside,
-    # so that pass runs its Python loop (the same search, tests/test_hybrid_astar_loop.py)
+    # the kernel is timed where Python calls it: a compiled loop calls it inside, so that
+    # pass runs the planner's Python loop (the same search, tests/test_hybrid_astar_loop.py)
     py_loop = {"planner_options": {"loop": "python"}} if "loop" in orig.options else {}
     try:
         plan(problem, seed=10**6, **opts)  # load the kernels, untimed
@@ -101,6 +101,7 @@ def run_cell(cell: tuple[str, str, str, str], seeds: int, kernel: bool) -> dict[
                 out["kwall"].append(spent[0])
                 out["kcpu"].append(spent[1])
             out["calls"] = [float(calls[0])]
+            out["loops"] = [float(bool(py_loop))]
             out["dispatch"] = [_dispatch(inner, calls[1])]
     finally:
         kernels.test_batch = inner
@@ -141,7 +142,7 @@ def report(which: str, seeds: int) -> None:
         per_cpu = (sum(r["kcpu"]) - r["calls"][0] * r["dispatch"][0]) / sum(r["checks"])
         floor = checks * per
         loop = (f" (with the Python loop {statistics.median(r['pywall']) * 1e3:.1f} ms)"
-                if r["pywall"] and "hybrid" in cell[1] else "")
+                if r["pywall"] and r.get("loops") else "")
         print(f"{_name(cell)}: median search {med * 1e3:.1f} ms{loop} (CPU {cpu * 1e3:.1f} ms) "
               f"over {seeds} seeds; median checks {checks:.0f}; {per * 1e9:.1f} ns per check in "
               f"the kernel (CPU {per_cpu * 1e9:.1f}; {r['dispatch'][0] * 1e6:.2f} us a call of it "
