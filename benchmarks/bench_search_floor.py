@@ -7,9 +7,10 @@ once plain (the search's wall time, ``PlanResult.time_s``, and its CPU time, the
 ``time.thread_time`` around the planner's search), once with every call of the compiled test
 (``kernels.test_batch``, dispatch included) timed; the built-in planners run that pass with
 their Python loops (their compiled loops call the kernel inside), whose median is printed
-too. The cost of one check is the kernel's total time, less the price of its calls from Python (an empty call's
-time, times the calls), over its total checks; a plan's floor is its checks times that cost;
-the median search is compared with the floor and with the paper's code.
+too. The cost of one check is the kernel's total time, less the price of its calls from
+Python (an empty call's time, times the calls), over its total checks; a plan's floor is its
+checks times that cost; the median search is compared with the floor and with the paper's
+code.
 
 ``--against DIR`` (another checkout, e.g. the code before a change) runs the CPU-time pass in
 fresh processes, alternately with ``PYTHONPATH=DIR`` and with this checkout, ``--rounds`` times,
