@@ -4,7 +4,7 @@ arrays (:func:`compiled_search`).
 :func:`compiled_search` runs :func:`~muexact.planning.hybrid_astar.hybrid_astar`'s loop (rules
 ``"muexact"``) in one compiled function, :func:`_search`, that grows the tree through the
 checker's own kernels (``kernels.successors``, ``kernels.test_batch``) on the arrays of a
-:class:`~muexact.planning.checker.KernelBinding`. It returns to Python every
+:class:`~muexact.planning.kernel_binding.KernelBinding`. It returns to Python every
 :data:`POP_BUDGET` pops (to see a Ctrl-C), when the checker must draw worlds or make room, and
 at a goal candidate (for the gate), so the same tree, draws, counts and answers come out as
 from the Python loop (tests/test_hybrid_astar_loop.py). :func:`distance` is the heuristic of
@@ -414,7 +414,7 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
 
 
 #: dtype and dimensions of :func:`_search`'s arguments, in order (the loop's, then the
-#: binding's :data:`~muexact.planning.checker.KernelBinding.ARRAYS`): the warm-up calls it on
+#: binding's :data:`~muexact.planning.kernel_binding.KernelBinding.ARRAYS`): the warm-up calls it on
 #: arrays of these types, so it compiles (or loads) the one signature a search uses (tested)
 SEARCH_ARGS = ("i8:1 f8:2 i8:2 i1:1 f8:1 i8:1 f8:1 i8:1 i8:2 i8:1 f8:2 f8:1 i8:1 i8:1 i8:2 i8:1 "
                "f8:2 i8:1 f8:3 i8:1 f8:1 f8:1 i8:1 f8:3 i8:1 f8:2 i1:2 i8:1 i8:1 i8:1 f8:2 f8:4 "
