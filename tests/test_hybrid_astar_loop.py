@@ -9,6 +9,7 @@ grows from two rows) and when a goal gate refuses candidates.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -18,7 +19,7 @@ import pytest
 from muexact.planning import checker as checker_mod
 from muexact.planning import hybrid_astar_loop
 from muexact.planning.checker import ChanceConstraintChecker
-from muexact.planning.hybrid_astar import hybrid_astar
+from muexact.planning.hybrid_astar import hybrid_astar, published_hybrid_astar
 from muexact.planning.memo import NodeStore
 from muexact.planning.planner_api import plan
 from muexact.planning.sceneio import builtin_scene
@@ -49,27 +50,39 @@ def _state(c: ChanceConstraintChecker, res: Any) -> dict[str, Any]:
     }
 
 
-def _both(make: Callable[[], ChanceConstraintChecker], iterations: int = 5000
-          ) -> tuple[dict[str, Any], dict[str, Any]]:
+def _both(make: Callable[[], ChanceConstraintChecker], iterations: int = 5000,
+          rules: str = "muexact") -> tuple[dict[str, Any], dict[str, Any]]:
     a, b = make(), make()
     assert b.kernel_binding() is not None
-    ra = hybrid_astar(a, iterations, loop="python")
-    rb = hybrid_astar(b, iterations)
+    ra = hybrid_astar(a, iterations, rules=rules, loop="python")
+    rb = hybrid_astar(b, iterations, rules=rules)
     return _state(a, ra), _state(b, rb)
 
 
+@pytest.mark.parametrize("rules", ["muexact", "published"])
 @pytest.mark.parametrize("problem", ["MG-SU", "HG-HU", "MG-HU", "BL"])
 @pytest.mark.parametrize("mode", ["endpoints", "swept"])
-def test_the_compiled_loop_grows_the_python_loop_s_tree(problem: str, mode: str) -> None:
-    py, comp = _both(lambda: _checker(problem, 3, 0.1, mode), 1500)
+def test_the_compiled_loop_grows_the_python_loop_s_tree(problem: str, mode: str,
+                                                         rules: str) -> None:
+    py, comp = _both(lambda: _checker(problem, 3, 0.1, mode), 1500, rules)
     assert py == comp
     assert py["stats"].tests > 50  # a real search, not an empty one
 
 
+@pytest.mark.parametrize("rules", ["muexact", "published"])
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_the_issue_s_cell_hg_hu_at_0_01(seed: int) -> None:
-    py, comp = _both(lambda: _checker("HG-HU", seed, 0.01, "endpoints"))
+def test_the_issue_s_cell_hg_hu_at_0_01(seed: int, rules: str) -> None:
+    py, comp = _both(lambda: _checker("HG-HU", seed, 0.01, "endpoints"), rules=rules)
     assert py == comp
+
+
+def test_the_published_rules_at_other_cell_sizes() -> None:
+    """Heading bins that do not divide a full turn (the published rule's last bin is short)."""
+    for theta in (1.0, math.pi / 3):
+        a, b = _checker("MG-SU", 4, 0.1, "endpoints"), _checker("MG-SU", 4, 0.1, "endpoints")
+        ra = published_hybrid_astar(a, 600, 0.3, theta, loop="python")
+        rb = published_hybrid_astar(b, 600, 0.3, theta)
+        assert _state(a, ra) == _state(b, rb)
 
 
 def test_every_return_to_python_resumes_exactly(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -86,14 +99,16 @@ def test_every_return_to_python_resumes_exactly(monkeypatch: pytest.MonkeyPatch)
         return original(*args)
 
     monkeypatch.setattr(hybrid_astar_loop, "_search", counted)
-    for problem, mode in (("MG-SU", "endpoints"), ("HG-HU", "swept")):
+    for problem, mode, rules in (("MG-SU", "endpoints", "muexact"), ("HG-HU", "swept", "muexact"),
+                                 ("HG-HU", "endpoints", "published")):
         calls[0] = 0
-        py, comp = _both(lambda p=problem, m=mode: _checker(p, 5, 0.1, m), 400)
+        py, comp = _both(lambda p=problem, m=mode: _checker(p, 5, 0.1, m), 400, rules)
         assert py == comp
         assert calls[0] > py["result"][1]  # at least one call per iteration
 
 
-def test_a_refusing_gate_reopens_the_cell_in_both_loops() -> None:
+@pytest.mark.parametrize("rules", ["muexact", "published"])
+def test_a_refusing_gate_reopens_the_cell_in_both_loops(rules: str) -> None:
     """A gate refusing the first three goal candidates: the search goes on, identically."""
     def make() -> ChanceConstraintChecker:
         asked: list[int] = []
@@ -104,7 +119,7 @@ def test_a_refusing_gate_reopens_the_cell_in_both_loops() -> None:
 
         return _checker("MG-SU", 2, 0.1, "endpoints", gate)
 
-    py, comp = _both(make)
+    py, comp = _both(make, rules=rules)
     assert py == comp
     assert py["stats"].refused_goal == 3 and py["result"][0]
 
@@ -112,8 +127,9 @@ def test_a_refusing_gate_reopens_the_cell_in_both_loops() -> None:
 def test_plans_agree_with_the_certified_guarantee() -> None:
     fields = ("solved", "iterations", "poses", "cost", "p_coll", "checks", "memo_misses",
               "tests", "samples", "gate_tries")
-    for problem in ("HG-HU", "MG-SU"):
-        runs = [plan(problem, planner="hybrid-astar", p_max="0.05", seed=4, mode="endpoints",
+    for problem, planner in (("HG-HU", "hybrid-astar"), ("MG-SU", "hybrid-astar"),
+                             ("HG-HU", "hybrid-astar-published")):
+        runs = [plan(problem, planner=planner, p_max="0.05", seed=4, mode="endpoints",
                      guarantee="certified", planner_options={"loop": loop}).to_json()
                 for loop in ("python", "compiled")]
         assert {f: runs[0][f] for f in fields} == {f: runs[1][f] for f in fields}

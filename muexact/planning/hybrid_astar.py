@@ -77,15 +77,10 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
         raise ParameterError("loop", f"expected one of {', '.join(LOOPS)}, got {loop!r}")
     nth = max(1, round(2 * math.pi / theta_cell))
     if rules == "published":
-        return published_hybrid_astar(checker, max_iterations, xy_cell, theta_cell)
-    # the compiled loop needs the checker's arrays: only our checker has them (a stand-in
-    # exposing just the contract runs the Python loop)
-    binding = (checker.kernel_binding()
-               if loop == "compiled" and isinstance(checker, ChanceConstraintChecker) else None)
-    if binding is not None:
-        found = compiled_search(checker, binding, max_iterations, xy_cell, theta_cell, nth)
-        if found is not None:
-            return found
+        return published_hybrid_astar(checker, max_iterations, xy_cell, theta_cell, loop)
+    found = _compiled(checker, loop, max_iterations, xy_cell, theta_cell, nth, rules)
+    if found is not None:
+        return found
     inf = math.inf
     gx, gy, _ = checker.goal_centre
     step = checker.step_cost
@@ -148,9 +143,23 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
     return SearchResult(False, None, iterations)
 
 
+def _compiled(checker: PlannerChecker, loop: str, max_iterations: int, xy_cell: float,
+              theta_cell: float, nth: int, rules: str) -> SearchResult | None:
+    """The search by the compiled loop, or None where it cannot run (then the Python loop).
+
+    The compiled loop needs the checker's arrays: only our checker has them (a stand-in
+    exposing just the contract runs the Python loop).
+    """
+    binding = (checker.kernel_binding()
+               if loop == "compiled" and isinstance(checker, ChanceConstraintChecker) else None)
+    if binding is None:
+        return None
+    return compiled_search(checker, binding, max_iterations, xy_cell, theta_cell, nth, rules)
+
+
 def published_hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
-                           xy_cell: float = XY_CELL,
-                           theta_cell: float = THETA_CELL) -> SearchResult:
+                           xy_cell: float = XY_CELL, theta_cell: float = THETA_CELL,
+                           loop: str = "compiled") -> SearchResult:
     """Hybrid A* under the rules of the paper's published code (docs/hybrid_astar_vs_paper.md).
 
     Differs from :func:`hybrid_astar` in four rules: x, y cells are ``ceil(x / xy_cell)`` (so a
@@ -160,13 +169,19 @@ def published_hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
     break on the cell (x, then y, then heading, smallest first); every child is tested, except
     one into a cell a passing sibling already took, and a passing child is dropped afterwards
     when its cell is closed or queued with a ``g + h`` at most its own (it still takes its cell
-    from the later siblings). Same stopping rules and iteration count as :func:`hybrid_astar`.
+    from the later siblings). Same stopping rules and iteration count as :func:`hybrid_astar`,
+    and the same ``loop`` choice.
     """
     if max_iterations < 0:
         raise ParameterError("max_iterations", "must be >= 0")
     if not (xy_cell > 0 and theta_cell > 0):
         raise ParameterError("xy_cell", "cell sizes must be positive")
+    if loop not in LOOPS:
+        raise ParameterError("loop", f"expected one of {', '.join(LOOPS)}, got {loop!r}")
     nth = max(1, round(2 * math.pi / theta_cell))
+    found = _compiled(checker, loop, max_iterations, xy_cell, theta_cell, nth, "published")
+    if found is not None:
+        return found
     inf = math.inf
     gx, gy, _ = checker.goal_centre
     step = checker.step_cost
@@ -230,6 +245,6 @@ def search(checker: PlannerChecker, rng: np.random.Generator, max_iterations: in
 
 
 def search_published(checker: PlannerChecker, rng: np.random.Generator,
-                     max_iterations: int) -> SearchResult:
+                     max_iterations: int, loop: str = "compiled") -> SearchResult:
     """:func:`published_hybrid_astar` in the registry's shape (``rng`` is not used)."""
-    return published_hybrid_astar(checker, max_iterations)
+    return published_hybrid_astar(checker, max_iterations, loop=loop)

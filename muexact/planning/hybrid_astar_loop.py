@@ -1,14 +1,14 @@
 """Hybrid A*'s compiled parts: the cells of end poses, and the whole search loop on the checker's
 arrays (:func:`compiled_search`).
 
-:func:`compiled_search` runs :func:`~muexact.planning.hybrid_astar.hybrid_astar`'s loop (rules
-``"muexact"``) in one compiled function, :func:`_search`, that grows the tree through the
-checker's own kernels (``kernels.successors``, ``kernels.test_batch``) on the arrays of a
-:class:`~muexact.planning.kernel_binding.KernelBinding`. It returns to Python every
-:data:`POP_BUDGET` pops (to see a Ctrl-C), when the checker must draw worlds or make room, and
-at a goal candidate (for the gate), so the same tree, draws, counts and answers come out as
-from the Python loop (tests/test_hybrid_astar_loop.py). :func:`distance` is the heuristic of
-both loops.
+:func:`compiled_search` runs :func:`~muexact.planning.hybrid_astar.hybrid_astar`'s loop
+(rules ``"muexact"`` or ``"published"``) in one compiled function, :func:`_search`, that grows
+the tree through the checker's own kernels (``kernels.successors``, ``kernels.test_batch``) on
+the arrays of a :class:`~muexact.planning.kernel_binding.KernelBinding`. It returns to Python
+every :data:`POP_BUDGET` pops (to see a Ctrl-C), when the checker must draw worlds or make
+room, and at a goal candidate (for the gate), so the same tree, draws, counts and answers come
+out as from the Python loop (tests/test_hybrid_astar_loop.py). :func:`distance` is the
+heuristic of both loops.
 
 Example::
 
@@ -70,8 +70,8 @@ def distance(dx: float, dy: float) -> float:
 #: for the gate, more world draws needed, more room needed, its budget of pops spent
 _FAIL, _SOLVED, _GOAL, _DRAWS, _SPACE, _YIELD = range(6)
 #: slots of the loop's own int64 state ``iv``
-(_HEAP, _COUNTER, _ITERS, _CUR, _NWAIT, _ARG0, _ARG1, _ARG2, _ARG3, _MAXIT, _BUDGET,
- _SAVED_LEN) = range(12)
+(_HEAP, _COUNTER, _ITERS, _CUR, _NWAIT, _ARG0, _ARG1, _ARG2, _ARG3, _MAXIT, _BUDGET, _RULES,
+ _SAVED_LEN) = range(13)
 #: pops between two returns to Python (to see a Ctrl-C): a few milliseconds of search
 POP_BUDGET = 256
 #: the largest cell grid the compiled loop allocates (int8 + float64 per cell); beyond it the
@@ -81,17 +81,17 @@ MAX_GRID = 1 << 24
 
 @njit(cache=True, inline="always")
 def _before(hk, hi, a, b):  # noqa: ANN001, ANN202
-    """Heap order of entries a, b: by f, then h, then insertion counter (the Python tuples')."""
-    if hk[a, 0] != hk[b, 0]:
-        return hk[a, 0] < hk[b, 0]
-    if hk[a, 1] != hk[b, 1]:
-        return hk[a, 1] < hk[b, 1]
+    """Heap order of entries a, b: by their keys ``hk`` in turn, then insertion counter (the
+    Python tuples': ``f, h`` under our rules, ``f, cx, cy, heading`` under the published)."""
+    for j in range(hk.shape[1]):
+        if hk[a, j] != hk[b, j]:
+            return hk[a, j] < hk[b, j]
     return hi[a, 0] < hi[b, 0]
 
 
 @njit(cache=True, inline="always")
 def _swap(hk, hi, a, b):  # noqa: ANN001, ANN202
-    for j in range(2):
+    for j in range(hk.shape[1]):
         t = hk[a, j]
         hk[a, j] = hk[b, j]
         hk[b, j] = t
@@ -106,19 +106,24 @@ def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,  # noqa: ANN001, ANN201,
             cv, tpose, tcost, tdepth, tprim, log, lens, local, off, sfp, sfpn, sfpc, region,
             sstart, sverts, snv, saabb, state, parent, seg_off, seg_len, segs, pfw, pbox, ubox,
             lv, chain, mark, draws, cps, verdict, fpv, fpn, fpc, pstart, pverts, pnv, paabb):
-    """Hybrid A*'s loop (rules ``"muexact"``), compiled; returns a status (``_FAIL``...).
+    """Hybrid A*'s loop, compiled; returns a status (``_FAIL``...).
 
-    ``iv`` (int64) the loop's state (slots ``_HEAP``...), ``hk`` / ``hi`` the heap's entries
-    (``f, h`` / ``counter, node, cell``), ``closed`` / ``best`` per cell of the grid
-    ``grid = (x0, y0, nx, ny, nth)``, ``fv`` = goal box ``x0, x1, y0, y1``, goal centre ``x, y``,
-    step, cell sizes, whether a goal candidate ends the search here (no gate);
+    ``iv`` (int64) the loop's state (slots ``_HEAP``...; ``_RULES`` 0: ours, 1: the published
+    code's, as :func:`~muexact.planning.hybrid_astar.published_hybrid_astar` reads them),
+    ``hk`` / ``hi`` the heap's entries (keys ``f, h, 0, 0`` or ``f, cx, cy, heading`` /
+    ``counter, node, cell``), ``closed`` / ``best`` (``g``, or ``f`` under the published rules)
+    per cell of the grid ``grid = (x0, y0, nx, ny, headings, nth)``, ``fv`` = goal box
+    ``x0, x1, y0, y1``, goal centre ``x, y``, step, cell sizes, whether a goal candidate ends
+    the search here (no gate);
     ``wk`` / ``wc`` the children still waiting for a test in the current expansion (primitive;
     cell ``x, y, heading, index``). The rest is the checker's :class:`KernelBinding` arrays.
     Resumable: a return for draws or room leaves the expansion in ``iv``, ``wk``, ``wc``.
     """
     xy = fv[7]
     th = fv[8]
-    nth = grid[4]
+    nh = grid[4]
+    nth = grid[5]
+    published = iv[_RULES] != 0
     step = fv[6]
     nmax = cps[cps.shape[0] - 1]
     nprim = off.shape[0] - 1
@@ -172,15 +177,16 @@ def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,  # noqa: ANN001, ANN201,
             ends, cat, inside = successors(px, py, tpose[node, 2], local, off, sfp, sfpn, sfpc,
                                            region, sstart, sverts, snv, saabb)
             have = node
-            cells, _ = end_cells(ends, xy, th, nth, 0)
+            cells, _ = end_cells(ends, xy, th, nth, 1 if published else 0)
             nw = 0
             for k in range(nprim):
                 cx = cells[k, 0] - grid[0]
                 cy = cells[k, 1] - grid[1]
                 lin = -1
-                if 0 <= cx < grid[2] and 0 <= cy < grid[3]:
-                    lin = (cx * grid[3] + cy) * nth + cells[k, 2]
-                    if closed[lin] or not g < best[lin]:
+                if 0 <= cx < grid[2] and 0 <= cy < grid[3] and 0 <= cells[k, 2] < nh:
+                    lin = (cx * grid[3] + cy) * nh + cells[k, 2]
+                    # ours: only a child the search could keep; published: every child
+                    if not published and (closed[lin] or not g < best[lin]):
                         continue
                 wk[nw] = k
                 wc[nw, 0] = cells[k, 0]
@@ -295,15 +301,26 @@ def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,  # noqa: ANN001, ANN201,
                 won[nwon, 2] = wc[i, 2]
                 nwon += 1
                 lin = wc[i, 3]
-                if lin >= 0:
-                    best[lin] = g
                 dx = ends[k, 0] - fv[4]
                 dy = ends[k, 1] - fv[5]
                 h = np.sqrt(dx * dx + dy * dy)
-                iv[_COUNTER] += 1
+                f = g + h
                 e = iv[_HEAP]
-                hk[e, 0] = g + h
-                hk[e, 1] = h
+                if published:  # kept only into an open cell it improves (by f)
+                    if lin < 0 or closed[lin] or not f < best[lin]:
+                        continue
+                    best[lin] = f
+                    hk[e, 1] = wc[i, 0]
+                    hk[e, 2] = wc[i, 1]
+                    hk[e, 3] = wc[i, 2]
+                else:
+                    if lin >= 0:
+                        best[lin] = g
+                    hk[e, 1] = h
+                    hk[e, 2] = 0.0
+                    hk[e, 3] = 0.0
+                iv[_COUNTER] += 1
+                hk[e, 0] = f
                 hi[e, 0] = iv[_COUNTER]
                 hi[e, 1] = r
                 hi[e, 2] = lin
@@ -338,8 +355,9 @@ def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,  # noqa: ANN001, ANN201,
 
 
 def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: float,
-                     theta_cell: float, nth: int) -> SearchResult | None:
-    """Hybrid A*'s loop run compiled (:func:`_search`) on a checker's arrays (``binding``).
+                    theta_cell: float, nth: int, rules: str = "muexact") -> SearchResult | None:
+    """Hybrid A*'s loop run compiled (:func:`_search`) on a checker's arrays (``binding``),
+    under ``rules`` ``"muexact"`` or ``"published"``.
 
     Returns None (run the Python loop) when the cell grid would be too large. The grid covers
     every cell a node can take: a node's footprint lies in the region, so its pose lies within
@@ -355,27 +373,36 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
     x0, y0 = math.floor((rx0 - margin) / xy_cell) - 1, math.floor((ry0 - margin) / xy_cell) - 1
     nx = math.floor((rx1 + margin) / xy_cell) + 2 - x0
     ny = math.floor((ry1 + margin) / xy_cell) + 2 - y0
-    if not (0 < nx * ny * nth <= MAX_GRID):
+    published = rules == "published"
+    # heading bins: ours modulo nth; the published floor((t mod 2 pi) / theta_cell)
+    nh = math.floor(2 * math.pi / theta_cell) + 1 if published else nth
+    if not (0 < nx * ny * nh <= MAX_GRID):
         return None
-    grid = np.asarray([x0, y0, nx, ny, nth], dtype=np.int64)
-    closed = np.zeros(nx * ny * nth, dtype=np.int8)
-    best = np.full(nx * ny * nth, math.inf)
+    grid = np.asarray([x0, y0, nx, ny, nh, nth], dtype=np.int64)
+    closed = np.zeros(nx * ny * nh, dtype=np.int8)
+    best = np.full(nx * ny * nh, math.inf)
     gx, gy, _ = checker.goal_centre
     gx0, gx1, gy0, gy1 = binding.goal_box
     fv = np.asarray([gx0, gx1, gy0, gy1, gx, gy, checker.step_cost, xy_cell, theta_cell,
                      0.0 if binding.gated else 1.0])
     root = checker.root
     x, y, t = root.pose
-    cx, cy, ct = cell_of(x, y, t, xy_cell, theta_cell, nth)
-    c0 = ((cx - x0) * ny + (cy - y0)) * nth + ct
-    cap = max(64, 2 * checker.n_primitives)
-    hk = np.zeros((cap, 2))
-    hi = np.zeros((cap, 3), dtype=np.int64)
     h0 = distance(x - gx, y - gy)
-    hk[0] = (h0, h0)
+    cap = max(64, 2 * checker.n_primitives)
+    hk = np.zeros((cap, 4))
+    hi = np.zeros((cap, 3), dtype=np.int64)
+    if published:
+        rc, _ = end_cells(np.asarray([root.pose], dtype=float), xy_cell, theta_cell, nth, 1)
+        cx, cy, ct = (int(v) for v in rc[0])
+        hk[0] = (h0, cx, cy, ct)
+    else:
+        cx, cy, ct = cell_of(x, y, t, xy_cell, theta_cell, nth)
+        hk[0] = (h0, h0, 0.0, 0.0)
+    c0 = ((cx - x0) * ny + (cy - y0)) * nh + ct
     hi[0] = (0, root.index, c0)
-    best[c0] = 0.0
+    best[c0] = h0 if published else 0.0
     iv = np.zeros(_SAVED_LEN, dtype=np.int64)
+    iv[_RULES] = int(published)
     iv[_HEAP] = 1
     iv[_CUR] = -1
     iv[_MAXIT] = max_iterations
@@ -398,7 +425,7 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
                                   int(iv[_ARG3]))
             if iv[_HEAP] + checker.n_primitives > hk.shape[0]:
                 more = hk.shape[0] + checker.n_primitives
-                hk = np.concatenate([hk, np.zeros((more, 2))])
+                hk = np.concatenate([hk, np.zeros((more, 4))])
                 hi = np.concatenate([hi, np.zeros((more, 3), dtype=np.int64)])
             continue
         binding.adopt()

@@ -33,7 +33,7 @@ _BUILTIN: dict[str, tuple[str, str, str, tuple[str, ...]]] = {
     "hybrid-astar": ("muexact.planning.hybrid_astar", "search", "warm_up", ("rules", "loop")),
     "greedy": ("muexact.planning.examples_greedy", "search", "", ()),
     "hybrid-astar-published": ("muexact.planning.hybrid_astar", "search_published", "warm_up",
-                               ()),
+                               ("loop",)),
 }
 
 
