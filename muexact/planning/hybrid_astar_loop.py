@@ -25,6 +25,7 @@ import numpy as np
 from muexact import interrupt
 from muexact.planning.compiled import njit
 from muexact.planning.contract import SearchResult
+from muexact.planning.kernel_binding import typed_arrays
 from muexact.planning.kernels import successors, test_batch
 
 
@@ -452,8 +453,7 @@ def warm_up_args() -> list[np.ndarray]:
     """Arguments of :func:`_search` of the types a search passes (:data:`SEARCH_ARGS`), one
     element each, on which it returns ``_FAIL`` at once: no expansion under way, an empty heap
     (it reads nothing else and writes nothing; tested)."""
-    dtypes = {"i8": np.int64, "f8": np.float64, "i1": np.int8, "b1": np.bool_}
-    args = [np.zeros((1,) * int(spec[3:]), dtype=dtypes[spec[:2]]) for spec in SEARCH_ARGS.split()]
+    args = typed_arrays(SEARCH_ARGS)
     iv = np.zeros(_SAVED_LEN, dtype=np.int64)
     iv[_CUR] = -1
     args[0] = iv

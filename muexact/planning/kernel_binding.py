@@ -19,7 +19,7 @@ import numpy as np
 
 from muexact.planning.contract import Node
 
-__all__ = ["KernelBinding"]
+__all__ = ["KernelBinding", "typed_arrays"]
 
 
 class KernelBinding:
@@ -160,3 +160,21 @@ class KernelBinding:
             log = np.zeros((max(2 * self.log.shape[0], used + answers), 3), dtype=np.int64)
             log[:used] = self.log[:used]
             self.log = log
+
+
+#: array type codes of :func:`typed_arrays`
+_DTYPES = {"i8": np.int64, "f8": np.float64, "i1": np.int8, "b1": np.bool_}
+
+
+def typed_arrays(spec: str) -> list[np.ndarray]:
+    """One-element zero arrays of the types ``spec`` names (``"i8:1 f8:2 ..."``: dtype code and
+    dimensions, in order), for a compiled loop's warm-up call (its signature, nothing more).
+
+    >>> [a.shape for a in typed_arrays("i8:1 f8:3")]
+    [(1,), (1, 1, 1)]
+    """
+    out = []
+    for item in spec.split():
+        code, _, ndim = item.partition(":")
+        out.append(np.zeros((1,) * int(ndim), dtype=_DTYPES[code]))
+    return out
