@@ -452,7 +452,6 @@ class ChanceConstraintChecker:
         return out
 
 
-
 #: the checker's methods a compiled planner's loop does the work of (see ``kernel_binding``)
 _PLANNER_CALLS = {name: getattr(ChanceConstraintChecker, name)
                   for name in ("extend_many", "extend", "successors", "in_goal")}

@@ -25,7 +25,7 @@ import numpy as np
 from muexact import interrupt
 from muexact.planning.compiled import njit
 from muexact.planning.contract import SearchResult
-from muexact.planning.kernel_binding import typed_arrays
+from muexact.planning.kernel_binding import grown, typed_arrays
 from muexact.planning.kernels import successors, test_batch
 
 
@@ -424,10 +424,8 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
         if status == _SPACE:
             binding.reserve_space(int(iv[_ARG0]), int(iv[_ARG1]), int(iv[_ARG2]),
                                   int(iv[_ARG3]))
-            if iv[_HEAP] + checker.n_primitives > hk.shape[0]:
-                more = hk.shape[0] + checker.n_primitives
-                hk = np.concatenate([hk, np.zeros((more, 4))])
-                hi = np.concatenate([hi, np.zeros((more, 3), dtype=np.int64)])
+            hk = grown(hk, int(iv[_HEAP]) + checker.n_primitives)
+            hi = grown(hi, hk.shape[0])
             continue
         binding.adopt()
         iterations = int(iv[_ITERS])

@@ -1,7 +1,8 @@
 """The checker's state as arrays for a compiled planner loop, and the way back to the checker.
 
 :meth:`ChanceConstraintChecker.kernel_binding <muexact.planning.checker.ChanceConstraintChecker
-.kernel_binding>` makes one; :mod:`muexact.planning.hybrid_astar_loop` runs on it. It reads and
+.kernel_binding>` makes one; :mod:`muexact.planning.hybrid_astar_loop` and
+:mod:`muexact.planning.rrt_loop` run on it. It reads and
 writes the checker's own arrays and counters (the checker's private state, on purpose: it is
 the checker's other face, for compiled callers), so nothing is copied per call.
 
@@ -19,7 +20,7 @@ import numpy as np
 
 from muexact.planning.contract import Node
 
-__all__ = ["KernelBinding", "typed_arrays"]
+__all__ = ["KernelBinding", "grown", "typed_arrays"]
 
 
 class KernelBinding:
@@ -62,7 +63,6 @@ class KernelBinding:
             self._put(node)
         self.log = np.zeros((max(64, 4 * cap), 3), dtype=np.int64)
         self.lens = np.asarray(checker._local_len, dtype=np.int64)
-        self._synced_nodes = len(checker.nodes)
         self._load()
 
     def _put(self, node: Node) -> None:
@@ -87,11 +87,6 @@ class KernelBinding:
     def gated(self) -> bool:
         """Whether a goal candidate must be put to the checker's goal gate."""
         return self.checker.goal_gate is not None
-
-    @property
-    def nmax(self) -> int:
-        """The most draws one test takes (the last check point)."""
-        return self.checker._nmax
 
     def arrays(self) -> tuple[Any, ...]:
         """The arrays the loop takes (:data:`ARRAYS`); asked again after every reserve."""
@@ -149,17 +144,24 @@ class KernelBinding:
                 or depth + 1 > st.lv.shape[0]):
             st.reserve(rows, poses, depth)
         cap = st.state.shape[0]
-        if self.tpose.shape[0] < cap:
-            keep = self.tpose.shape[0]
-            self.tpose = np.concatenate([self.tpose, np.zeros((cap - keep, 3))])
-            self.tcost = np.concatenate([self.tcost, np.zeros(cap - keep)])
-            self.tdepth = np.concatenate([self.tdepth, np.zeros(cap - keep, dtype=np.int64)])
-            self.tprim = np.concatenate([self.tprim, np.full(cap - keep, -1, dtype=np.int64)])
-        used = int(self.cv[9])
-        if used + answers > self.log.shape[0]:
-            log = np.zeros((max(2 * self.log.shape[0], used + answers), 3), dtype=np.int64)
-            log[:used] = self.log[:used]
-            self.log = log
+        self.tpose, self.tcost, self.tdepth = (grown(a, cap)
+                                               for a in (self.tpose, self.tcost, self.tdepth))
+        self.tprim = grown(self.tprim, cap, -1)
+        self.log = grown(self.log, int(self.cv[9]) + answers)
+
+
+def grown(a: np.ndarray, rows: int, fill: Any = 0) -> np.ndarray:
+    """``a`` itself if it has ``rows`` rows, else a copy with at least ``rows`` (doubling), the
+    new rows ``fill``.
+
+    >>> grown(np.arange(2), 3).tolist()
+    [0, 1, 0, 0]
+    """
+    if a.shape[0] >= rows:
+        return a
+    out = np.full((max(rows, 2 * a.shape[0]),) + a.shape[1:], fill, dtype=a.dtype)
+    out[:a.shape[0]] = a
+    return out
 
 
 #: array type codes of :func:`typed_arrays`

@@ -25,7 +25,7 @@ import numpy as np
 from muexact import interrupt
 from muexact.planning.compiled import njit
 from muexact.planning.contract import SearchResult
-from muexact.planning.kernel_binding import typed_arrays
+from muexact.planning.kernel_binding import grown, typed_arrays
 from muexact.planning.kernels import successors, test_batch
 
 
@@ -282,15 +282,6 @@ def _rrt_search(iv, fv, rt, xs, ys, cs, sn, alive, scratch, tried, entry,  # noq
         iv[_N] = n + 1
 
 
-def _grow(a: np.ndarray, rows: int, fill: Any = 0) -> np.ndarray:
-    """``a`` with at least ``rows`` rows (doubling), the new rows ``fill``."""
-    if a.shape[0] >= rows:
-        return a
-    out = np.full((max(rows, 2 * a.shape[0]),) + a.shape[1:], fill, dtype=a.dtype)
-    out[:a.shape[0]] = a
-    return out
-
-
 def compiled_rrt(checker: Any, binding: Any, rng: np.random.Generator, max_iterations: int,
                  goal_bias: float, prune: bool, metric: bool) -> SearchResult:
     """The RRT's default loop (``expand="one"``, ``untried=True``) run compiled on ``binding``.
@@ -353,12 +344,12 @@ def compiled_rrt(checker: Any, binding: Any, rng: np.random.Generator, max_itera
         if status == _SPACE:
             binding.reserve_space(int(iv[_ARG0]), int(iv[_ARG1]), int(iv[_ARG2]), 1)
             need = int(iv[_ARG0])
-            have = _grow(have, need)
-            sc_ends, sc_inside, sc_cat = (_grow(a, need) for a in (sc_ends, sc_inside, sc_cat))
+            have = grown(have, need)
+            sc_ends, sc_inside, sc_cat = (grown(a, need) for a in (sc_ends, sc_inside, sc_cat))
             if iv[_N] + 1 > xs.shape[0]:
-                xs, ys, cs, sn = (_grow(a, iv[_N] + 1) for a in (xs, ys, cs, sn))
-                alive = _grow(alive, xs.shape[0], True)
-                tried, entry = _grow(tried, xs.shape[0]), _grow(entry, xs.shape[0])
+                xs, ys, cs, sn = (grown(a, iv[_N] + 1) for a in (xs, ys, cs, sn))
+                alive = grown(alive, xs.shape[0], True)
+                tried, entry = grown(tried, xs.shape[0]), grown(entry, xs.shape[0])
                 scratch = np.empty((xs.shape[0], 2))
             continue
         binding.adopt()
