@@ -23,7 +23,13 @@ from typing import TYPE_CHECKING, Protocol
 if TYPE_CHECKING:
     import numpy as np
 
-__all__ = ["Node", "SearchResult", "PlannerChecker", "Planner"]
+__all__ = ["Node", "SearchResult", "PlannerChecker", "Planner", "STOP_REASONS"]
+
+#: why a search stopped (``SearchResult.stop_reason``): it reached a goal the checker accepted;
+#: its frontier ran out (open list exhausted, nothing left to expand); it used all its
+#: iterations; it ran out of time; a Ctrl-C stopped it; it hit a documented limit of its own
+#: (labels per cell, memory)
+STOP_REASONS = ("goal", "exhausted", "iteration-limit", "time-limit", "interrupted", "limit")
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,12 +53,15 @@ class SearchResult:
     """What a search returns: the goal node (``None`` if not solved) and iterations used.
 
     ``interrupted``: the search stopped early on a Ctrl-C (see :mod:`muexact.interrupt`).
+    ``stop_reason``: one of :data:`STOP_REASONS`, or ``None`` when the planner does not say
+    (the caller then infers it from ``solved``, ``interrupted`` and ``iterations``).
     """
 
     solved: bool
     goal: Node | None
     iterations: int
     interrupted: bool = False
+    stop_reason: str | None = None
 
 
 class PlannerChecker(Protocol):
