@@ -15,6 +15,18 @@ import os
 # The kernels come from numba's JIT in every test (and every subprocess a test starts), whatever
 # build a user's cache holds; tests/test_aot.py compares the ahead-of-time build with it.
 os.environ["MUEXACT_AOT"] = "0"
+# Every test (and every subprocess it starts) keeps designs and builds in one temporary cache
+# folder of this run, never in the user's: made by the first process (pytest-xdist's workers
+# inherit it) and removed by it at exit.
+if "MUEXACT_TEST_CACHE_DIR" not in os.environ:
+    import atexit
+    import shutil
+    import tempfile
+
+    _cache = tempfile.mkdtemp(prefix="muexact-test-cache-")
+    atexit.register(shutil.rmtree, _cache, True)
+    os.environ["MUEXACT_TEST_CACHE_DIR"] = _cache
+os.environ["MUEXACT_CACHE_DIR"] = os.environ["MUEXACT_TEST_CACHE_DIR"]
 
 import pytest  # noqa: E402
 from hypothesis import HealthCheck, settings  # noqa: E402

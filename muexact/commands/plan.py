@@ -125,6 +125,7 @@ def _run(args: argparse.Namespace) -> int:
     from muexact.planning.planner_api import plan
     from muexact.planning.posesio import poses_document
     from muexact.planning.sceneio import BUILTIN
+    from muexact.sequential import store
 
     options = {"alpha": args.alpha, "beta": args.beta, "half_width": args.half_width,
                "max_samples": args.max_samples}
@@ -148,6 +149,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.plot is not None and Path(args.plot).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise InputError(args.plot, "the picture's name must end in .png, .svg or .pdf")
     jitcache.enable()
+    store.enable()  # a designed test designed now says so on stderr
     with named_flags(FLAGS):
         result = plan(args.problem, planner=args.planner, test=args.test, p_max=args.p_max,
                       seed=args.seed, pool=args.pool, max_iterations=args.max_iterations,

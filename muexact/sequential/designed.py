@@ -17,7 +17,6 @@ exact (``Fraction``) DP; the curtailed fixed-sample test is the always-feasible 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
@@ -28,7 +27,16 @@ from muexact.errors import ParameterError
 from muexact.names import DESIGNED_OPTIONS
 from muexact.sequential.binomial import cdf_exact, log_coefficients, pmf_float
 from muexact.sequential.cache import memoised
-from muexact.sequential.config import checkpoints_from, defaults
+from muexact.sequential.config import defaults
+from muexact.sequential.designio import (
+    DesignConfig,
+    DesignedTest,
+    FixedSampleTest,
+    decode_test,
+    encode_config,
+    encode_test,
+    table_from_boundaries,
+)
 from muexact.sequential.oc import operating_characteristic
 from muexact.sequential.params import (
     MAX_SAMPLES,
@@ -39,47 +47,10 @@ from muexact.sequential.params import (
     check_open_unit,
     check_positive_int,
 )
-from muexact.sequential.table import SAFE, UNSAFE, DecisionTable
+from muexact.sequential.store import cached
 
-
-@dataclass(frozen=True)
-class DesignConfig:
-    """Settings of the designed test.
-
-    ``region`` is ``"around"`` (``p0, p1 = p_max +- d``, as the paper) or ``"below"``
-    (``p0 = p_max``, ``p1 = p_max - 2d``: the type-I guarantee then holds at ``p_max`` itself).
-    """
-
-    p_max: Fraction
-    half_width: Fraction
-    alpha: Fraction
-    max_samples: int
-    step: int
-    first_step: int
-    region: str
-    power_fraction: Fraction
-
-    @property
-    def p0(self) -> Fraction:
-        """The unsafe hypothesis: the type-I error is bounded for every ``p >= p0``."""
-        return self.p_max + self.half_width if self.region == "around" else self.p_max
-
-    @property
-    def p1(self) -> Fraction:
-        """The safe hypothesis at which the power is required."""
-        if self.region == "around":
-            return self.p_max - self.half_width
-        return self.p_max - 2 * self.half_width
-
-    @property
-    def checkpoints(self) -> tuple[int, ...]:
-        """Cumulative sample counts after which the test checks."""
-        return checkpoints_from(self.first_step, self.step, self.max_samples)
-
-    @property
-    def objective_points(self) -> tuple[Fraction, ...]:
-        """The true ``p`` whose expected sample counts are averaged: ``0, p_max/2, p1``."""
-        return (Fraction(0), self.p_max / 2, self.p1)
+__all__ = ["DesignConfig", "DesignedTest", "FixedSampleTest", "table_from_boundaries",
+           "design_config", "most_powerful_fixed", "design", "design_uncached", "DESIGN_OPTIONS"]
 
 
 def design_config(
@@ -126,16 +97,6 @@ def design_config(
     return cfg
 
 
-@dataclass(frozen=True)
-class FixedSampleTest:
-    """The most powerful non-randomised fixed-sample test at ``N``: safe iff collisions <= c."""
-
-    samples: int
-    critical: int
-    type_one: Fraction
-    power: Fraction
-
-
 def most_powerful_fixed(n: int, p0: Fraction, p1: Fraction, alpha: Fraction) -> FixedSampleTest:
     """Largest ``c`` with ``P_p0(K <= c) <= alpha`` (``K ~ Bin(n, p)``), exactly.
 
@@ -151,50 +112,6 @@ def most_powerful_fixed(n: int, p0: Fraction, p1: Fraction, alpha: Fraction) -> 
     return FixedSampleTest(
         n, c, cdf0[c] if c >= 0 else Fraction(0), cdf1[c] if c >= 0 else Fraction(0)
     )
-
-
-@dataclass(frozen=True)
-class DesignedTest:
-    """The designed test and its exact guarantees.
-
-    ``accept[i]``/``reject[i]`` are the boundaries ``s_i``/``u_i`` at ``checkpoints[i]`` (-1: no
-    acceptance there, ``n + 1``: no rejection); ``type_one`` and ``power`` are exact, at ``p0``
-    and ``p1``; ``expected_samples`` is the averaged objective (float), and ``method`` says
-    which search produced the boundaries.
-    """
-
-    config: DesignConfig
-    table: DecisionTable
-    checkpoints: tuple[int, ...]
-    accept: tuple[int, ...]
-    reject: tuple[int, ...]
-    type_one: Fraction
-    power: Fraction
-    ceiling: FixedSampleTest
-    expected_samples: float
-    multipliers: tuple[float, float] | None
-    method: str
-
-
-def table_from_boundaries(
-    checkpoints: tuple[int, ...], accept: tuple[int, ...], reject: tuple[int, ...],
-    config: Any = None,
-) -> DecisionTable:
-    """A threshold-shaped table: safe for ``k <= accept[i]``, unsafe for ``k >= reject[i]``.
-
-    >>> table_from_boundaries((5, 10), (-1, 1), (3, 2)).verdict[0].tolist()
-    [0, 0, 0, -1, -1, -1]
-    """
-    rows = []
-    for n, s, u in zip(checkpoints, accept, reject, strict=True):
-        if not -1 <= s < u <= n + 1:
-            raise ParameterError("boundaries", f"need -1 <= s < u <= n + 1, got {s}, {u} at {n}")
-        k = np.arange(n + 1)
-        row = np.zeros(n + 1, dtype=np.int8)
-        row[k <= s] = SAFE
-        row[k >= u] = UNSAFE
-        rows.append(row)
-    return DecisionTable(checkpoints, tuple(rows), "designed", config)
 
 
 def _log_h(p: float, n: int) -> np.ndarray:
@@ -365,7 +282,8 @@ def _canonical(accept: tuple[int, ...]) -> tuple[int, ...]:
 
 
 def design(p_max: Any, **options: Any) -> DesignedTest:
-    """Design boundaries for ``p_max`` (memoised for hashable arguments; see ``design_uncached``).
+    """Design boundaries for ``p_max``: memoised for hashable arguments, and kept on disk from
+    one process to the next (:mod:`muexact.sequential.store`); see ``design_uncached``.
 
     >>> design("0.1").table.test
     'designed'
@@ -373,7 +291,14 @@ def design(p_max: Any, **options: Any) -> DesignedTest:
     for key in options:
         if key not in DESIGN_OPTIONS:
             raise ParameterError(key, "is not an option of the designed test")
-    return memoised(design_uncached, p_max, options)
+    return memoised(_design_stored, p_max, options)
+
+
+def _design_stored(p_max: Any, **options: Any) -> DesignedTest:
+    """:func:`design_uncached`, kept on disk by its settings (:mod:`muexact.sequential.store`)."""
+    key = encode_config(design_config(p_max, **options))
+    return cached("designed", key, lambda: design_uncached(p_max, **options),
+                  encode_test, decode_test)
 
 
 def design_uncached(p_max: Any, **options: Any) -> DesignedTest:

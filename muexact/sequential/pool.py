@@ -38,6 +38,7 @@ from muexact.sequential.designed import (
     most_powerful_fixed,
     table_from_boundaries,
 )
+from muexact.sequential.designio import decode_test, encode_config, encode_test
 from muexact.sequential.oc import (
     homogeneous,
     operating_characteristic,
@@ -45,6 +46,7 @@ from muexact.sequential.oc import (
     true_probability,
 )
 from muexact.sequential.params import as_int, check_exact_size
+from muexact.sequential.store import cached
 from muexact.sequential.table import DecisionTable
 
 __all__ = ["PoolOC", "PoolDesign", "pool_oc", "all_clean_type_one", "smallest_pool",
@@ -237,7 +239,24 @@ def design_for_pool(p_max: Any, pool: int, **options: Any) -> PoolDesign:
     (True, True)
     """
     n_pool = check_pool(pool, exact=True)
-    return memoised(_design_for_pool, (p_max, n_pool), options)
+    return memoised(_design_for_pool_stored, (p_max, n_pool), options)
+
+
+def _design_for_pool_stored(key: tuple[Any, int], **options: Any) -> PoolDesign:
+    """:func:`_design_for_pool`, kept on disk by its settings and pool (``store``)."""
+    stored = {**encode_config(design_config(key[0], **options)), "pool": key[1]}
+    return cached("pool", stored, lambda: _design_for_pool(key, **options), _encode_pool,
+                  _decode_pool, notice=False)
+
+
+def _encode_pool(d: PoolDesign) -> dict[str, Any]:
+    return {"test": encode_test(d.test), "pool": d.pool, "design_alpha": str(d.design_alpha),
+            "effective_type_one": str(d.effective_type_one), "smallest_pool": d.smallest_pool}
+
+
+def _decode_pool(doc: dict[str, Any]) -> PoolDesign:
+    return PoolDesign(decode_test(doc["test"]), int(doc["pool"]), Fraction(doc["design_alpha"]),
+                      Fraction(doc["effective_type_one"]), int(doc["smallest_pool"]))
 
 
 def _design_for_pool(key: tuple[Any, int], **options: Any) -> PoolDesign:
