@@ -12,6 +12,7 @@ import math
 from fractions import Fraction
 
 from muexact.errors import ParameterError
+from muexact.sequential.binomial import clopper_pearson
 
 
 def binomial_tail(k: int, n: int, p: Fraction) -> Fraction:
@@ -49,21 +50,29 @@ def upper_bound_below(k: int, n: int, rate: Fraction, confidence: Fraction) -> b
 
 
 def cp_lower(k: int, n: int, confidence: Fraction) -> float:
-    """The one-sided Clopper-Pearson lower bound as a float (0 when ``k == 0``)."""
-    from scipy.stats import beta
+    """The one-sided Clopper-Pearson lower bound as a float (0 when ``k == 0``): the ``p`` with
+    ``P_p(X >= k) = 1 - confidence``, the lower end of the two-sided interval at level
+    ``1 - 2 (1 - confidence)`` (:func:`muexact.sequential.binomial.clopper_pearson`, which needs no
+    scipy: importing ``scipy.stats`` was most of a ``muexact oracle`` run's start).
 
+    >>> round(cp_lower(5, 10, Fraction(95, 100)), 6)
+    0.222441
+    """
     if k == 0:
         return 0.0
-    return float(beta.ppf(1 - float(confidence), k, n - k + 1))
+    return clopper_pearson(k, n, 2 * float(1 - confidence))[0]
 
 
 def cp_upper(k: int, n: int, confidence: Fraction) -> float:
-    """The one-sided Clopper-Pearson upper bound as a float (1 when ``k == n``)."""
-    from scipy.stats import beta
+    """The one-sided Clopper-Pearson upper bound as a float (1 when ``k == n``): the ``p`` with
+    ``P_p(X <= k) = 1 - confidence``.
 
+    >>> round(cp_upper(0, 100, Fraction(95, 100)), 6)
+    0.029513
+    """
     if k >= n:
         return 1.0
-    return float(beta.ppf(float(confidence), k + 1, n - k))
+    return clopper_pearson(k, n, 2 * float(1 - confidence))[1]
 
 
 def as_fraction(value: object, name: str) -> Fraction:

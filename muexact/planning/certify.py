@@ -44,6 +44,7 @@ from muexact.planning.primitives import SWEPT_RESOLUTION, arc_between
 from muexact.planning.scene import MAX_COORDINATE, Scene
 from muexact.planning.worlds import MAX_DRAWS, PreparedObstacle, WorldPool, as_generator
 from muexact.probability import collision_probability
+from muexact.sequential.binomial import clopper_pearson
 
 #: Default number of pose samples per obstacle for the interval.
 SAMPLES = 20000
@@ -167,67 +168,6 @@ def checked_poses(scene: Scene, poses: Any, mode: str = "swept",
             raise InputError(f"poses/{k}", f"the footprint leaves the region or hits a static "
                                            f"obstacle {where}")
     return out
-
-
-def clopper_pearson(hits: int, n: int, alpha: float) -> tuple[float, float]:
-    """Two-sided exact binomial interval for ``hits`` out of ``n`` at level ``1 - alpha``.
-
-    Each end is the root in ``p`` of a binomial tail (``P(K >= hits) = alpha / 2`` for the lower,
-    ``P(K <= hits) = alpha / 2`` for the upper end), found by bisection to adjacent floats, the
-    bracket's outer end returned; the beta quantiles of scipy within about ``1e-12`` relative,
-    without importing scipy (that import was half a second of every ``muexact plan``).
-
-    >>> lo, hi = clopper_pearson(0, 100, 0.05); lo, round(hi, 4)
-    (0.0, 0.0362)
-    """
-    lo = 0.0 if hits == 0 else _tail_root(hits - 1, n, alpha / 2, upper_tail=True)
-    hi = 1.0 if hits == n else _tail_root(hits, n, alpha / 2, upper_tail=False)
-    return lo, hi
-
-
-def _tail_root(m: int, n: int, target: float, upper_tail: bool) -> float:
-    """The ``p`` where ``P(K > m)`` (``upper_tail``; increasing in ``p``, the low end returned)
-    or ``P(K <= m)`` (decreasing, the high end returned) equals ``target``, ``K ~ Bin(n, p)``."""
-    log_comb = math.log(math.comb(n, m))
-    a, b = 0.0, 1.0
-    while True:
-        mid = (a + b) / 2
-        if mid <= a or mid >= b:
-            return a if upper_tail else b
-        low, high = _binomial_tails(m, n, mid, log_comb)
-        if (high < target) if upper_tail else (low > target):
-            a = mid
-        else:
-            b = mid
-
-
-def _binomial_tails(m: int, n: int, p: float, log_comb: float) -> tuple[float, float]:
-    """``(P(K <= m), P(K > m))`` for ``K ~ Binomial(n, p)``, ``0 < p < 1``, ``0 <= m < n``.
-
-    The smaller tail is summed from its term next to ``m`` outwards (terms decreasing, so none
-    overflows and a small tail keeps its relative precision); the other is one minus it.
-    ``log_comb`` is ``log C(n, m)``.
-    """
-    q = 1.0 - p
-    log_term = log_comb + m * math.log(p) + (n - m) * math.log1p(-p)
-    below = m < math.floor((n + 1) * p)  # m left of the mode: P(K <= m) is the smaller tail
-    if log_term < -745.0:  # the pmf at m underflows: m is far out in one tail
-        return (0.0, 1.0) if below else (1.0, 0.0)
-    term, total = math.exp(log_term), 0.0
-    if below:  # P(K <= m): from m down
-        j = m
-        while j >= 0 and term > total * 1e-17:
-            total += term
-            term *= j / (n - j + 1) * q / p
-            j -= 1
-        return total, 1.0 - total
-    j = m + 1  # P(K > m): from m + 1 up
-    term *= (n - m) / (m + 1) * p / q
-    while j <= n and term > total * 1e-17:
-        total += term
-        term *= (n - j) / (j + 1) * p / q
-        j += 1
-    return 1.0 - total, total
 
 
 def obstacle_hits(scene: Scene, poses: np.ndarray, ob: PreparedObstacle, n: int,
