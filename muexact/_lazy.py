@@ -1,10 +1,18 @@
-"""Lazy re-exports for package ``__init__`` modules: heavy submodules load on first use."""
+"""Lazy re-exports for package ``__init__`` modules: heavy submodules load on first use.
+
+It imports nothing beyond what the interpreter has loaded at start (``typing`` only for the
+type checker), so ``import muexact`` stays near free and the command line's Ctrl-C guard
+(:mod:`muexact.__main__`) is in place a few milliseconds after the interpreter starts.
+"""
 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable
-from typing import Any
+
+TYPE_CHECKING = False
+if TYPE_CHECKING:  # pragma: no cover
+    from collections.abc import Callable
+    from typing import Any
 
 
 def lazy_exports(

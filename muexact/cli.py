@@ -12,6 +12,7 @@ import errno
 import importlib
 import io
 import os
+import signal
 import sys
 from collections.abc import Sequence
 from typing import IO
@@ -51,9 +52,13 @@ class _Parser(argparse.ArgumentParser):
             (file or sys.stderr).write(message)
 
 
-def _available() -> dict[str, object]:
+def _available(only: str | None = None) -> dict[str, object]:
+    """The command modules (all, or just ``only`` when it names one): each is small, its heavy
+    imports live in its ``run``."""
+    names = [only] if only in SUBCOMMANDS else list(SUBCOMMANDS)
     mods = {}
-    for name, modname in SUBCOMMANDS.items():
+    for name in names:
+        modname = SUBCOMMANDS[name]
         try:
             mods[name] = importlib.import_module(f"muexact.commands.{modname}")
         except ModuleNotFoundError as exc:  # a subcommand not built yet is simply not offered
@@ -62,15 +67,43 @@ def _available() -> dict[str, object]:
     return mods
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Build the full argument parser (one subparser per available subcommand)."""
+def command_named(argv: Sequence[str]) -> str | None:
+    """The subcommand ``argv`` runs: its first word that is not an option (the top level has
+    only ``--help`` and ``--version``, which take no value), or None.
+
+    >>> command_named(["--version"]), command_named(["check", "g.json", "s.json"])
+    (None, 'check')
+    """
+    for word in argv:
+        if word == "--":
+            continue
+        if not word.startswith("-"):
+            return word
+    return None
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """Build the argument parser: one subparser per available subcommand, with its arguments.
+
+    With ``command`` (the subcommand about to run, :func:`command_named`), only that command's
+    module is imported and only its arguments are registered; the other names stay choices
+    without help, so an unknown name is still refused with the list. ``muexact --help`` (no
+    command) imports every command module, which is cheap: their heavy imports are in ``run``.
+    """
     parser = _Parser(
         prog="muexact",
         description="Exact and sampling-based path planning under mixed obstacle uncertainty.",
     )
     parser.add_argument("--version", action="version", version=f"muexact {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for name, mod in _available().items():
+    only = command if command in SUBCOMMANDS else None
+    mods = _available(only)
+    for name in SUBCOMMANDS:
+        mod = mods.get(name)
+        if mod is None:
+            if only is not None:  # another command: a name argparse knows, nothing more
+                sub.add_parser(name)
+            continue
         p = sub.add_parser(name, help=mod.HELP, description=mod.HELP)  # type: ignore[attr-defined]
         mod.add_arguments(p)  # type: ignore[attr-defined]
         p.set_defaults(_run=mod.run)  # type: ignore[attr-defined]
@@ -115,6 +148,7 @@ def _main(argv: Sequence[str] | None, command: list[str]) -> int:
     _tolerant_stdout()
     try:
         try:
+            _end_startup_guard()
             return _dispatch(argv, command)
         except KeyboardInterrupt:  # while the command modules were imported or arguments parsed
             sys.stderr.write("muexact: interrupted\n")
@@ -133,9 +167,20 @@ def _main(argv: Sequence[str] | None, command: list[str]) -> int:
         return 2
 
 
+def _end_startup_guard() -> None:
+    """Give SIGINT back to Python's handler (``KeyboardInterrupt``, caught in :func:`_main`) when
+    the entry point's start-up guard (:mod:`muexact.__main__`) still holds it."""
+    try:
+        if getattr(signal.getsignal(signal.SIGINT), "muexact_startup_guard", False):
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+    except ValueError:  # pragma: no cover - not the main thread
+        pass
+
+
 def _dispatch(argv: Sequence[str] | None, command: list[str]) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(command_named(words))
+    args = parser.parse_args(words)
     if not getattr(args, "_run", None):
         names = ", ".join(SUBCOMMANDS)
         sys.stderr.write(f"muexact: error: a command is required (one of {names}; "
