@@ -1,7 +1,16 @@
 """Whole-process time of the ``muexact`` command (issue 15: plan and certify <= 0.5 s, --help
-< 0.3 s, median over the four problems and both planners, warm caches).
+< 0.3 s, median over the four problems and both planners, warm caches; issue 25: every command,
+and the designed test's set-up, against another version of muexact in the same run).
 
-Run: ``python benchmarks/bench_startup.py [--repeat 7] [--quick]``. Runs ``muexact warmup`` first
+Run: ``python benchmarks/bench_startup.py [--repeat 7] [--quick]``, or
+``python benchmarks/bench_startup.py --against SRC [--repeat 5]`` to time every command of this
+tree and of the muexact source tree ``SRC`` (a checkout of another commit: ``git archive main |
+tar -x -C SRC``) interleaved, each as ``python -m muexact`` with its tree first on
+``PYTHONPATH``, numba's JIT cache (``MUEXACT_AOT=0``) and a cache folder of its own
+(``MUEXACT_CACHE_DIR``), warm (one untimed run first: the kernels compiled, the designed
+test's design kept where the tree keeps one); plus the designed test's set-up alone (the
+decision table of ``plan HG-HU --p-max 0.25 --test designed``, timed inside a process after
+its imports). The command lines are in ``bench_commands_compare.py``. Runs ``muexact warmup`` first
 (numba's cache and the ahead-of-time build), then times every command line with the kernels from
 the ahead-of-time build (``aot``) and from numba's JIT cache (``jit``, ``MUEXACT_AOT=0``), the two
 runs interleaved so both see the same load. Prints one median per command line and engine, and
@@ -27,6 +36,9 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
 #: the problems with the p_max of one cell of the issue's table each
 PROBLEMS = {"MG-HU": "0.1", "MG-SU": "0.1", "HG-HU": "0.01", "BL": "0.25"}
 PLANNERS = ("rrt", "hybrid-astar")
@@ -45,7 +57,14 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=7, help="timed runs per command line (7)")
     ap.add_argument("--quick", action="store_true",
                     help="only --help, MG-SU with both planners and its certify")
+    ap.add_argument("--against", metavar="SRC", default=None,
+                    help="time every command of this tree and of the muexact tree SRC")
     args = ap.parse_args()
+    if args.against:
+        from bench_commands_compare import compare
+
+        compare(Path(args.against).resolve(), ROOT, args.repeat)
+        return
     exe = shutil.which("muexact", path=str(Path(sys.executable).parent)) or "muexact"
     env = {k: v for k, v in os.environ.items()
            if k not in ("PYTHONDONTWRITEBYTECODE", "MUEXACT_AOT")}

@@ -205,3 +205,20 @@ def test_a_computed_design_says_so_once_and_a_read_one_not(fresh_cache: Path,
     finally:
         store.enable(False)
     assert err.getvalue() == store.MESSAGE and err.getvalue().count("\n") == 1
+
+
+@pytest.mark.slow
+def test_plan_says_once_that_it_designs_then_reads_the_design(tmp_path: Path) -> None:
+    # the command line's wiring: the first plan designs (one line on stderr), the second reads
+    # the design and plans the same path
+    env = {**os.environ, "MUEXACT_CACHE_DIR": str(tmp_path)}
+    env.pop(store.ENV, None)
+    cmd = [sys.executable, "-m", "muexact", "plan", "MG-SU", "--planner", "rrt", "--p-max",
+           "0.1", "--test", "designed", "--max-samples", "100", "--guarantee", "none", "--json"]
+    first, second = (subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+                     for _ in range(2))
+    assert first.returncode == second.returncode == 0, first.stderr
+    assert first.stderr.count(store.MESSAGE.strip()) == 1
+    assert store.MESSAGE.strip() not in second.stderr
+    a, b = json.loads(first.stdout), json.loads(second.stdout)
+    assert a["poses"] == b["poses"] and a["checks"] == b["checks"]
