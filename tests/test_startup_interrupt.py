@@ -23,9 +23,10 @@ import pytest
 from muexact.exact.examples import demo_grid, demo_path
 from muexact.exact.gridio import dump_grid
 
+#: the console script beside this Python, else what it runs (the same two lines)
 EXE = shutil.which("muexact", path=str(Path(sys.executable).parent))
-pytestmark = pytest.mark.skipif(EXE is None, reason="the muexact console script is installed "
-                                                    "with the package")  # always, in the venv
+COMMAND = [EXE] if EXE else [sys.executable, "-c", "import sys; from muexact.__main__ import "
+                                                   "main; sys.exit(main())"]
 
 
 def _interrupt_after_guard(args: list[str], delay: float) -> tuple[int, list[str], float]:
@@ -35,7 +36,7 @@ def _interrupt_after_guard(args: list[str], delay: float) -> tuple[int, list[str
     start to the signal."""
     env = {**os.environ, "PYTHONPROFILEIMPORTTIME": "1"}
     t0 = time.perf_counter()
-    proc = subprocess.Popen([EXE, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    proc = subprocess.Popen([*COMMAND, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             env=env)
     assert proc.stderr is not None
     seen = b""
