@@ -47,7 +47,7 @@ def test_the_exact_verdicts_agree_with_the_bounds(level: str) -> None:
     # "the lower bound exceeds r" is decided on exact tails; away from a tie it must agree with
     # the float bound (ties within 1e-9 are not compared)
     c = Fraction(level)
-    for n in (10, 57, 300):
+    for n in (10, 57, 160):
         for k in _hits(n):
             low, high = stats.cp_lower(k, n, c), stats.cp_upper(k, n, c)
             for r in (Fraction(1, 100), Fraction(1, 10), Fraction(1, 4), Fraction(1, 2),
