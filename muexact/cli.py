@@ -28,6 +28,7 @@ SUBCOMMANDS: dict[str, str] = {
     "decode": "decode",
     "witness": "witness",
     "render": "render",
+    "explain": "explain",
     "oc": "oc",
     "plan": "plan",
     "certify": "certify",

@@ -340,3 +340,19 @@ def write_explain_page(cnf: CNF, out: str | os.PathLike[str], scene: bool = Fals
     from muexact import jsonio
 
     jsonio.write_text(out, explain_page(cnf, scene=scene, title=title), protect=list(protect))
+
+
+def demo_section(out: Any, write: Any) -> int:
+    """``muexact demo``'s explorer: the paper's example as ``explorer.html`` in ``out``; 0 when
+    the page carries all 8 assignments and names the witness of ``v 1 -2 3 0``."""
+    from pathlib import Path
+
+    from muexact import jsonio
+
+    cnf = CNF(3, ((1, -2, -3), (-1, -2, 3)))
+    page = Path(out) / "explorer.html"
+    text = explain_page(cnf, title="the paper's example (Fig. 4), explained")
+    jsonio.write_text(page, text)
+    write(f"== teaching explorer: wrote {page} (open it in a browser and flip x1, x2, x3: the "
+          f"path, its exact p_coll and the clauses follow)\n")
+    return 0 if '"101":' in text and "v 1 -2 3 0" in text else 1

@@ -13,6 +13,7 @@ HELP = "run the built-in examples: exact risk, checked paths, pictures written t
 SECTIONS = (
     "muexact.commands.demo:grid_section",
     "reductions.demo:section",
+    "reductions.explorer_page:demo_section",
     "muexact.commands.demo:scene_reduction_section",
     "muexact.exact.solvers.demo:section",
     "muexact.planning.demo:section",
