@@ -2,7 +2,8 @@
 tests marked ``slow`` (long property, fuzz, calibration, subprocess-signal and docs runs) left out
 of the default run, which stays under a minute.
 
-``python -m pytest`` runs the quick tests (the slow ones are *deselected*, not skipped);
+``python -m pytest`` runs the quick tests (the slow ones, and the ``browser`` ones that need
+chromium, are *deselected*, not skipped; ``-m browser`` runs those);
 ``python -m pytest --run-slow`` runs every test (what ``.ci/run`` does); ``-m slow`` runs only the
 slow ones; naming test files or node ids (``tests/test_fuzz.py``, ``file.py::test``) runs what
 is named, whatever its marks.
@@ -41,10 +42,20 @@ def _slow_wanted(config: pytest.Config) -> bool:
     return any("::" in str(arg) or str(arg).endswith(".py") for arg in config.args)
 
 
+def _browser_wanted(config: pytest.Config) -> bool:
+    """Whether this run asked for the browser tests (``-m browser``, --run-slow, files named);
+    the README's quick command runs without chromium, so it leaves them out."""
+    return "browser" in (config.getoption("markexpr") or "") or _slow_wanted(config)
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    if _slow_wanted(config):
-        return
-    slow = [item for item in items if item.get_closest_marker("slow") is not None]
-    if slow:
-        config.hook.pytest_deselected(items=slow)
-        items[:] = [item for item in items if item.get_closest_marker("slow") is None]
+    left_out = set()
+    if not _slow_wanted(config):
+        left_out.add("slow")
+    if not _browser_wanted(config):
+        left_out.add("browser")
+    out = [item for item in items if any(item.get_closest_marker(m) for m in left_out)]
+    if out:
+        config.hook.pytest_deselected(items=out)
+        items[:] = [item for item in items if not any(item.get_closest_marker(m)
+                                                       for m in left_out)]
