@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import html
 import json
+import math
 import os
 from collections.abc import Sequence
 from typing import Any
@@ -216,12 +217,19 @@ def _scene_svg(ex: Explorer, reduced: Any, seg_poses: Sequence[np.ndarray]) -> s
     sx, sy, _ = scene.start
     out.append(f'<text x="{sx + 0.3}" y="{y_of(sy) + 0.45}" font-size="0.3" font-weight="800" '
                f'fill="#0b3d91">S</text>')
+    # the footprint once, about its centroid (the pose turns it about that point), then placed
+    # at the end of every primitive with <use>: SVG turns clockwise, y is drawn downwards
     foot = Footprint(scene.footprint)
+    cx, cy = (float(v) for v in foot.centroid)
+    local = " ".join(f"{round(float(x) - cx, 3)},{round(cy - float(y), 3)}"
+                     for x, y in scene.footprint)
+    out.append(f'<defs><polygon id="fp" points="{local}" fill="#0b3d91" fill-opacity="0.10" '
+               f'stroke="#0b3d91" stroke-width="0.015"/></defs>')
     for k, poses in enumerate(seg_poses):
-        shapes = "".join(f'<polygon points="{pts(piece[0])}" fill="#0b3d91" fill-opacity="0.10" '
-                         f'stroke="#0b3d91" stroke-width="0.015"/>'
-                         for pose in poses[1:] for piece in foot.place(pose.reshape(1, 3)))
-        line = " ".join(f"{round(float(x) + 0.314, 3)},{y_of(float(y) + 0.15)}"
+        shapes = "".join(f'<use href="#fp" transform="translate({round(float(x) + cx, 2)} '
+                         f'{round(y1 - float(y) - cy, 2)}) rotate({round(-math.degrees(t), 1)})"/>'
+                         for x, y, t in poses[1:])
+        line = " ".join(f"{round(float(x) + cx, 2)},{round(y1 - float(y) - cy, 2)}"
                         for x, y, _ in poses)
         out.append(f'<g class="seg" id="seg-{k}">{shapes}<polyline points="{line}" fill="none" '
                    f'stroke="#0b3d91" stroke-width="0.06" stroke-linejoin="round"/></g>')

@@ -115,7 +115,9 @@ def test_the_page_is_self_contained_and_carries_the_contract(scene: bool) -> Non
     cnf = FORMULAS[0]
     text = explain_page(cnf, scene=scene)
     # nothing to fetch: no links, sources, imports or remote urls (the SVG namespace is a name)
-    assert not re.search(r"\b(src|href)\s*=", text)
+    assert not re.search(r"\bsrc\s*=", text)
+    assert set(re.findall(r'\bhref\s*=\s*"([^"]*)"', text)) <= {"#fp"}  # inside the page
+    assert len(re.findall(r"\bhref\s*=", text)) == text.count('href="#fp"')
     assert "@import" not in text and "<link" not in text
     assert set(re.findall(r"https?://[^\"' )]+", text)) <= {"http://www.w3.org/2000/svg"}
     assert set(re.findall(r"url\(([^)]*)\)", text)) <= {f"#neg{v}" for v in (1, 2, 3)}
