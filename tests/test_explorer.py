@@ -186,6 +186,9 @@ def test_cli_writes_the_page_and_refuses_bad_input(tmp_path: Path) -> None:
 
 
 def test_demo_section_writes_the_explorer(tmp_path: Path) -> None:
+    from muexact.commands import demo
+
+    assert "reductions.explorer_page:demo_section" in demo.SECTIONS  # muexact demo runs it
     said: list[str] = []
     assert demo_section(tmp_path, said.append) == 0
     text = (tmp_path / "explorer.html").read_text()
