@@ -2,9 +2,10 @@
 
 Random 3-SAT formulas (uniform, 3 distinct variables per clause, ``round(ratio * n)`` clauses),
 grid and scene pages built in this process (imports and the kernels' JIT warmed up first);
-medians of ``--repeats`` builds. With ``--screenshot FILE.png`` it also photographs the page of
-the paper's example in Debian's chromium (headless, playwright; the browser extra), with
-``x1 = 1, x3 = 1`` set by clicking, for the docs.
+medians of ``--repeats`` builds, wall-clock and this process's CPU time (on a shared machine
+the wall clock also counts the other processes' turns). With ``--screenshot FILE.png`` it also
+photographs the page of the paper's example in Debian's chromium (headless, playwright; the
+browser extra), with ``x1 = 1, x3 = 1`` set by clicking, for the docs.
 
     python benchmarks/bench_explorer.py --vars 3 5 8 10 --repeats 3 --seed 0
 """
@@ -61,18 +62,20 @@ def main() -> None:
     args = ap.parse_args()
     rng = random.Random(args.seed)
     explain_page(CNF(2, ((1, 2),)), scene=True)  # imports and the kernels' JIT, once
-    print("| variables | clauses | page | states | median build (s) | page bytes |")
-    print("| ---: | ---: | --- | ---: | ---: | ---: |")
+    print("| variables | clauses | page | states | median build, wall (s) | CPU (s) | page bytes |")
+    print("| ---: | ---: | --- | ---: | ---: | ---: | ---: |")
     for n in args.vars:
         cnf = random_3sat(n, round(args.ratio * n), rng)
         for scene, repeats in ((False, args.repeats), (True, args.scene_repeats)):
-            times = []
+            times, cpu = [], []
             for _ in range(repeats):
-                t = time.perf_counter()
+                t, c = time.perf_counter(), time.process_time()
                 text = explain_page(cnf, scene=scene)
                 times.append(time.perf_counter() - t)
+                cpu.append(time.process_time() - c)
             print(f"| {n} | {cnf.num_clauses} | {'scene' if scene else 'grid'} | {2 ** n} | "
-                  f"{statistics.median(times):.2f} | {len(text.encode())} |", flush=True)
+                  f"{statistics.median(times):.2f} | {statistics.median(cpu):.2f} | "
+                  f"{len(text.encode())} |", flush=True)
     if args.screenshot:
         screenshot(args.screenshot)
         print(f"wrote {args.screenshot}")

@@ -74,13 +74,13 @@ def _fill(lit: int) -> str:
 def _grid_svg(ex: Explorer, problem: Any, info: Any) -> tuple[str, list[str]]:
     """The SVG of the reduced grid (rows drawn bottom to top) and each segment's cells."""
     w, h = problem.width, problem.height
-    top, bottom = 0.9, 2.4  # room for row names above, gadget captions below
+    top, bottom, right = 0.9, 1.8, 1.0  # room for row names, gadget captions, the goal's G
     left = 3.4
 
     def y_of(row: float) -> float:
         return top + (h - 1 - row)
 
-    out = [f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="{-left} 0 {w + left + 0.4} '
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="{-left} 0 {w + left + right} '
            f'{top + h + bottom}" role="img" aria-label="the reduced grid" '
            f'style="min-width:{min(28 * (w + 4), 60000)}px; --hitw: 0.09">']
     out.append("<defs>" + "".join(_pattern(v) for v in range(1, ex.cnf.num_vars + 1)) + "</defs>")
@@ -111,9 +111,10 @@ def _grid_svg(ex: Explorer, problem: Any, info: Any) -> tuple[str, list[str]]:
                    f'fill="#5b6470">{name}</text>')
     sx, sy = problem.start
     gx, gy = problem.goal[0]
-    for (x, y), label in (((sx, sy), "S"), ((gx, gy), "G")):
-        out.append(f'<text x="{x + 0.5}" y="{y_of(y) - 0.12 if h else 0}" font-size="0.4" '
-                   f'text-anchor="middle" font-weight="800" fill="#0b3d91">{label}</text>')
+    out.append(f'<text x="{sx + 0.5}" y="{y_of(sy) - 0.12}" font-size="0.4" '
+               f'text-anchor="middle" font-weight="800" fill="#0b3d91">S</text>'
+               f'<text x="{gx + 1.45}" y="{y_of(gy) + 0.64}" font-size="0.4" '
+               f'text-anchor="middle" font-weight="800" fill="#0b3d91">G</text>')
     for g in info.layout.gadgets:
         x0, x1 = g.x0, g.x0 + g.width
         colour_ = colour(g.index) if g.kind == "variable" else "#444"
