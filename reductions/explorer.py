@@ -107,7 +107,7 @@ def carried_assignments(cnf: CNF) -> tuple[list[tuple[bool, ...]], bool, str]:
     n = cnf.num_vars
     if n <= MAX_FULL_VARS:
         every = [tuple(bool(b) for b in reversed(bits)) for bits in product((0, 1), repeat=n)]
-        return every, True, f"all {2 ** n} assignments"
+        return every, True, ("the only assignment" if n == 0 else f"all {2 ** n} assignments")
     chosen = [tuple([False] * n)] + [tuple(v == k for v in range(n)) for k in range(n)]
     models = _models(cnf, SUBSET_MODELS)
     seen = set(chosen)

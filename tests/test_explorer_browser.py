@@ -195,3 +195,27 @@ def test_scene_page_in_chromium(browser: Any, tmp_path: Path, name: str) -> None
     assert_not_blank(page, tmp_path / f"{name}.png")
     assert problems == []
     page.close()
+
+
+@pytest.mark.parametrize("scene", [False, True], ids=["grid", "scene"])
+def test_corner_cases_in_chromium(browser: Any, tmp_path: Path, scene: bool) -> None:
+    """An empty clause (no path under any assignment) and a formula without variables."""
+    html = tmp_path / "empty.html"
+    write_explain_page(CNF(2, ((1, 2), ())), html, scene=scene)
+    page, problems = open_page(browser, html)
+    current = [False, False]
+    for values in itertools.product((False, True), repeat=2):
+        set_assignment(page, values, current)
+        assert text(page, "p-coll") == "none" and text(page, "verdict") == "unsafe"
+        assert text(page, "decoded").startswith("none: ")
+        assert page.get_attribute('[data-clause="1"]', "data-satisfied") == \
+            str(any(values)).lower()
+        assert page.get_attribute('[data-clause="2"]', "data-satisfied") == "false"
+    page.close()
+    html = tmp_path / "zero.html"
+    write_explain_page(CNF(0, ()), html, scene=scene)
+    page, more = open_page(browser, html)
+    assert text(page, "p-coll") == "0" and text(page, "verdict") == "safe"  # p_max = 0
+    assert text(page, "decoded") == "v 0"
+    page.close()
+    assert problems == [] and more == []
