@@ -188,13 +188,14 @@ def _grid_segments(gadgets: Sequence[Gadget]) -> list[list[list[Cell]]]:
 
 def grid_explorer(cnf: CNF, progress: Callable[[int], None] | None = None) -> Explorer:
     """The explorer data of the grid reduction (``reduce_cnf``) of ``cnf``."""
-    from reductions.sat_to_grid import reduction_info
+    from reductions.sat_to_grid import predicted_size, reduction_info
 
+    width, _ = predicted_size(cnf)  # before building it
+    if width > MAX_COLUMNS:
+        raise InputError("formula", f"its grid is {width} columns wide; the explorer "
+                                    f"page draws at most {MAX_COLUMNS}")
     problem = reduce_cnf(cnf)
     info = reduction_info(problem)
-    if problem.width > MAX_COLUMNS:
-        raise InputError("formula", f"its grid is {problem.width} columns wide; the explorer "
-                                    f"page draws at most {MAX_COLUMNS}")
     gadgets = info.layout.gadgets
     names = tuple(tuple(literal_name(lit) for lit in row) for row in info.scenario_literals)
     probs = problem.scenario_probs

@@ -14,7 +14,7 @@ import html
 import json
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -351,7 +351,7 @@ def write_explain_page(cnf: CNF, out: str | os.PathLike[str], scene: bool = Fals
     jsonio.write_text(out, explain_page(cnf, scene=scene, title=title), protect=list(protect))
 
 
-def demo_section(out: Any, write: Any) -> int:
+def demo_section(out: str | os.PathLike[str], write: Callable[[str], None]) -> int:
     """``muexact demo``'s explorer: the paper's example as ``explorer.html`` in ``out``; 0 when
     the page carries all 8 assignments and names the witness of ``v 1 -2 3 0``."""
     from pathlib import Path
