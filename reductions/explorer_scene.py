@@ -84,10 +84,12 @@ def scene_explorer(cnf: CNF, progress: Callable[[int], None] | None = None
     from muexact.planning.certify import checked_poses
     from reductions.sat_to_scene import decode_scene_path
 
+    walls = cnf.num_vars + cnf.num_clauses  # one per variable and per clause
+    if walls > MAX_STRIPS:
+        raise InputError("formula", f"its scene has {walls} walls; the explorer page draws at "
+                                    f"most {MAX_STRIPS}")
     reduced = reduce_cnf_to_scene(cnf)
-    if len(reduced.strips) > MAX_STRIPS:
-        raise InputError("formula", f"its scene has {len(reduced.strips)} walls; the explorer "
-                                    f"page draws at most {MAX_STRIPS}")
+    assert len(reduced.strips) == walls
     scene = reduced.scene
     names = tuple(tuple("none" if (s.name or "") == "neither" else
                         literal_name(int(s.name[1:]) if s.name.startswith("x")
