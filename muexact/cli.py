@@ -29,6 +29,7 @@ SUBCOMMANDS: dict[str, str] = {
     "decode": "decode",
     "witness": "witness",
     "render": "render",
+    "explain": "explain",
     "oc": "oc",
     "plan": "plan",
     "certify": "certify",
