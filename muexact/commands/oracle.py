@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 HELP = ("check a planner against exact ground truth: legal paths, risk budget kept, misses "
@@ -54,8 +55,16 @@ def run(args: argparse.Namespace) -> int:
             raise ParameterError(flag, f"must be at least 1, got {v}")
     if args.seed < 0:
         raise ParameterError("--seed", f"must be a non-negative integer, got {args.seed}")
+    # -o never replaces a file the oracle reads: the suite's answers and instances, the planner
+    protect: list[str | os.PathLike[str]] = []
+    if args.suite is not None:
+        protect += suite.suite_files(args.suite)
+    if args.planner is not None and ":" in args.planner:
+        target = args.planner.rpartition(":")[0]
+        if target.endswith(".py") or os.sep in target:
+            protect.append(target)
     if args.output:
-        jsonio.check_output(args.output)
+        jsonio.check_output(args.output, protect)
     if args.shell_command is not None:
         plan: object = runner.CommandPlanner(args.shell_command, args.timeout)
     else:
@@ -74,6 +83,6 @@ def run(args: argparse.Namespace) -> int:
                                      workers=args.workers, progress=bar.update)
     text = jsonio.dumps_pretty(report.to_json())
     if args.output:
-        jsonio.write_text(args.output, text)
+        jsonio.write_text(args.output, text, protect)
     sys.stdout.write(text if args.json else report.summary() + "\n")
     return 0 if report.passed else 1

@@ -135,20 +135,30 @@ class OracleReport:
             "cost_ratio_median": self.cost_ratio_median,
             "risk_gap_median": self.risk_gap_median, "seconds_median": self.seconds_median,
             "instances": [r.to_json() for r in self.rows],
+            # every rate names its denominator (issue 21, item 14)
+            "legal_paths": self.paths - self.illegal, "violation_rate_of": "legal_paths",
+            "success_rate_of": "feasible_runs",
+            "miss_rate": self.misses / self.feasible_runs if self.feasible_runs else None,
+            "miss_rate_of": "feasible_runs",
         }
 
     def summary(self) -> str:
         """A few readable lines: the verdict, the counts, the reasons."""
+        legal = self.paths - self.illegal
         lines = [
             f"verdict: {self.verdict.upper()} ({len(self.rows)} instances, {self.runs} runs)",
-            f"paths: {self.paths} returned, {self.violations} violate p_max (rate "
-            f"{self.violation_rate:.4f}, {_pct(self.confidence)} lower bound "
-            f"{self.violation_lower:.4f}, tolerance {fraction_to_str(self.max_violation_rate)})",
-            f"feasible runs: {self.feasible_runs}, {self.successes} found a path"
-            + ("" if self.success_rate is None else
-               f" (rate {self.success_rate:.4f}, upper bound {self.success_upper:.4f})"),
-            f"illegal paths {self.illegal}, false infeasibility claims {self.false_infeasible}, "
-            f"failed runs {self.failed}, misses {self.misses}",
+            f"paths: {self.paths} returned, {legal} legal; {self.violations} of the {legal} "
+            f"legal paths violate p_max (rate {self.violation_rate:.4f} of legal paths, "
+            f"{_pct(self.confidence)} lower bound {self.violation_lower:.4f}, tolerance "
+            f"{fraction_to_str(self.max_violation_rate)})",
+            f"feasible runs: {self.feasible_runs}, {self.successes} found a legal path within "
+            "p_max" + ("" if self.success_rate is None else
+                       f" (rate {self.success_rate:.4f} of feasible runs, upper bound "
+                       f"{self.success_upper:.4f})")
+            + f"; misses {self.misses} of {self.feasible_runs} feasible runs (no path or a "
+            "failed run)",
+            f"illegal paths {self.illegal} of {self.paths} returned, false infeasibility claims "
+            f"{self.false_infeasible}, failed runs {self.failed} of {self.runs} runs",
         ]
         if self.cost_ratio_median is not None:
             lines.append(f"cost / min_cost: median {self.cost_ratio_median:.4f}")

@@ -8,15 +8,12 @@ never the oracle's crash.
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 import numbers
 import os
 import re
 import shlex
 import signal
 import subprocess
-import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -25,10 +22,11 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from muexact.errors import InputError, MuexactError, ParameterError
+from muexact.errors import MuexactError, ParameterError
 from muexact.exact.grid import GridProblem
 from muexact.exact.gridio import dump_grid
 from muexact.exact.solution import Solution, load_solution
+from muexact.loader import load_function
 from muexact.names import RUN_OUTCOMES
 from muexact.rationals import fraction_to_str
 
@@ -97,37 +95,9 @@ def call_function(plan: PlanFunction, problem: GridProblem, p_max: Fraction,
 
 
 def load_planner(spec: str) -> PlanFunction:
-    """``MODULE:FUNC`` or ``FILE.py:FUNC`` -> the function (InputError naming ``--planner``)."""
-    if not isinstance(spec, str) or ":" not in spec:
-        raise InputError("--planner", f"expected MODULE:FUNC or FILE.py:FUNC, got {spec!r}")
-    target, _, func = spec.rpartition(":")
-    if not target or not func.isidentifier():
-        raise InputError("--planner", f"expected MODULE:FUNC or FILE.py:FUNC, got {spec!r}")
-    try:
-        if target.endswith(".py") or os.sep in target:
-            path = Path(target)
-            if not path.is_file():
-                raise InputError("--planner", f"{target}: no such file")
-            name = f"muexact_planner_{abs(hash(str(path.resolve())))}"
-            module = sys.modules.get(name)
-            if module is None:
-                loader_spec = importlib.util.spec_from_file_location(name, path)
-                if loader_spec is None or loader_spec.loader is None:
-                    raise InputError("--planner", f"{target}: cannot be loaded as Python")
-                module = importlib.util.module_from_spec(loader_spec)
-                sys.modules[name] = module
-                loader_spec.loader.exec_module(module)
-        else:
-            module = importlib.import_module(target)
-    except MuexactError:
-        raise
-    except Exception as exc:  # noqa: BLE001 - the user's module failed to import: bad input
-        raise InputError("--planner", f"cannot import {target}: {type(exc).__name__}: {exc}") \
-            from None
-    fn = getattr(module, func, None)
-    if not callable(fn):
-        raise InputError("--planner", f"{target} has no function {func}")
-    return fn  # type: ignore[no-any-return]
+    """``MODULE:FUNC`` or ``FILE.py:FUNC`` -> the function (InputError naming ``--planner``);
+    imported as ``python -m`` and pytest do (see :func:`muexact.loader.load_function`)."""
+    return load_function(spec, "--planner")  # type: ignore[no-any-return]
 
 
 @dataclass(frozen=True)
@@ -150,10 +120,12 @@ class CommandPlanner:
             raise ParameterError("--timeout", f"must be positive seconds, got {self.timeout}")
 
     def run(self, problem: GridProblem, p_max: Fraction, seed: int) -> RunOutcome:
-        """One run in a fresh temporary folder (removed afterwards)."""
+        """One run in the caller's working directory, so relative paths in the command line
+        work; the instance and solution files (absolute paths) live in a fresh temporary folder
+        (removed afterwards)."""
         with tempfile.TemporaryDirectory(prefix="muexact-oracle-") as tmp:
-            inst = Path(tmp) / "instance.json"
-            sol = Path(tmp) / "solution.json"
+            inst = Path(tmp).resolve() / "instance.json"
+            sol = Path(tmp).resolve() / "solution.json"
             dump_grid(problem, inst)
             values = {"instance": shlex.quote(str(inst)),
                       "p_max": shlex.quote(fraction_to_str(p_max)),
@@ -161,7 +133,7 @@ class CommandPlanner:
             cmd = re.sub(r"\{(instance|p_max|seed|solution)\}",
                          lambda m: values[m.group(1)], self.template)
             t0 = time.perf_counter()
-            proc = subprocess.Popen(cmd, shell=True, cwd=tmp, stdout=subprocess.DEVNULL,
+            proc = subprocess.Popen(cmd, shell=True, stdout=subprocess.DEVNULL,
                                     stderr=subprocess.PIPE, start_new_session=True)
             try:
                 _, err = proc.communicate(timeout=self.timeout)
@@ -171,8 +143,8 @@ class CommandPlanner:
                                   time.perf_counter() - t0)
             seconds = time.perf_counter() - t0
             if proc.returncode != 0:
-                tail = err.decode("utf-8", "replace").strip().splitlines()
-                why = f": {tail[-1][:200]}" if tail else ""
+                tail = stderr_tail(err)
+                why = f"; stderr: {tail}" if tail else ""
                 return RunOutcome("failed", None, f"exit code {proc.returncode}{why}", seconds)
             try:
                 solution = load_solution(sol)
@@ -180,6 +152,18 @@ class CommandPlanner:
                 return RunOutcome("failed", None, f"unreadable solution: {exc}", seconds)
             outcome, path, reason = _of_value(solution)
             return RunOutcome(outcome, path, reason, seconds)
+
+
+#: lines of a failed command's standard error kept in its reason, and characters per line
+STDERR_LINES = 5
+STDERR_WIDTH = 200
+
+
+def stderr_tail(err: bytes) -> str:
+    """The last :data:`STDERR_LINES` non-blank lines of ``err``, each cut at
+    :data:`STDERR_WIDTH` characters, joined by `` | `` (one line, for the report)."""
+    lines = [x.strip() for x in err.decode("utf-8", "replace").splitlines() if x.strip()]
+    return " | ".join(x[:STDERR_WIDTH] for x in lines[-STDERR_LINES:])
 
 
 def _kill(proc: subprocess.Popen[bytes]) -> None:
@@ -198,5 +182,5 @@ def invoke(plan: Any, problem: GridProblem, p_max: Fraction, seed: int) -> RunOu
     return call_function(plan, problem, p_max, seed)
 
 
-__all__ = ["CommandPlanner", "DEFAULT_TIMEOUT", "RunOutcome", "call_function", "invoke",
-           "load_planner"]
+__all__ = ["CommandPlanner", "DEFAULT_TIMEOUT", "RunOutcome", "STDERR_LINES", "STDERR_WIDTH",
+           "call_function", "invoke", "load_planner", "stderr_tail"]

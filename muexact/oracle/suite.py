@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from muexact import jsonio
-from muexact.errors import FormatError, InputError, ParameterError
+from muexact.errors import FormatError, InputError, MuexactError, ParameterError
 from muexact.exact.check import check_solution
 from muexact.exact.grid import GridProblem
 from muexact.exact.gridio import dump_grid, load_grid
@@ -248,6 +248,24 @@ def answers_document(instances: Sequence[SuiteInstance],
         doc["generator"] = generator
     doc["instances"] = [entry(i) for i in instances]
     return doc
+
+
+def suite_files(folder: str | os.PathLike[str]) -> list[Path]:
+    """The files :func:`load_suite` reads in ``folder`` (``answers.json`` and every instance file
+    it names), for a command to protect from its own output; whatever cannot be listed is left
+    to :func:`load_suite` to refuse."""
+    root = Path(folder)
+    out = [root / ANSWERS]
+    try:
+        doc = jsonio.read_json(root / ANSWERS)
+    except (MuexactError, OSError):
+        return out
+    entries = doc.get("instances") if isinstance(doc, dict) else None
+    for e in entries if isinstance(entries, list) else []:
+        file = e.get("file") if isinstance(e, dict) else None
+        if isinstance(file, str) and not Path(file).is_absolute():
+            out.append(root / file)
+    return out
 
 
 def load_suite(folder: str | os.PathLike[str]) -> list[SuiteInstance]:
