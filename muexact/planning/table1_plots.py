@@ -28,10 +28,7 @@ def _paper_sprt_share(c: dict[str, Any]) -> float | None:
 
 def write_table1_plot(path: str | os.PathLike[str], cells: Sequence[dict[str, Any]]) -> None:
     """Three panels into ``path`` (PNG): solved %, ``p_coll`` mean, search time per cell."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # no pyplot, no backend switch: a user's stays theirs
 
     fig = Figure(figsize=(15, 5.2))
     ax1, ax2, ax3 = fig.subplots(1, 3)
