@@ -40,6 +40,7 @@ def _state(c: ChanceConstraintChecker, res: Any) -> dict[str, Any]:
     return {
         "result": (res.solved, res.iterations, res.interrupted,
                    c.path(res.goal) if res.goal is not None else None),
+        "stop_reason": res.stop_reason,
         "nodes": list(c.nodes),
         "answers": [(k, None if v is None else v.index) for k, v in c._tested.items()],
         "stats": c.stats(),
@@ -74,6 +75,19 @@ def test_the_compiled_loop_grows_the_python_loop_s_tree(problem: str, mode: str,
 def test_the_issue_s_cell_hg_hu_at_0_01(seed: int, rules: str) -> None:
     py, comp = _both(lambda: _checker("HG-HU", seed, 0.01, "endpoints"), rules=rules)
     assert py == comp
+
+
+@pytest.mark.parametrize("rules", ["muexact", "published"])
+@pytest.mark.parametrize(("problem", "p_max", "iterations", "reason"), [
+    ("MG-SU", 0.1, 5000, "goal"), ("MG-SU", 0.1, 30, "iteration-limit"),
+    ("BL", 0.01, 5000, "exhausted"), ("HG-HU", 0.001, 5000, "exhausted")])
+def test_both_loops_say_why_they_stopped(problem: str, p_max: float, iterations: int,
+                                         reason: str, rules: str) -> None:
+    py, comp = _both(lambda: _checker(problem, 3, p_max, "endpoints"), iterations, rules)
+    assert py == comp and py["stop_reason"] == reason
+    solved, its = py["result"][:2]
+    assert solved == (reason == "goal")
+    assert (its == iterations) == (reason == "iteration-limit")  # exhausted: before the cap
 
 
 def test_the_published_rules_at_other_cell_sizes() -> None:

@@ -41,6 +41,7 @@ def _state(c: ChanceConstraintChecker, res: Any, g: np.random.Generator) -> dict
     return {
         "result": (res.solved, res.iterations, res.interrupted,
                    c.path(res.goal) if res.goal is not None else None),
+        "stop_reason": res.stop_reason,
         "nodes": list(c.nodes),
         "answers": [(k, None if v is None else v.index) for k, v in c._tested.items()],
         "stats": c.stats(),
@@ -75,6 +76,18 @@ def test_the_compiled_loop_grows_the_python_loop_s_tree(problem: str, mode: str)
 def test_the_options_the_compiled_loop_takes(options: dict[str, Any]) -> None:
     py, comp = _both(lambda: _checker("MG-SU", 1, 0.1, "endpoints"), 1500, **options)
     assert py == comp
+
+
+@pytest.mark.parametrize(("problem", "p_max", "iterations", "options", "reason"), [
+    ("MG-SU", 0.1, 5000, {}, "goal"), ("MG-SU", 0.1, 40, {}, "iteration-limit"),
+    ("BL", 0.005, 5000, {"prune": True}, "exhausted")])
+def test_both_loops_say_why_they_stopped(problem: str, p_max: float, iterations: int,
+                                         options: dict[str, Any], reason: str) -> None:
+    py, comp = _both(lambda: _checker(problem, 3, p_max, "endpoints"), iterations, **options)
+    assert py == comp and py["stop_reason"] == reason
+    solved, its = py["result"][:2]
+    assert solved == (reason == "goal")
+    assert (its == iterations) == (reason == "iteration-limit")
 
 
 def test_every_return_to_python_resumes_exactly(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -156,6 +169,7 @@ def test_a_request_stops_the_compiled_loop_at_its_next_return(
     finally:
         interrupt.clear()
     assert res.interrupted and not res.solved and calls[0] == 10
+    assert res.stop_reason == "interrupted"
     assert 0 < res.iterations <= 50
 
 

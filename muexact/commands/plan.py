@@ -73,6 +73,23 @@ def named_flags(flags: dict[str, str]) -> Iterator[None]:
         raise type(exc)(flag, exc.problem) from None
 
 
+#: the text of each stop reason (muexact.planning.contract.STOP_REASONS) in the output
+STOPPED = {"goal": "goal reached", "exhausted": "open list exhausted (nothing left to expand)",
+           "iteration-limit": "iteration limit reached (--max-iterations)",
+           "time-limit": "time limit reached", "interrupted": "interrupted (Ctrl-C)",
+           "limit": "a limit of the planner reached",
+           "goal-refused": "the planner stopped on a goal candidate the certification refused"}
+#: an RRT has no open list: its tree stops growing when every node's every primitive was asked
+RRT_EXHAUSTED = "the tree cannot grow (every primitive of every node asked)"
+
+
+def stop_text(reason: str | None, planner: str) -> str:
+    """The words for ``reason`` in ``muexact plan``'s text output."""
+    if reason == "exhausted" and planner.startswith("rrt"):
+        return RRT_EXHAUSTED
+    return STOPPED.get(reason or "", reason or "reason unknown")
+
+
 def _confidence(text: str) -> float:
     """``--confidence`` read exactly (``parse_rational``), handed on as the float it rounds to."""
     from muexact.errors import InputError
@@ -187,9 +204,10 @@ def _run(args: argparse.Namespace) -> int:
                                      f"{result.gate_s:.3f} s of the search)\n")
         else:
             verb = "interrupted, NOT solved" if result.interrupted else "NOT solved"
+            why = stop_text(result.stop_reason, result.planner)
             sys.stdout.write(
-                f"{head}: {verb} after {result.iterations} iterations ({result.tests} "
-                f"tests, {result.checks} collision checks, search {result.time_s:.3f} s)\n")
+                f"{head}: {verb} after {result.iterations} iterations: {why}; {result.tests} "
+                f"tests, {result.checks} collision checks, search {result.time_s:.3f} s\n")
             if result.gate_tries:
                 sys.stdout.write(f"   {result.gate_tries} goal candidates refused by the gate "
                                  f"(certified p_coll not <= p_max on fresh samples)\n")
@@ -197,6 +215,11 @@ def _run(args: argparse.Namespace) -> int:
     if result.solved and result.certified_unsafe:  # only possible with --guarantee none
         sys.stderr.write(f"muexact plan: the returned path is certified UNSAFE: p_coll >= "
                          f"{result.p_coll.lower:.4g} > p_max = {result.p_max} at confidence "
+                         f"{result.p_coll.confidence:g} (--guarantee none)\n")
+    elif result.solved and result.certification == "undecided":  # only with --guarantee none
+        sys.stderr.write(f"muexact plan: the returned path is NOT certified safe: certified "
+                         f"p_coll in [{result.p_coll.lower:.4g}, {result.p_coll.upper:.4g}], "
+                         f"whose upper bound is above p_max = {result.p_max} at confidence "
                          f"{result.p_coll.confidence:g} (--guarantee none)\n")
     if result.interrupted or interrupt.requested():
         wrote = [f for f in (args.output, args.plot) if f is not None]

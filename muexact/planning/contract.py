@@ -28,8 +28,10 @@ __all__ = ["Node", "SearchResult", "PlannerChecker", "Planner", "STOP_REASONS"]
 #: why a search stopped (``SearchResult.stop_reason``): it reached a goal the checker accepted;
 #: its frontier ran out (open list exhausted, nothing left to expand); it used all its
 #: iterations; it ran out of time; a Ctrl-C stopped it; it hit a documented limit of its own
-#: (labels per cell, memory)
-STOP_REASONS = ("goal", "exhausted", "iteration-limit", "time-limit", "interrupted", "limit")
+#: (labels per cell, memory); ``plan()`` adds "goal-refused" when a planner stopped on a goal
+#: box pose (``in_goal``) whose path the certification gate then refused
+STOP_REASONS = ("goal", "exhausted", "iteration-limit", "time-limit", "interrupted", "limit",
+                "goal-refused")
 
 
 @dataclass(frozen=True, slots=True)

@@ -39,10 +39,10 @@ def greedy_best_first(checker: PlannerChecker, max_iterations: int = 5000,
     count = 0
     for it in range(1, max_iterations + 1):
         if not heap:
-            return SearchResult(False, None, it - 1)
+            return SearchResult(False, None, it - 1, stop_reason="exhausted")
         _, _, node = heapq.heappop(heap)
         if checker.in_goal(node.pose):
-            return SearchResult(True, node, it)
+            return SearchResult(True, node, it, stop_reason="goal")
         for k, (x, y, _t) in enumerate(checker.successors(node).tolist()):
             key = (math.floor(x / cell), math.floor(y / cell))
             if key in seen:
@@ -52,7 +52,7 @@ def greedy_best_first(checker: PlannerChecker, max_iterations: int = 5000,
                 seen.add(key)
                 count += 1
                 heapq.heappush(heap, (math.hypot(x - gx, y - gy), count, child))
-    return SearchResult(False, None, max_iterations)
+    return SearchResult(False, None, max_iterations, stop_reason="iteration-limit")
 
 
 def search(checker: PlannerChecker, rng: Any, max_iterations: int) -> SearchResult:

@@ -100,14 +100,16 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
     requested = interrupt.requested
     while open_heap and iterations < max_iterations:
         if requested():  # Ctrl-C inside a deferred region: stop between kernel calls
-            return SearchResult(False, None, iterations, interrupted=True)
+            return SearchResult(False, None, iterations, interrupted=True,
+                                stop_reason="interrupted")
         _, _, _, node, cell = pop(open_heap)
         if cell in closed:
             continue
         closed.add(cell)
         iterations += 1
         if goal_reached(node):
-            return SearchResult(True, node, iterations)  # type: ignore[arg-type]
+            return SearchResult(True, node, iterations,  # type: ignore[arg-type]
+                                stop_reason="goal")
         if in_goal(node.pose):  # a goal candidate the checker refused: a dead end; another
             closed.discard(cell)  # path into its cell may still be admitted
             best_g.pop(cell, None)
@@ -140,7 +142,8 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
                 counter += 1
                 push(open_heap, (g + h, h, counter, child, c))
             waiting = [kc for kc in rest if kc[1] not in won] if rest else rest
-    return SearchResult(False, None, iterations)
+    return SearchResult(False, None, iterations,
+                        stop_reason="iteration-limit" if open_heap else "exhausted")
 
 
 def _compiled(checker: PlannerChecker, loop: str, max_iterations: int, xy_cell: float,
@@ -200,7 +203,8 @@ def published_hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
     requested = interrupt.requested
     while heap and iterations < max_iterations:
         if requested():
-            return SearchResult(False, None, iterations, interrupted=True)
+            return SearchResult(False, None, iterations, interrupted=True,
+                                stop_reason="interrupted")
         entry = pop(heap)
         node = entry[5]
         cell = (entry[1], entry[2], entry[3])
@@ -209,7 +213,8 @@ def published_hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
         closed.add(cell)
         iterations += 1
         if checker.goal_reached(node):
-            return SearchResult(True, node, iterations)  # type: ignore[arg-type]
+            return SearchResult(True, node, iterations,  # type: ignore[arg-type]
+                                stop_reason="goal")
         if checker.in_goal(node.pose):  # a goal candidate the gate refused (certified mode)
             closed.discard(cell)
             best_f.pop(cell, None)
@@ -235,7 +240,8 @@ def published_hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
                     counter += 1
                     push(heap, (f, *c, counter, child))
             untested = [kc for kc in later if kc[1] not in taken]
-    return SearchResult(False, None, iterations)
+    return SearchResult(False, None, iterations,
+                        stop_reason="iteration-limit" if heap else "exhausted")
 
 
 def search(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int,

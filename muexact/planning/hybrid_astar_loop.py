@@ -414,7 +414,8 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
     while True:
         if requested():  # Ctrl-C inside a deferred region: seen between two kernel calls
             binding.adopt()
-            return SearchResult(False, None, int(iv[_ITERS]), interrupted=True)
+            return SearchResult(False, None, int(iv[_ITERS]), interrupted=True,
+                                stop_reason="interrupted")
         status = _search(iv, hk, hi, closed, best, grid, fv, wk, wc, *binding.arrays())
         if status == _YIELD:
             continue
@@ -429,11 +430,12 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
             continue
         binding.adopt()
         iterations = int(iv[_ITERS])
-        if status == _FAIL:
-            return SearchResult(False, None, iterations)
+        if status == _FAIL:  # the heap ran empty, or the iterations ran out (empty first)
+            return SearchResult(False, None, iterations, stop_reason="exhausted" if iv[_HEAP] == 0
+                                else "iteration-limit")
         node = binding.node(int(iv[_ARG0]))
         if checker.goal_reached(node):
-            return SearchResult(True, node, iterations)
+            return SearchResult(True, node, iterations, stop_reason="goal")
         # a goal candidate the gate refused: a dead end; another path into its cell may pass
         closed[iv[_ARG1]] = 0
         best[iv[_ARG1]] = math.inf

@@ -79,7 +79,10 @@ class PlanResult:
     ``guarantee`` is ``"certified"`` or ``"none"`` (see the module docstring); ``gate_tries``
     counts the goal candidates the gate certified and ``gate_s`` their time (inside ``time_s``).
     ``certified_safe``: ``p_coll.upper <= p_max``; ``certified_unsafe``: ``p_coll.lower > p_max``
-    (both False without a ``p_coll``).
+    (both False without a ``p_coll``); ``certification`` says which, or ``"undecided"`` when the
+    certified interval straddles ``p_max`` (a path neither certified safe nor unsafe).
+    ``stop_reason`` is why the search stopped, one of
+    :data:`~muexact.planning.contract.STOP_REASONS` (inferred when a planner does not say).
     """
 
     problem: str
@@ -109,6 +112,7 @@ class PlanResult:
     gate_tries: int = 0
     gate_s: float = 0.0
     margin: Fraction = Fraction(0)
+    stop_reason: str | None = None
     planner_options: dict[str, Any] = field(default_factory=dict)
     tree: Tree | None = field(default=None, repr=False, compare=False)
     scene: Any = field(default=None, repr=False, compare=False)
@@ -124,6 +128,16 @@ class PlanResult:
         """The reported certified lower bound of ``p_coll`` is above ``p_max`` (exactly)."""
         return self.p_coll is not None and Fraction(self.p_coll.lower) > self.p_max
 
+    @property
+    def certification(self) -> str | None:
+        """``"safe"``, ``"unsafe"``, ``"undecided"`` (the certified interval holds ``p_max``,
+        or its upper bound is above it while the lower one is not), or ``None`` without a
+        ``p_coll``."""
+        if self.p_coll is None:
+            return None
+        return ("safe" if self.certified_safe else "unsafe" if self.certified_unsafe
+                else "undecided")
+
     def to_json(self) -> dict[str, Any]:
         """A JSON-ready dict (the tree left out)."""
         return {
@@ -138,7 +152,8 @@ class PlanResult:
             "p_coll": None if self.p_coll is None else self.p_coll.to_json(),
             "interrupted": self.interrupted, "guarantee": self.guarantee,
             "confidence": self.confidence, "certified_safe": self.certified_safe,
-            "certified_unsafe": self.certified_unsafe, "gate_tries": self.gate_tries,
+            "certified_unsafe": self.certified_unsafe, "certification": self.certification,
+            "stop_reason": self.stop_reason, "gate_tries": self.gate_tries,
             "gate_s": self.gate_s, "margin": str(self.margin),
             "planner_options": dict(self.planner_options),
         }
@@ -196,7 +211,7 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     from muexact.planning import checker as checker_mod
     from muexact.planning import jitcache
     from muexact.planning.baselines import BASELINES, baseline_scene
-    from muexact.planning.contract import SearchResult
+    from muexact.planning.contract import STOP_REASONS, SearchResult
     from muexact.planning.gate import CertificationGate
     from muexact.planning.scene import Scene
     from muexact.planning.sceneio import BUILTIN, load_scene
@@ -264,7 +279,7 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
 
     t1 = time.perf_counter()
     if interrupt.requested():  # Ctrl-C during set-up (a first compilation, say)
-        found = SearchResult(False, None, 0, interrupted=True)
+        found = SearchResult(False, None, 0, interrupted=True, stop_reason="interrupted")
     else:
         # no cycle collection during the search (3-4 % of it): reference counts free its garbage
         collecting = gc.isenabled()
@@ -277,7 +292,12 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
                 gc.enable()
         if gate is not None and found.solved and found.goal is not None \
                 and not checker.goal_reached(found.goal):  # a planner that stopped on in_goal
-            found = SearchResult(False, None, found.iterations, found.interrupted)
+            found = SearchResult(False, None, found.iterations, found.interrupted,
+                                 stop_reason="goal-refused")
+    if found.stop_reason is not None and found.stop_reason not in STOP_REASONS:
+        raise ParameterError("stop_reason", f"planner {planner!r} returned "
+                                            f"{brief(found.stop_reason)}; expected one of "
+                                            f"{', '.join(STOP_REASONS)}")
     time_s = time.perf_counter() - t1
 
     poses: tuple[tuple[float, float, float], ...] = ()
@@ -315,4 +335,16 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         interrupted=bool(found.interrupted or interrupt.requested()), tree=tree, scene=scene,
         world_pool=None if test in BASELINES else worlds, guarantee=guarantee,
         confidence=float(conf), gate_tries=0 if gate is None else gate.tries,
-        gate_s=0.0 if gate is None else gate.seconds, margin=mg, planner_options=popts)
+        gate_s=0.0 if gate is None else gate.seconds, margin=mg,
+        stop_reason=found.stop_reason or inferred_stop_reason(found, int(max_iterations)),
+        planner_options=popts)
+
+
+def inferred_stop_reason(found: Any, max_iterations: int) -> str:
+    """Why a search stopped when its planner did not say: ``interrupted``, ``goal``,
+    ``iteration-limit`` (all iterations used), else ``exhausted`` (it gave up before the cap)."""
+    if found.interrupted:
+        return "interrupted"
+    if found.solved:
+        return "goal"
+    return "iteration-limit" if found.iterations >= max_iterations else "exhausted"

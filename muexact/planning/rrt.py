@@ -139,7 +139,7 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
         raise ParameterError("loop", f"expected one of {', '.join(LOOPS)}, got {loop!r}")
     root = checker.root
     if checker.goal_reached(root):
-        return SearchResult(True, root, 0)
+        return SearchResult(True, root, 0, stop_reason="goal")
     # the compiled loop keeps a node's asked primitives in an int64 bit mask
     binding = (checker.kernel_binding() if loop == "compiled" and untried
                and isinstance(checker, ChanceConstraintChecker)
@@ -164,10 +164,11 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
     targets = _targets(checker, rng, max_iterations, goal_bias)
     for it, (qx, qy, qt) in enumerate(targets, start=1):
         if requested():  # Ctrl-C inside a deferred region: stop between kernel calls
-            return SearchResult(False, None, it - 1, interrupted=True)
+            return SearchResult(False, None, it - 1, interrupted=True,
+                                stop_reason="interrupted")
         j = nearest_kernel(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch)
         if j < 0:  # every node's every primitive was asked: the tree cannot grow
-            return SearchResult(False, None, it)
+            return SearchResult(False, None, it, stop_reason="exhausted")
         near = nodes[j]
         ends = checker.successors(near)
         if untried:
@@ -198,8 +199,8 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
         alive[n] = True
         n += 1
         if reached:
-            return SearchResult(True, child, it)
-    return SearchResult(False, None, max_iterations)
+            return SearchResult(True, child, it, stop_reason="goal")
+    return SearchResult(False, None, max_iterations, stop_reason="iteration-limit")
 
 
 class _Children:
@@ -230,7 +231,7 @@ def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: 
     """
     root = checker.root
     if checker.goal_reached(root):
-        return SearchResult(True, root, 0)
+        return SearchResult(True, root, 0, stop_reason="goal")
     everything = list(range(checker.n_primitives))
     cap = 1024
     xs = np.empty(cap)
@@ -248,10 +249,11 @@ def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: 
     requested = interrupt.requested
     for it, (qx, qy, qt) in enumerate(_targets(checker, rng, max_iterations, goal_bias), start=1):
         if requested():
-            return SearchResult(False, None, it - 1, interrupted=True)
+            return SearchResult(False, None, it - 1, interrupted=True,
+                                stop_reason="interrupted")
         j = closest_kernel(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch)
         if j < 0:  # no entry can grow: the tree is finished
-            return SearchResult(False, None, it)
+            return SearchResult(False, None, it, stop_reason="exhausted")
         near = entries[j]
         slot = j if retest else near.index
         ch = kids.get(slot)
@@ -284,8 +286,8 @@ def _rrt_all(checker: PlannerChecker, rng: np.random.Generator, max_iterations: 
         alive[n] = True
         n += 1
         if reached:
-            return SearchResult(True, child, it)
-    return SearchResult(False, None, max_iterations)
+            return SearchResult(True, child, it, stop_reason="goal")
+    return SearchResult(False, None, max_iterations, stop_reason="iteration-limit")
 
 
 def _targets(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int,

@@ -326,14 +326,15 @@ def compiled_rrt(checker: Any, binding: Any, rng: np.random.Generator, max_itera
         if iv[_POS] >= iv[_BLEN]:  # the next block of targets, as _targets draws it
             if left <= 0:
                 binding.adopt()
-                return SearchResult(False, None, max_iterations)
+                return SearchResult(False, None, max_iterations, stop_reason="iteration-limit")
             rt = np.ascontiguousarray(rng.random((block, 4))[:left])
             left -= block
             iv[_POS] = 0
             iv[_BLEN] = rt.shape[0]
         if requested() and iv[_PJ] < 0:  # Ctrl-C inside a deferred region
             binding.adopt()
-            return SearchResult(False, None, int(iv[_IT]), interrupted=True)
+            return SearchResult(False, None, int(iv[_IT]), interrupted=True,
+                                stop_reason="interrupted")
         status = _rrt_search(iv, fv, rt, xs, ys, cs, sn, alive, scratch, tried, entry, have,
                              sc_ends, sc_inside, sc_cat, *binding.arrays())
         if status in (_YIELD, _DONE_TARGETS):
@@ -355,10 +356,10 @@ def compiled_rrt(checker: Any, binding: Any, rng: np.random.Generator, max_itera
         binding.adopt()
         iterations = int(iv[_IT])
         if status == _EXHAUSTED:
-            return SearchResult(False, None, iterations)
+            return SearchResult(False, None, iterations, stop_reason="exhausted")
         child = binding.node(int(iv[_ARG0]))
         if checker.goal_reached(child):
-            return SearchResult(True, child, iterations)
+            return SearchResult(True, child, iterations, stop_reason="goal")
         # a goal candidate the gate refused: a dead end, kept out of the tree; go on
 
 
