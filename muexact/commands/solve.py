@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import IO, Any
 
 from muexact.names import METHODS, OBJECTIVES, SAT_SOLVERS
 
@@ -25,6 +29,44 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the solution document as JSON")
     p.add_argument("-o", "--output", metavar="SOLUTION.json",
                    help="write the solution document (certificate included) to this file")
+
+
+#: seconds between two "still solving" lines on a terminal
+PROGRESS_EVERY = 10.0
+
+
+@contextmanager
+def progress_ticker(stream: IO[str], what: str, every: float = PROGRESS_EVERY,
+                    written: threading.Event | None = None) -> Iterator[None]:
+    """While the block runs, write ``muexact solve: still solving WHAT (N s)`` to ``stream``
+    every ``every`` seconds, only when ``stream`` is a terminal (a log or a pipe gets nothing);
+    ``written`` is set after each line (for tests)."""
+    isatty = getattr(stream, "isatty", None)
+    if not (callable(isatty) and isatty()):
+        yield
+        return
+    stop = threading.Event()
+    t0 = time.monotonic()
+
+    def tick() -> None:
+        while not stop.wait(every):
+            try:
+                stream.write(f"muexact solve: still solving {what} "
+                             f"({time.monotonic() - t0:.0f} s; Ctrl-C stops with the best "
+                             "answer so far)\n")
+                stream.flush()
+            except (OSError, ValueError):  # the terminal went away: stop quietly
+                return
+            if written is not None:
+                written.set()
+
+    thread = threading.Thread(target=tick, name="muexact-solve-progress", daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
 
 
 def solution_document(sol: Any) -> dict[str, Any]:
@@ -54,8 +96,9 @@ def run(args: argparse.Namespace) -> int:
     # written whole (jsonio.write_text renames a complete file into place) and we exit 130.
     with interrupt.deferred():
         problem = load_grid(args.instance)
-        sol = solve(problem, objective=args.objective, method=args.method,
-                    time_limit=args.time_limit, sat_solver=args.sat_solver)
+        with progress_ticker(sys.stderr, f"{args.objective} (method {args.method})"):
+            sol = solve(problem, objective=args.objective, method=args.method,
+                        time_limit=args.time_limit, sat_solver=args.sat_solver)
         text = jsonio.dumps(solution_document(sol))
         if args.output:
             jsonio.write_text(args.output, text, protect=[args.instance])

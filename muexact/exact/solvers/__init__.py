@@ -6,7 +6,8 @@ Methods: ``sat`` (lazy reachability cuts and exact risk clauses over scenario va
 certificates), ``bnb`` (depth-first over scenario decisions for ``feasible`` / ``min-risk``, with
 the same certificates; label-setting with dominance for ``min-cost``), ``brute`` (every hit set;
 the reference), ``auto`` (``sat``, except ``min-cost``: labels find the optimum, then ``sat``
-certifies it). See ``docs/solvers.md``.
+certifies it; labels give up for ``sat`` alone when they multiply, as on reduced formulas). See
+``docs/solvers.md``.
 """
 
 from __future__ import annotations
@@ -145,9 +146,17 @@ def _dispatch(problem: GridProblem, objective: str, method: str, budget: Budget,
     from muexact.exact.solvers.sat import solve_sat
 
     if method == "auto" and objective == "min-cost":
-        from muexact.exact.solvers.labels import solve_labels
+        from muexact.exact.solvers.labels import MAX_SETTLED, TooManyLabels, solve_labels
 
-        first = solve_labels(problem, objective, budget, inc, cells=cg)
+        try:
+            first = solve_labels(problem, objective, budget, inc, cells=cg,
+                                 max_settled=MAX_SETTLED)
+        except TooManyLabels as exc:  # exponentially many labels (a reduced formula): sat alone
+            ans = solve_sat(problem, objective, budget, inc, solver=sat_solver, proof=certify,
+                            cells=cg)
+            note = {"auto": f"labels gave up ({exc}); sat alone"}
+            return Answer(ans.status, ans.path, ans.p_coll, ans.cost, ans.optimal,
+                          ans.certificate, {**ans.stats, **note}), "sat"
         if first.status == "feasible":
             inc.lower = first.cost
         if not certify:

@@ -5,7 +5,8 @@ earlier one at the same placement hit a subset of its scenarios at no higher cos
 ``min-risk``, no higher risk). ``min-cost`` and ``feasible`` run A* in cost order with the static
 distance to the goal as heuristic; ``min-risk`` runs in order of exact ``p_coll``. Labels over the
 risk budget are pruned. Exact, not certified: on a reduced instance it keeps about ``2^|U|``
-incomparable labels.
+incomparable labels, so ``auto`` gives labels up (:class:`TooManyLabels`) once one placement
+holds more than ``max_settled`` of them and lets ``sat`` answer alone.
 """
 
 from __future__ import annotations
@@ -18,10 +19,28 @@ from muexact.exact.solvers.common import INF, Budget, Incumbent
 from muexact.exact.solvers.graph import CellGraph
 from muexact.exact.solvers.result import Answer
 
+#: incomparable settled labels at one placement beyond which ``auto`` gives labels up: the
+#: 40 generated suite instances needed at most 32, the random 64 x 64 grids 13; a reduced
+#: formula's labels double at each variable (the dominance scan is quadratic in them)
+MAX_SETTLED = 64
+
+
+class TooManyLabels(Exception):
+    """Raised by :func:`solve_labels` when one placement holds more than ``max_settled``
+    incomparable labels (the search would keep about ``2^|U|`` of them)."""
+
+    def __init__(self, labels: int, settled: int) -> None:
+        self.labels = labels
+        self.settled = settled
+        super().__init__(f"{settled} incomparable labels at one placement ({labels} in all)")
+
 
 def solve_labels(problem: GridProblem, objective: str, budget: Budget, inc: Incumbent,
-                 cells: CellGraph | None = None) -> Answer:
+                 cells: CellGraph | None = None, max_settled: int | None = None) -> Answer:
     """Label-setting search; ``optimal`` is a claim (``muexact check`` notes it as uncertified).
+
+    ``max_settled``: raise :class:`TooManyLabels` when one placement holds more settled labels
+    (None: no limit).
 
     >>> from muexact.exact.examples import demo_grid
     >>> a = solve_labels(demo_grid(), "min-cost", Budget(), Incumbent())
@@ -63,6 +82,8 @@ def solve_labels(problem: GridProblem, objective: str, budget: Budget, inc: Incu
         if any(not (o & ~m) for o in settled):
             continue  # dominated: an earlier label here hit a subset at no higher cost/risk
         settled.append(m)
+        if max_settled is not None and len(settled) > max_settled:
+            raise TooManyLabels(len(lab_node), len(settled))
         if v in goals:
             found, found_g = lab, g
             break
