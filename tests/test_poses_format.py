@@ -158,12 +158,14 @@ def test_certify_refuses_extreme_poses_in_one_line(tmp_path: Path,
     cases = [
         ({"poses": [[1, 1, 0], [1e300, 1, 0]]}, "/poses/1/0", "beyond the supported magnitude"),
         ({"poses": [[1, 1, 0], [10**400, 1, 0]]}, "/poses/1/0", "beyond the supported"),
+        ({"poses": [[-9e5, 1, 0], [9e5, 1, 0]]}, "/poses/1", "the robot cannot drive"),
         ({"poses": [[-9e5, 1, 0], [9e5, 1, 0]]}, "/poses/1", "use the endpoints mode"),
         ({"poses": [], "solved": False}, "/poses", "found no path"),
     ]
     for doc, where, words in cases:
         f.write_text(json.dumps(doc))
-        assert main(["certify", "BL", str(f)]) == 2
+        extra = ["--any-steps"] if words == "use the endpoints mode" else []
+        assert main(["certify", "BL", str(f), *extra]) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and f"far.json: {where}:" in err and words in err, err
 

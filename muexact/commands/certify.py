@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import Any
 
 HELP = "certify a path's collision probability: [lower, upper] at a confidence, and Monte Carlo"
 
@@ -22,6 +23,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mc-samples", type=int, default=10000,
                    help="fresh worlds for the Monte Carlo estimate (default 10000)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--any-steps", action="store_true",
+                   help="certify the poses as given, also steps the robot cannot drive (by "
+                        "default each step must be one motion primitive of the scene's robot)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -45,6 +49,41 @@ def choose_mode(given: str | None, recorded: str | None) -> str:
                                    f"in the {recorded} mode (its \"mode\"); leave --mode out to "
                                    "certify in that mode")
     return given or recorded or "swept"
+
+
+def check_path(scene: Any, poses: Any, where: str, any_steps: bool = False) -> list[str]:
+    """Refuse (InputError naming ``where: /poses/k``) a step no primitive of the robot drives
+    within :data:`~muexact.planning.primitives.STEP_TOLERANCE`, unless ``any_steps``; the notes
+    (one line each) on a path that does not start at the scene's start or end in its goal box."""
+    import math
+
+    import numpy as np
+
+    from muexact.errors import InputError
+    from muexact.planning.primitives import STEP_TOLERANCE, primitive_steps, step_errors
+
+    p = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
+    if not any_steps and len(p) > 1:
+        bad = np.flatnonzero(primitive_steps(scene, p) < 0)
+        if bad.size:
+            k = int(bad[0]) + 1
+            off = float(step_errors(scene, p[k - 1:k + 1]).min())
+            jump = math.hypot(*(p[k, :2] - p[k - 1, :2]))
+            raise InputError(f"{where}: /poses/{k}", f"the robot cannot drive this step of "
+                             f"{jump:.3g} m: no motion primitive from the previous pose ends "
+                             f"within {STEP_TOLERANCE:g} of it (the nearest is {off:.3g} off); "
+                             "--any-steps certifies the poses as given")
+    notes = []
+    s0 = np.asarray(scene.start, dtype=np.float64)
+    d = np.abs(p[0] - s0)
+    d[2] = abs((d[2] + math.pi) % (2 * math.pi) - math.pi)
+    if float(d.max()) > STEP_TOLERANCE:
+        notes.append(f"the path does not start at the scene's start {tuple(s0.tolist())} "
+                     f"(its first pose is {tuple(p[0].tolist())})")
+    if not scene.in_goal(float(p[-1, 0]), float(p[-1, 1])):
+        notes.append(f"the path does not end in the goal box {scene.goal_box} (its last pose "
+                     f"is {tuple(p[-1].tolist())})")
+    return notes
 
 
 def run(args: argparse.Namespace) -> int:
@@ -72,6 +111,7 @@ def _run(args: argparse.Namespace) -> int:
                else "expected a non-empty array of [x, y, theta]")
         raise InputError(f"{args.poses}: /poses", why)
     mode = choose_mode(args.mode, doc.mode)
+    notes = check_path(scene, doc.poses, args.poses, args.any_steps)  # written if all is well
     named = doc.scene
     # a note only when the file names another built-in problem (a scene file's path never
     # matches a scene's name, so comparing it would be a false alarm)
@@ -89,6 +129,8 @@ def _run(args: argparse.Namespace) -> int:
         if exc.where.startswith("poses"):
             raise InputError(f"{args.poses}: /{exc.where}", exc.problem) from None
         raise
+    for note in notes:
+        sys.stderr.write(f"muexact certify: note: {note}\n")
     if args.json:
         sys.stdout.write(jsonio.dumps_pretty(result.to_json()))
     else:

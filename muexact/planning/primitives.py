@@ -79,6 +79,37 @@ def apply_primitives_many(poses: Any, scene: Scene) -> np.ndarray:
                     scene.duration)
 
 
+#: how far (metres in x and y, radians in heading, the heading compared modulo a full turn) a
+#: pose of a path may be from the end of a primitive driven from the previous pose
+STEP_TOLERANCE = 1e-6
+
+
+def primitive_steps(scene: Scene, poses: Any, tol: float = STEP_TOLERANCE) -> np.ndarray:
+    """For each step ``poses[k-1] -> poses[k]`` the primitive that drives it, or -1 when none
+    ends within ``tol`` of ``poses[k]`` (the robot cannot drive that step); an array (n - 1,).
+
+    >>> from muexact.planning.sceneio import builtin_scene
+    >>> s = builtin_scene("BL"); p0 = (0.0, 0.0, 0.0)
+    >>> primitive_steps(s, [p0, apply_primitives(p0, s)[4], (5.5, 0.0, 0.0)]).tolist()
+    [4, -1]
+    """
+    p = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
+    if len(p) < 2:
+        return np.zeros(0, dtype=np.int64)
+    err = step_errors(scene, p)
+    return np.where(err.min(axis=1) <= tol, err.argmin(axis=1), -1).astype(np.int64)
+
+
+def step_errors(scene: Scene, poses: Any) -> np.ndarray:
+    """``(n - 1, k)``: how far ``poses[i + 1]`` is from the end of primitive ``j`` driven from
+    ``poses[i]``, the largest of the x, y and (modulo a full turn) heading differences."""
+    p = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
+    ends = apply_primitives_many(p[:-1], scene)
+    d = np.abs(ends - p[1:, None, :])
+    d[..., 2] = np.abs(np.remainder(d[..., 2] + math.pi, 2 * math.pi) - math.pi)
+    return np.asarray(d.max(axis=2))
+
+
 def _reach(scene: Scene) -> float:
     """The largest distance from the footprint's centroid to one of its vertices."""
     cx, cy = scene.footprint_centroid
