@@ -46,7 +46,8 @@ FILES: dict[str, str] = {
     "empty.json": "",
     "list.json": "[1, 2]",
     "mal.json": "{not json",
-    "poses.json": json.dumps({"format": "muexact-poses/1", "poses": [[1, 1, 0], [1.2, 1, 0]]}),
+    # one straight primitive of MG-HU (0.48 m): a path the robot can drive (issue 21, item 15)
+    "poses.json": json.dumps({"format": "muexact-poses/1", "poses": [[1, 1, 0], [1.48, 1, 0]]}),
     "longint.json": '{"format": "muexact-grid/1", "width": ' + "9" * 5000 + "}",
     "infinity.json": '{"format": "muexact-grid/1", "p_max": Infinity}',
     "hugeexp.json": _grid(p_max=None).replace('"p_max": null', '"p_max": 1e999999999'),
