@@ -77,6 +77,10 @@ def test_a_failed_command_shows_the_end_of_its_stderr() -> None:
     assert "exit code 4" in reason
     assert "line 39" in reason and "line 35" in reason and "line 34" not in reason
     assert "\n" not in reason and "\n" not in rep.reasons[0]
+    slow = "echo started >&2; echo still working >&2; sleep 5"
+    rep = check_planner(CommandPlanner(slow, timeout=0.5), INSTANCES[:1], runs=1)
+    assert "timed out" in rep.rows[0].reasons[0]
+    assert rep.rows[0].reasons[0].endswith("stderr: started | still working")
 
 
 def test_module_planners_import_from_the_current_folder(tmp_path: Path,

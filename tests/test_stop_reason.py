@@ -42,6 +42,16 @@ def test_greedy_says_why_it_stopped() -> None:
     assert not empty.solved and empty.iterations < 5000 and empty.stop_reason == "exhausted"
 
 
+@pytest.mark.parametrize("expand", ["all", "published"])
+def test_the_rrt_expansions_say_why_they_stopped(expand: str) -> None:
+    from muexact.planning.rrt import rrt
+
+    capped = rrt(_checker("MG-SU", 0.1), np.random.default_rng(1), 30, expand=expand)
+    assert not capped.solved and capped.stop_reason == "iteration-limit"
+    done = rrt(_checker("MG-SU", 0.1), np.random.default_rng(1), 5000, expand=expand)
+    assert done.solved and done.stop_reason == "goal"
+
+
 def _user(name: str, fn: Any) -> str:
     register_planner(name, fn, replace=True)
     return name

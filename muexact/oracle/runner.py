@@ -138,18 +138,19 @@ class CommandPlanner:
             try:
                 _, err = proc.communicate(timeout=self.timeout)
             except subprocess.TimeoutExpired:
-                _kill(proc)
-                return RunOutcome("failed", None, f"timed out after {self.timeout:g} s",
+                tail = stderr_tail(_kill(proc))
+                why = f"; stderr: {tail}" if tail else ""
+                return RunOutcome("failed", None, f"timed out after {self.timeout:g} s{why}",
                                   time.perf_counter() - t0)
             seconds = time.perf_counter() - t0
+            tail = stderr_tail(err)
+            why = f"; stderr: {tail}" if tail else ""
             if proc.returncode != 0:
-                tail = stderr_tail(err)
-                why = f"; stderr: {tail}" if tail else ""
                 return RunOutcome("failed", None, f"exit code {proc.returncode}{why}", seconds)
             try:
                 solution = load_solution(sol)
             except (MuexactError, OSError) as exc:
-                return RunOutcome("failed", None, f"unreadable solution: {exc}", seconds)
+                return RunOutcome("failed", None, f"unreadable solution: {exc}{why}", seconds)
             outcome, path, reason = _of_value(solution)
             return RunOutcome(outcome, path, reason, seconds)
 
@@ -166,13 +167,13 @@ def stderr_tail(err: bytes) -> str:
     return " | ".join(x[:STDERR_WIDTH] for x in lines[-STDERR_LINES:])
 
 
-def _kill(proc: subprocess.Popen[bytes]) -> None:
-    """Stop a timed-out run and everything it started (its own session)."""
+def _kill(proc: subprocess.Popen[bytes]) -> bytes:
+    """Stop a timed-out run and everything it started (its own session); its stderr so far."""
     try:
         os.killpg(proc.pid, signal.SIGKILL)
     except (ProcessLookupError, PermissionError):
         pass
-    proc.communicate()
+    return proc.communicate()[1] or b""
 
 
 def invoke(plan: Any, problem: GridProblem, p_max: Fraction, seed: int) -> RunOutcome:
