@@ -197,6 +197,36 @@ def integer(value: Any, where: str) -> int:
     return value
 
 
+def string(value: Any, where: str) -> str:
+    """A JSON string, else an InputError naming ``where`` (with the value's JSON type)."""
+    if not isinstance(value, str):
+        raise InputError(where, f"expected a string, got {show(value)}")
+    return value
+
+
+def boolean(value: Any, where: str) -> bool:
+    """A JSON ``true`` or ``false``, else an InputError naming ``where``."""
+    if not isinstance(value, bool):
+        raise InputError(where, f"expected true or false, got {show(value)}")
+    return value
+
+
+def choice(value: Any, where: str, options: Iterable[str]) -> str:
+    """One of the strings ``options``, else an InputError naming ``where``.
+
+    The type is checked before the value is looked up, so a list or an object (unhashable) is
+    refused in one line like any other wrong value.
+
+    >>> choice(["reach"], "/kind", ("reach", "risk"))
+    Traceback (most recent call last):
+    muexact.errors.InputError: /kind: expected one of reach, risk, got ["reach"]
+    """
+    allowed = tuple(options)
+    if not isinstance(value, str) or value not in allowed:
+        raise InputError(where, f"expected one of {', '.join(allowed)}, got {show(value)}")
+    return value
+
+
 def show(value: Any) -> str:
     """A JSON value for an error line, cut to about 40 characters (numbers by :func:`brief`)."""
     if isinstance(value, JsonDecimal):

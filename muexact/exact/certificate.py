@@ -150,7 +150,7 @@ def _parse(problem: GridProblem, cert: Any) -> _Parsed:
     nv = len(variables)
     for k, c in enumerate(raw_clauses):
         where = f"/certificate/clauses/{k}"
-        if not isinstance(c, dict) or c.get("kind") not in _SIGN:
+        if not isinstance(c, dict) or not isinstance(c.get("kind"), str) or c["kind"] not in _SIGN:
             raise _Bad(f"{where}: expected {{\"kind\": reach|risk|cost, \"lits\": [...]}}")
         lits = c.get("lits")
         if not isinstance(lits, list) or not all(

@@ -76,12 +76,8 @@ def parse_solution(data: Any) -> Solution:
         raise InputError("/", "a solution is a JSON object")
     if "status" not in data:
         raise InputError("/status", "missing required field")
-    status = data["status"]
-    if not isinstance(status, str):
-        raise InputError("/status", "must be a string")
-    objective = data.get("objective", "feasible")
-    if not isinstance(objective, str):
-        raise InputError("/objective", "must be a string")
+    status = jsonio.string(data["status"], "/status")
+    objective = jsonio.string(data.get("objective", "feasible"), "/objective")
     path_val = data.get("path")
     path = None
     if path_val is not None:
@@ -98,9 +94,7 @@ def parse_solution(data: Any) -> Solution:
     p_coll = None if pc is None else jsonio.fraction(pc, "/p_coll")
     cost_val = data.get("cost")
     cost = None if cost_val is None else jsonio.integer(cost_val, "/cost")
-    optimal = data.get("optimal", False)
-    if not isinstance(optimal, bool):
-        raise InputError("/optimal", "must be true or false")
+    optimal = jsonio.boolean(data.get("optimal", False), "/optimal")
     cert = data.get("certificate")
     if cert is not None and not isinstance(cert, dict):
         raise InputError("/certificate", "must be a JSON object")

@@ -271,8 +271,7 @@ def load_suite(folder: str | os.PathLike[str]) -> list[SuiteInstance]:
         file = e["file"]
         if not isinstance(file, str) or Path(file).is_absolute() or ".." in Path(file).parts:
             raise InputError(f"{at}/file", "must be a path inside the suite folder")
-        if not isinstance(e["feasible"], bool):
-            raise InputError(f"{at}/feasible", "must be true or false")
+        jsonio.boolean(e["feasible"], f"{at}/feasible")
         mc = None if e["min_cost"] is None else jsonio.integer(e["min_cost"], f"{at}/min_cost")
         mr = None if e["min_risk"] is None else jsonio.probability(e["min_risk"], f"{at}/min_risk")
         prob = load_grid(root / file)
