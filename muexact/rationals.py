@@ -10,6 +10,7 @@ converts long integers in pieces instead of lifting that process-wide limit.
 
 from __future__ import annotations
 
+import argparse
 import re
 from fractions import Fraction
 
@@ -20,6 +21,9 @@ __all__ = [
     "int_from_digits",
     "int_to_str",
     "fraction_to_str",
+    "parse_integer",
+    "int_arg",
+    "float_arg",
 ]
 
 #: Most digits (all digit runs of one number together) read from text.
@@ -31,8 +35,8 @@ MAX_EXPONENT = 10_000
 #: Conversions below this many digits use Python's own (within its 4 300-digit limit).
 _SAFE_DIGITS = 4_000
 
-_DECIMAL = re.compile(r"\s*([+-]?)(\d*)(?:\.(\d*))?(?:[eE]([+-]?\d+))?\s*\Z")
-_RATIO = re.compile(r"\s*([+-]?)(\d+)\s*/\s*([+-]?)(\d+)\s*\Z")
+_DECIMAL = re.compile(r"\s*([+-]?)([0-9]*)(?:\.([0-9]*))?(?:[eE]([+-]?[0-9]+))?\s*\Z")
+_RATIO = re.compile(r"\s*([+-]?)([0-9]+)\s*/\s*([+-]?)([0-9]+)\s*\Z")
 
 
 def int_from_digits(digits: str) -> int:
@@ -79,7 +83,8 @@ def fraction_to_str(x: Fraction | int) -> str:
 
 def parse_rational(text: str, *, max_digits: int = MAX_DIGITS,
                    max_exponent: int = MAX_EXPONENT) -> Fraction:
-    """The exact value of a decimal (``0.15``, ``-1e-3``, ``.5``) or ratio (``3/10``) text.
+    """The exact value of a decimal (``0.15``, ``-1e-3``, ``.5``) or ratio (``3/10``) text, in
+    ASCII digits (``int`` would also read other scripts' digits).
 
     Raises ValueError naming what is wrong: not a number, too many digits, an exponent beyond
     ``max_exponent``; ZeroDivisionError for a zero denominator. Never slower than linear-ish in
@@ -124,3 +129,69 @@ def parse_rational(text: str, *, max_digits: int = MAX_DIGITS,
 def _check_digits(count: int, max_digits: int) -> None:
     if count > max_digits:
         raise ValueError(f"{count} digits, above the limit of {max_digits}")
+
+
+# --- command-line flags -------------------------------------------------------------------------
+
+#: Most digits of an integer flag (a seed, a count, a size: 40 digits is far beyond any use).
+MAX_FLAG_DIGITS = 40
+
+#: Largest magnitude of a real-valued flag (seconds, a level): beyond it a float is no longer exact
+#: enough to mean anything, and 1e400 would be infinity.
+MAX_FLAG_MAGNITUDE = 10**12
+
+_INTEGER = re.compile(r"\s*([+-]?)([0-9]+)\s*\Z")
+
+
+def _shown(text: str) -> str:
+    """A flag's text for a message: quoted, escaped, cut to 40 characters."""
+    return repr(text) if len(text) <= 40 else f"{text[:20]!r}... ({len(text)} characters)"
+
+
+def parse_integer(text: str, *, max_digits: int = MAX_FLAG_DIGITS) -> int:
+    """An integer spelt in ASCII decimal digits (``12``, ``-3``); ValueError otherwise.
+
+    Stricter than ``int``, which also reads ``1_000`` and other scripts' digits (``٣``).
+
+    >>> parse_integer(" 12 "), parse_integer("-3")
+    (12, -3)
+    >>> parse_integer("1_000")
+    Traceback (most recent call last):
+    ValueError: expected ASCII decimal digits such as 12
+    """
+    m = _INTEGER.match(text) if isinstance(text, str) else None
+    if not m:
+        raise ValueError("expected ASCII decimal digits such as 12")
+    _check_digits(len(m.group(2)), max_digits)
+    value = int(m.group(2))
+    return -value if m.group(1) == "-" else value
+
+
+def int_arg(text: str) -> int:
+    """The argparse type of every integer flag: :func:`parse_integer`, one-line usage error."""
+    try:
+        return parse_integer(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"invalid int value: {_shown(text)} ({exc})") from None
+
+
+def _exact_arg(text: str) -> Fraction:
+    try:
+        value = parse_rational(text)
+    except (ValueError, ZeroDivisionError) as exc:
+        raise argparse.ArgumentTypeError(f"invalid number: {_shown(text)} ({exc})") from None
+    if abs(value) > MAX_FLAG_MAGNITUDE:
+        raise argparse.ArgumentTypeError(f"invalid number: {_shown(text)} (beyond +-1e12)")
+    return value
+
+
+def float_arg(text: str) -> float:
+    """The argparse type of every real-valued flag (seconds, levels): read exactly by
+    :func:`parse_rational` (so ``nan``, ``inf``, ``1e400`` and 10 000-digit exponents are
+    refused in one line), bounded by +-1e12, then handed on as the float it rounds to.
+
+    >>> float_arg("0.5"), float_arg("1/4")
+    (0.5, 0.25)
+    """
+    return float(_exact_arg(text))
+

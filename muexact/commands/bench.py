@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from muexact.rationals import int_arg
+
 HELP = "benchmarks: 'table1' reruns the paper's Table I (resumable, local processes or Dask)"
 
 TABLE1_HELP = ("rerun the paper's Table I protocol into DIR (runs.csv, table1.csv, table1.md, "
@@ -22,7 +24,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     t = sub.add_parser("table1", help=TABLE1_HELP, description=TABLE1_HELP)
     t.add_argument("--out", required=True, metavar="DIR",
                    help="folder for every output (created; nothing is written elsewhere)")
-    t.add_argument("--instances", type=int, default=200,
+    t.add_argument("--instances", type=int_arg, default=200,
                    help="planning instances per cell (default 200, as the paper)")
     t.add_argument("--problems", default="MG-HU,MG-SU,HG-HU,BL",
                    help="comma-separated problems (default all four; BL only at p_max 0.25)")
@@ -53,8 +55,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     t.add_argument("--primitive-duration", default=None, metavar="S",
                    help="seconds each motion primitive drives (default: the scene's 0.6 s; "
                         "0.5 with --preset paper, what the paper's code drives)")
-    t.add_argument("--seed", type=int, default=0, help="base seed of the sweep (default 0)")
-    t.add_argument("--workers", type=int, default=1,
+    t.add_argument("--seed", type=int_arg, default=0, help="base seed of the sweep (default 0)")
+    t.add_argument("--workers", type=int_arg, default=1,
                    help="worker processes (default 1: plans run in this process)")
     t.add_argument("--executor", choices=EXECUTORS, default="local",
                    help="local processes (default) or a dask.distributed cluster")

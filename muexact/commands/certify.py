@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from muexact.rationals import float_arg, int_arg
+
 HELP = "certify a path's collision probability: [lower, upper] at a confidence, and Monte Carlo"
 
 
@@ -15,13 +17,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mode", choices=("swept", "endpoints"), default=None,
                    help="check the sweep between poses or the given poses only (default: the "
                         "mode the poses file records, else swept)")
-    p.add_argument("--confidence", type=float, default=0.99,
+    p.add_argument("--confidence", type=float_arg, default=0.99,
                    help="joint confidence of [lower, upper] (default 0.99)")
-    p.add_argument("--samples", type=int, default=None,
+    p.add_argument("--samples", type=int_arg, default=None,
                    help="pose samples per obstacle for the interval (default 20000)")
-    p.add_argument("--mc-samples", type=int, default=10000,
+    p.add_argument("--mc-samples", type=int_arg, default=10000,
                    help="fresh worlds for the Monte Carlo estimate (default 10000)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=int_arg, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 

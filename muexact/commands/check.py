@@ -5,13 +5,15 @@ from __future__ import annotations
 import argparse
 import sys
 
+from muexact.rationals import float_arg
+
 HELP = "verify a solution's claims against a grid instance (exit 0 valid, 1 a claim fails)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("instance", help="a muexact-grid/1 file")
     p.add_argument("solution", help="a solution file (as muexact solve --json writes)")
-    p.add_argument("--budget", type=float, default=None, metavar="S",
+    p.add_argument("--budget", type=float_arg, default=None, metavar="S",
                    help="seconds to recompute an uncertified optimum (default 10; 0: never, "
                         "leave a note)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")

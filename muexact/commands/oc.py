@@ -6,6 +6,8 @@ import argparse
 import sys
 from typing import Any
 
+from muexact.rationals import int_arg
+
 HELP = "exact OC of the SPRT, the z-test or the designed test: P(safe), expected samples"
 
 
@@ -20,18 +22,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--half-width", help="indifference half-width d (default: the paper's)")
     p.add_argument("--alpha", help="type-I error rate (default 0.05)")
     p.add_argument("--beta", help="type-II error rate of the SPRT (default 0.2)")
-    p.add_argument("--max-samples", type=int, help="N_max (default 300 or 250)")
-    p.add_argument("--step", type=int, help="samples between checks (default 10)")
-    p.add_argument("--first-step", type=int,
+    p.add_argument("--max-samples", type=int_arg, help="N_max (default 300 or 250)")
+    p.add_argument("--step", type=int_arg, help="samples between checks (default 10)")
+    p.add_argument("--first-step", type=int_arg,
                    help="samples before the first check (SPRT, designed)")
-    p.add_argument("--initial-samples", type=int, help="size of the z-test's first batch")
+    p.add_argument("--initial-samples", type=int_arg, help="size of the z-test's first batch")
     p.add_argument("--conservative", choices=("I", "II"),
                    help="SPRT: undecided -> unsafe (I, default) or safe (II)")
     p.add_argument("--region", choices=("around", "below"),
                    help="designed: indifference region around p_max or just below it")
     p.add_argument("--power-fraction",
                    help="designed: required share of the fixed-sample power ceiling (0.9)")
-    p.add_argument("--pool", type=int, default=None, metavar="N",
+    p.add_argument("--pool", type=int_arg, default=None, metavar="N",
                    help="the test draws from a pool of N worlds (as a planner does): report the "
                         "effective OC, and design the designed test for that pool")
     p.add_argument("--json", action="store_true", help="print the result as JSON")

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from muexact.rationals import float_arg, int_arg
+
 HELP = ("check a planner against exact ground truth: legal paths, risk budget kept, misses "
         "(exit 0 pass, 1 fail, 2 bad input)")
 
@@ -19,20 +21,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                           "replaced; it writes a solution document to {solution}")
     on = p.add_mutually_exclusive_group(required=True)
     on.add_argument("--suite", metavar="DIR", help="a folder written by muexact suite")
-    on.add_argument("--generate", type=int, metavar="N",
+    on.add_argument("--generate", type=int_arg, metavar="N",
                     help="generate N instances (as muexact suite --count N --seed S would)")
-    p.add_argument("--seed", type=int, default=0, metavar="S",
+    p.add_argument("--seed", type=int_arg, default=0, metavar="S",
                    help="seed of the runs (and of --generate) (default 0)")
-    p.add_argument("--runs", type=int, default=4, metavar="K", help="runs per instance (default 4)")
+    p.add_argument("--runs", type=int_arg, default=4, metavar="K",
+                   help="runs per instance (default 4)")
     p.add_argument("--max-violation-rate", default="0", metavar="R",
                    help="the planner's declared tolerance of paths over p_max (default 0)")
     p.add_argument("--min-success-rate", default=None, metavar="S",
                    help="judge misses: fail when the success rate is credibly below S")
     p.add_argument("--confidence", default="0.99", metavar="C",
                    help="one-sided confidence of the Clopper-Pearson bounds (default 0.99)")
-    p.add_argument("--timeout", type=float, default=60.0, metavar="SECONDS",
+    p.add_argument("--timeout", type=float_arg, default=60.0, metavar="SECONDS",
                    help="time limit of one --command run (default 60)")
-    p.add_argument("--workers", type=int, default=1, metavar="W",
+    p.add_argument("--workers", type=int_arg, default=1, metavar="W",
                    help="planner runs in parallel processes (default 1)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("-o", "--output", metavar="REPORT.json", help="write the report to this file")

@@ -8,6 +8,8 @@ import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+from muexact.rationals import int_arg
+
 HELP = "plan with RRT or Hybrid A* under a chance constraint (exit 0 solved, 1 not solved)"
 
 
@@ -31,11 +33,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--beta", default=None, help="type-II error rate (default: the paper's)")
     p.add_argument("--half-width", default=None,
                    help="half width of the indifference region (default: the paper's)")
-    p.add_argument("--max-samples", type=int, default=None,
+    p.add_argument("--max-samples", type=int_arg, default=None,
                    help="most world samples per test (default: the paper's)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--pool", type=int, default=1000, help="world samples in the pool (1000)")
-    p.add_argument("--max-iterations", type=int, default=5000,
+    p.add_argument("--seed", type=int_arg, default=0, help="random seed (default 0)")
+    p.add_argument("--pool", type=int_arg, default=1000, help="world samples in the pool (1000)")
+    p.add_argument("--max-iterations", type=int_arg, default=5000,
                    help="iteration cap of the planner (default 5000)")
     p.add_argument("--mode", choices=MODES, default="swept",
                    help="check the swept footprint (default) or end poses only (as the paper)")

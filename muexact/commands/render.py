@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from muexact.rationals import int_arg
+
 HELP = "draw a grid instance like the paper's Fig. 4, with a solution's path overlaid"
 
 
@@ -13,7 +15,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--solution", metavar="SOLUTION.json", help="overlay this solution's path")
     p.add_argument("-o", "--output", required=True, help="the picture to write (.svg or .png)")
     p.add_argument("--title", help="the picture's title (default: the instance's name)")
-    p.add_argument("--panels", type=int, help="cut the grid into this many column panels")
+    p.add_argument("--panels", type=int_arg, help="cut the grid into this many column panels")
 
 
 def run(args: argparse.Namespace) -> int:

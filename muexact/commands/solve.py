@@ -7,6 +7,7 @@ import sys
 from typing import Any
 
 from muexact.names import METHODS, OBJECTIVES, SAT_SOLVERS
+from muexact.rationals import float_arg
 
 HELP = ("solve a grid instance exactly (exit 0 feasible/infeasible, 1 unknown, 2 bad input, "
         "130 interrupted)")
@@ -18,7 +19,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="feasible (MUFPP-S), min-cost (MUMCPP-S) or min-risk (default: feasible)")
     p.add_argument("--method", default="auto", choices=METHODS,
                    help="solver (default: auto)")
-    p.add_argument("--time-limit", type=float, default=None, metavar="S",
+    p.add_argument("--time-limit", type=float_arg, default=None, metavar="S",
                    help="stop after S seconds with status unknown and the best path so far")
     p.add_argument("--sat-solver", default="auto", choices=SAT_SOLVERS,
                    help="the python-sat solver of the sat method (default: auto = cadical195)")

@@ -6,6 +6,8 @@ import argparse
 import sys
 from fractions import Fraction
 
+from muexact.rationals import int_arg
+
 HELP = ("write a certified instance suite: grids, their exact answers (answers.json) and the "
         "solutions that prove them (exit 0 written, 2 bad input)")
 
@@ -13,14 +15,14 @@ HELP = ("write a certified instance suite: grids, their exact answers (answers.j
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, metavar="DIR",
                    help="the suite folder (created; an existing non-empty one needs --force)")
-    p.add_argument("--count", type=int, default=20, metavar="N", help="instances (default 20)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed (default 0)")
+    p.add_argument("--count", type=int_arg, default=20, metavar="N", help="instances (default 20)")
+    p.add_argument("--seed", type=int_arg, default=0, metavar="S", help="seed (default 0)")
     p.add_argument("--kinds", default="random,reduced", metavar="K,...",
                    help="comma-separated kinds, used in turn: random, reduced (default both)")
-    p.add_argument("--max-side", type=int, default=8, metavar="W",
+    p.add_argument("--max-side", type=int_arg, default=8, metavar="W",
                    help="largest width and height of a random grid (default 8; a reduced "
                         "instance is as wide as its formula needs)")
-    p.add_argument("--max-scenarios", type=int, default=12, metavar="K",
+    p.add_argument("--max-scenarios", type=int_arg, default=12, metavar="K",
                    help="most scenarios of an instance (default 12)")
     p.add_argument("--p-max", default=None, metavar="P",
                    help="one budget for every instance (default: per instance, see docs/oracle.md)")

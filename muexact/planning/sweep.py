@@ -183,7 +183,7 @@ class SweepSpec:
         out = []
         for pm in self.p_max:
             for problem in self.problems:
-                if problem == "BL" and Fraction(pm) not in bl:
+                if problem == "BL" and parse_rational(pm) not in bl:
                     continue
                 for planner in self.planners:
                     for test, guarantee in self.pairs():
@@ -220,7 +220,7 @@ class SweepSpec:
 
 def _p_max(text: str) -> Fraction:
     try:
-        value = parse_rational(str(text))
+        value = parse_rational(str(text), max_digits=FLAG_DIGITS, max_exponent=FLAG_DIGITS)
     except (ValueError, ZeroDivisionError) as exc:
         raise ParameterError("--p-max", f"{text!r}: {exc}") from None
     if not 0 < value < 1:
@@ -228,13 +228,20 @@ def _p_max(text: str) -> Fraction:
     return value
 
 
+#: digits and decimal exponent a sweep's numbers may have (they name cells and rows of runs.csv)
+FLAG_DIGITS = 100
+
+#: shortest primitive a sweep drives, in seconds (a shorter one would not move the robot)
+MIN_DURATION = Fraction(1, 1000)
+
+
 def _duration(text: str) -> Fraction:
     try:
-        value = parse_rational(str(text))
+        value = parse_rational(str(text), max_digits=FLAG_DIGITS, max_exponent=FLAG_DIGITS)
     except (ValueError, ZeroDivisionError) as exc:
         raise ParameterError("--primitive-duration", f"{text!r}: {exc}") from None
-    if not 0 < value <= 10:
-        raise ParameterError("--primitive-duration", f"{text!r} must lie in (0, 10] seconds")
+    if not MIN_DURATION <= value <= 10:
+        raise ParameterError("--primitive-duration", f"{text!r} must lie in [0.001, 10] seconds")
     return value
 
 
@@ -244,7 +251,7 @@ def scene_for(spec: PlanSpec) -> Any:
 
     scene = builtin_scene(spec.problem)
     if spec.primitive_duration:
-        scene = replace(scene, duration=float(Fraction(spec.primitive_duration)))
+        scene = replace(scene, duration=float(parse_rational(spec.primitive_duration)))
     return scene
 
 

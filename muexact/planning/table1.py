@@ -27,6 +27,7 @@ from typing import Any
 from muexact import jsonio
 from muexact.names import BUILTIN_PROBLEMS, GUARANTEES, SWEEP_PLANNERS, SWEEP_TESTS
 from muexact.planning.sweep import protocol
+from muexact.rationals import parse_rational
 
 __all__ = ["ANCHOR_COLUMNS", "TABLE_COLUMNS", "PLANNER_SPELLING", "TEST_SPELLING",
            "anchors", "aggregate", "table_csv", "table_markdown", "colour", "Z_1PCT",
@@ -57,7 +58,7 @@ def half_width(p_max: str) -> Fraction | None:
     """The paper's indifference half width at ``p_max`` (None where it set none)."""
     widths = protocol()["sprt"]["indifference_half_width"]
     for key, value in widths.items():
-        if Fraction(key) == Fraction(p_max):
+        if Fraction(key) == parse_rational(p_max):
             return Fraction(str(value))
     return None
 
