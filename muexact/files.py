@@ -33,7 +33,7 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from typing import BinaryIO
 
-from muexact.errors import FormatError, InputError
+from muexact.errors import FormatError, InputError, quote
 
 PathLike = str | os.PathLike[str]
 
@@ -174,8 +174,8 @@ def _target(name: str) -> _Target:
         if not os.path.isdir(parent):
             shown = os.path.dirname(name) if real == name else parent
             if os.path.exists(parent):
-                raise InputError(name, f"{shown} is not a directory")
-            raise InputError(name, f"directory {shown} does not exist")
+                raise InputError(name, f"{quote(shown)} is not a directory")
+            raise InputError(name, f"directory {quote(shown)} does not exist")
         return _Target(real, "atomic", None)
     mode = st.st_mode
     if stat.S_ISREG(mode):
