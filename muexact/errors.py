@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 #: characters that make a name ambiguous in a message although they are printable
 _QUOTED = frozenset("'\"\\")
 

@@ -295,6 +295,127 @@ def _flush_streams_on(fd: int) -> None:
             pass
 
 
+# --- folders ------------------------------------------------------------------------------------
+
+#: the file that marks a folder as a muexact command's output folder (see :func:`output_folder`)
+FOLDER_MARK = ".muexact-output"
+
+
+def input_folder(path: PathLike) -> str:
+    """``path`` if it names an existing folder, else a one-line InputError (a name too long for
+    the file system, a loop of links, no permission: never an OSError)."""
+    name = os.fspath(path)
+    try:
+        st = os.stat(name)
+    except (FileNotFoundError, NotADirectoryError):
+        raise InputError(name, "no such folder") from None
+    except OSError as exc:
+        raise InputError(name, _reason(exc)) from None
+    if not stat.S_ISDIR(st.st_mode):
+        raise InputError(name, "is not a folder")
+    return name
+
+
+def output_folder(path: PathLike, command: str, *, force: bool | None = False,
+                  own: str | None = None) -> str:
+    """Make ``path`` the output folder of ``command``, by the one rule of every output folder.
+
+    The folder is used when it is missing (created, with its parents), empty, or one ``command``
+    wrote before (it holds :data:`FOLDER_MARK` naming ``command``, or the file ``own``: a resumable
+    sweep's manifest); with ``force`` also when it holds other files (which are left alone; files
+    of the command's own names are replaced). Anything else is refused in one line before any work:
+    a user's non-empty folder, another command's folder, a file, a name the file system refuses
+    (too long, a loop of links). The mark is written when the folder is first used. ``force``
+    None: the command has no ``--force`` (the message does not offer it).
+    """
+    name = os.fspath(path)
+    try:
+        st: os.stat_result | None = os.stat(name)
+    except (FileNotFoundError, NotADirectoryError):
+        st = None
+    except OSError as exc:
+        raise InputError(name, _reason(exc)) from None
+    if st is not None and not stat.S_ISDIR(st.st_mode):
+        raise InputError(name, "exists and is not a directory")
+    mark = os.path.join(name, FOLDER_MARK)
+    if st is not None:
+        try:
+            entries = os.listdir(name)
+        except OSError as exc:
+            raise InputError(name, _reason(exc)) from None
+        owner = _mark_owner(mark) if FOLDER_MARK in entries else None
+        mine = owner == command or (own is not None and own in entries)
+        if entries and not mine and not force:
+            why = (f"is the output folder of muexact {owner}" if owner is not None
+                   else "is not empty and was not written by muexact " + command)
+            hint = ("use another folder" if force is None
+                    else "use --force to write its files into it, or another folder")
+            raise InputError(name, f"{why}; refusing to write into it ({hint})")
+    else:
+        try:
+            os.makedirs(name)
+        except FileExistsError:  # made meanwhile by someone else: judge it as it is now
+            return output_folder(name, command, force=force, own=own)  # pragma: no cover
+        except OSError as exc:
+            raise InputError(name, f"cannot create the directory ({_reason(exc)})") from None
+    if not os.path.exists(mark):
+        write_text(mark, f"muexact {command}\n")
+    return name
+
+
+#: the lock file of a folder held by :func:`held_folder`
+FOLDER_LOCK = ".muexact-lock"
+
+#: folders this process holds (real path -> depth), so that a nested hold does not wait for itself
+_HELD: dict[str, int] = {}
+
+
+@contextlib.contextmanager
+def held_folder(path: PathLike, command: str) -> Iterator[None]:
+    """Hold the existing folder ``path`` for ``command`` until the block ends, however it ends.
+
+    A second process asking for the folder meanwhile is refused at once with one InputError
+    instead of writing into it beside the first (the lock is ``filelock``'s on
+    :data:`FOLDER_LOCK`; the operating system releases it when a process dies, even by
+    ``kill -9``). Holding it again inside the block, in the same process, is allowed.
+    """
+    from filelock import FileLock, Timeout
+
+    name = os.fspath(path)
+    key = os.path.realpath(name)
+    if key in _HELD:
+        _HELD[key] += 1
+        try:
+            yield
+        finally:
+            _HELD[key] -= 1
+        return
+    lock = FileLock(os.path.join(name, FOLDER_LOCK), timeout=0, is_singleton=False)
+    try:
+        lock.acquire()
+    except Timeout:
+        raise InputError(name, f"is in use by another muexact {command} (it holds "
+                               f"{FOLDER_LOCK}); wait for it to end, or use another folder"
+                         ) from None
+    except OSError as exc:
+        raise InputError(name, f"cannot lock the folder ({_reason(exc)})") from None
+    _HELD[key] = 1
+    try:
+        yield
+    finally:
+        del _HELD[key]
+        lock.release()
+
+
+def _mark_owner(mark: str) -> str | None:
+    """The command named by a folder mark (None when unreadable or not a mark)."""
+    try:
+        text = read_text(mark, 200).strip()
+    except InputError:
+        return None
+    return text.removeprefix("muexact ") if text.startswith("muexact ") else None
+
+
 def write_bytes(path: PathLike, data: bytes, protect: Iterable[PathLike] = ()) -> None:
     """Write ``data`` to ``path`` (see :func:`open_output`), refusing to touch ``protect`` files."""
     with open_output(path, protect) as f:

@@ -85,3 +85,234 @@ def test_bad_numeric_flags_are_one_line_and_exit_2(tmp_path: Path, argv: str, wo
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and words in err, (code, err)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["g.json", "p.json"]
+
+
+# --- item 2: names the file system refuses; item 7: names that would split a line ---------------
+
+LONG = "x" * 300  # above NAME_MAX (255 bytes) of every common Linux file system
+
+#: commands whose path arguments are each given a name too long for the file system
+LONG_NAME_CASES = [
+    "demo --out {d}/" + LONG,
+    "demo --out {d}/" + LONG + "/sub",
+    "suite --out {d}/" + LONG + " --count 1",
+    "bench table1 --out {d}/" + LONG + " --instances 1 --problems BL",
+    "oracle --suite {d}/" + LONG + " --planner muexact.oracle.examples:exact_planner",
+    "oracle --generate 1 --planner muexact.oracle.examples:exact_planner -o {d}/" + LONG,
+    "check {d}/" + LONG + " {d}/" + LONG,
+    "solve {d}/g.json -o {d}/" + LONG,
+    "reduce {d}/" + LONG + " -o {d}/x.json",
+    "render {d}/g.json -o {d}/" + LONG + ".svg",
+    "plan MG-HU --p-max 0.1 --max-iterations 5 -o {d}/" + LONG,
+    "certify MG-HU {d}/" + LONG,
+    "witness {d}/" + LONG + " {d}/" + LONG + " -o {d}/x.json",
+]
+
+
+def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[object, str]:
+    capsys.readouterr()
+    try:
+        code: object = main(argv)
+    except SystemExit as exc:
+        code = exc.code
+    return code, capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", LONG_NAME_CASES, ids=[c.split()[0] + "-" + str(i)
+                                                       for i, c in enumerate(LONG_NAME_CASES)])
+def test_a_name_too_long_is_one_line_and_exit_2(tmp_path: Path, argv: str,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    from muexact.exact.examples import demo_grid
+    from muexact.exact.gridio import dump_grid
+
+    dump_grid(demo_grid(), tmp_path / "g.json")
+    code, err = _run(argv.format(d=tmp_path).split(), capsys)
+    assert code == 2 and err.count("\n") == 1 and "Traceback" not in err, (code, err)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["g.json"]
+
+
+#: names that would split a line or hide in it: newline, carriage return, tab, quotes, a line
+#: separator (a byte that is not UTF-8 is the whole-process test below)
+ODD_NAMES = ["a\nb.json", "a\rb.json", "a\tb.json", "it's.json", 'say "x".json',
+             "line\u2028sep.json"]
+
+
+@pytest.mark.parametrize("name", ODD_NAMES, ids=[ascii(n) for n in ODD_NAMES])
+def test_a_strange_name_stays_on_one_line_and_is_quoted(tmp_path: Path, name: str,
+                                                        capsys: pytest.CaptureFixture[str]) -> None:
+    import os
+
+    from muexact import errors
+
+    d = str(tmp_path)
+    os.mkdir(os.path.join(d, "sub" + name))  # a folder of that name, for the missing-file case
+    for argv in (["check", f"{d}/{name}", f"{d}/{name}"],
+                 ["solve", f"{d}/{name}", "-o", f"{d}/x.json"],
+                 ["reduce", f"{d}/f.cnf", "-o", f"{d}/no{name}/x.json"],
+                 ["certify", "MG-HU", f"{d}/sub{name}"],
+                 ["demo", "--out", f"{d}/sub{name}/deeper/" + LONG]):
+        if argv[0] == "reduce":
+            (tmp_path / "f.cnf").write_text("p cnf 1 1\n1 0\n")
+        code, err = _run(argv, capsys)
+        # failures reported in ASCII: pytest-xdist cannot send a lone surrogate between processes
+        if not (code == 2 and err.count("\n") == 1 and err.endswith("\n")):
+            pytest.fail(ascii(("not one line and exit 2", argv, code, err)), pytrace=False)
+        if not err[:-1].isprintable():
+            pytest.fail(ascii(("an unprintable character", err)), pytrace=False)
+        if repr(name)[1:-1].replace("\\'", "'") not in err:
+            pytest.fail(ascii(("the name is not shown quoted", name, err)), pytrace=False)
+    assert errors.quote(name) != name  # every one of these names is quoted
+    assert errors.quote("plain-name_1.json") == "plain-name_1.json"
+    assert str(errors.InputError("x", "one\ntwo")) == "x: one\\ntwo"  # one line, escaped
+
+
+def test_a_name_with_a_byte_that_is_not_utf8_is_one_line(tmp_path: Path) -> None:
+    """As a shell passes it: the raw byte 0xff in argv, read back by Python as a lone surrogate,
+    shown escaped (a whole process, so the bytes are real)."""
+    import subprocess
+    import sys
+
+    bad = bytes(tmp_path) + b"/bad\xff\nname.json"
+    for argv in ([b"check", bad, bad], [b"demo", b"--out", bad + b"/" + LONG.encode()]):
+        r = subprocess.run([sys.executable.encode(), b"-m", b"muexact", *argv],
+                           capture_output=True, timeout=120)
+        assert r.returncode == 2 and r.stderr.count(b"\n") == 1, r.stderr
+        assert b"bad\\udcff\\nname.json" in r.stderr and b"\xff" not in r.stderr, r.stderr
+
+
+# --- item 11: one rule for every output folder ------------------------------------------------
+
+def test_the_output_folder_rule(tmp_path: Path) -> None:
+    """Missing: made; empty or the same command's: used; a user's or another command's: refused
+    unless forced, and a forced write leaves the other files alone."""
+    from muexact import files
+    from muexact.errors import InputError
+
+    new = tmp_path / "a" / "b"
+    assert files.output_folder(new, "demo") == str(new) and new.is_dir()
+    files.output_folder(new, "demo")  # again: its own folder
+    with pytest.raises(InputError, match="is the output folder of muexact demo; refusing"):
+        files.output_folder(new, "suite", force=False)
+    user = tmp_path / "mine"
+    user.mkdir()
+    (user / "notes.txt").write_text("keep")
+    with pytest.raises(InputError, match="is not empty and was not written by muexact suite.*"
+                                         "--force"):
+        files.output_folder(user, "suite")
+    with pytest.raises(InputError, match=r"\(use another folder\)"):
+        files.output_folder(user, "bench table1", force=None)
+    files.output_folder(user, "suite", force=True)
+    assert (user / "notes.txt").read_text() == "keep"
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    files.output_folder(empty, "suite")
+    sweep = tmp_path / "sweep"
+    sweep.mkdir()
+    (sweep / "manifest.json").write_text("{}")  # a sweep folder of an earlier version
+    files.output_folder(sweep, "bench table1", force=None, own="manifest.json")
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(InputError, match="exists and is not a directory"):
+        files.output_folder(tmp_path / "file", "demo")
+
+
+@pytest.mark.parametrize("argv", [["demo", "--out"], ["suite", "--count", "1", "--out"],
+                                  ["bench", "table1", "--instances", "1", "--problems", "BL",
+                                   "--planners", "rrt", "--tests", "sprt", "--p-max", "0.25",
+                                   "--no-plots", "--out"]],
+                         ids=["demo", "suite", "bench"])
+def test_no_command_writes_into_a_users_folder(tmp_path: Path, argv: list[str],
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    """The campaign's case: ``demo --out DIR`` replaced a user's ``demo-grid.json``; now every
+    folder command refuses a non-empty folder it did not write, before any work."""
+    user = tmp_path / "mine"
+    user.mkdir()
+    for name in ("demo-grid.json", "answers.json", "table1.md"):  # names they write
+        (user / name).write_text("the user's")
+    code, err = _run([*argv, str(user)], capsys)
+    assert code == 2 and err.count("\n") == 1 and "refusing to write into it" in err, err
+    assert sorted(p.name for p in user.iterdir()) == ["answers.json", "demo-grid.json",
+                                                      "table1.md"]
+    assert all(p.read_text() == "the user's" for p in user.iterdir())
+
+
+# --- item 4: two sweeps into one folder -------------------------------------------------------
+
+BENCH = ["bench", "table1", "--instances", "2", "--problems", "BL", "--planners", "rrt",
+         "--tests", "sprt", "--p-max", "0.25", "--no-plots", "--out"]
+
+#: a second process that holds a folder as a running sweep does, until its stdin closes
+HOLDER = ("import sys; from muexact import files\n"
+          "with files.held_folder(sys.argv[1], 'bench table1'):\n"
+          "    print('held', flush=True); sys.stdin.read()\n")
+
+
+def _muexact(*argv: str) -> Any:
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "muexact", *argv], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_a_sweep_into_a_folder_held_by_another_process_is_refused(tmp_path: Path) -> None:
+    """Two real processes: while one holds the folder, ``bench table1`` into it exits 2 in one
+    line and appends nothing; once the holder ends (here killed with SIGKILL, the worst exit) the
+    same command runs."""
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "t1"
+    first = _muexact(*BENCH, str(out))  # a sweep of 2 plans, its last row then dropped: the
+    assert first.returncode == 0, first.stderr  # same command would resume with one plan
+    lines = (out / "runs.csv").read_text().splitlines(keepends=True)
+    (out / "runs.csv").write_text("".join(lines[:-1]))
+    runs = (out / "runs.csv").read_bytes()
+    holder = subprocess.Popen([sys.executable, "-c", HOLDER, str(out)], stdin=subprocess.PIPE,
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout is not None and holder.stdout.readline() == "held\n"
+        second = _muexact(*BENCH, str(out))
+        assert second.returncode == 2, second.stderr
+        assert second.stderr.count("\n") == 1 and "is in use by another muexact bench table1" \
+            in second.stderr, second.stderr
+        assert (out / "runs.csv").read_bytes() == runs
+    finally:
+        holder.send_signal(signal.SIGKILL)
+        holder.wait()
+    third = _muexact(*BENCH, str(out))
+    assert third.returncode == 0 and "1 plans run now" in third.stdout, third.stderr
+    keys = [tuple(r.split(",")[:7]) for r in (out / "runs.csv").read_text().splitlines()]
+    assert keys == [tuple(r.split(",")[:7]) for r in lines]  # the same plans, each once
+
+
+def test_held_folder_nests_in_one_process_and_refuses_another(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    from muexact import files
+
+    with files.held_folder(tmp_path, "bench table1"):
+        with files.held_folder(tmp_path, "bench table1"):  # the same process: no self-deadlock
+            r = subprocess.run([sys.executable, "-c", HOLDER, str(tmp_path)], input="",
+                               capture_output=True, text=True, timeout=120)
+            assert r.returncode == 1 and "is in use by another muexact" in r.stderr
+    r = subprocess.run([sys.executable, "-c", HOLDER, str(tmp_path)], input="",
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout == "held\n", r.stderr
+
+
+def test_the_table_counts_a_plan_once_even_in_a_runs_file_damaged_by_hand(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """runs.csv with every row repeated (as two interleaved sweeps wrote it before the lock)
+    gives the table of the clean file, and a warning."""
+    out = tmp_path / "t1"
+    code, err = _run([*BENCH, str(out)], capsys)
+    assert code == 0, err
+    clean = (out / "table1.csv").read_text()
+    lines = (out / "runs.csv").read_text().splitlines(keepends=True)
+    (out / "runs.csv").write_text("".join(lines + lines[1:] + lines[1:2]))
+    code, err = _run([*BENCH, str(out)], capsys)
+    assert code == 0, err
+    assert "runs.csv repeats 3 plans; each is counted once" in err
+    assert (out / "table1.csv").read_text() == clean

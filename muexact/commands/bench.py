@@ -84,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _table1(args: argparse.Namespace) -> int:
+    import contextlib
     import os
 
     from muexact.planning import jitcache
@@ -104,16 +105,21 @@ def _table1(args: argparse.Namespace) -> int:
                      mode=args.mode, seed=args.seed, rrt_expand=expand, hastar_rules=rules,
                      primitive_duration=duration)
     jitcache.enable()
-    outcome = run_sweep(spec, args.out, workers=args.workers, executor=args.executor,
-                        scheduler=args.scheduler)
-    from muexact.planning.sweep import RunsFile
+    with contextlib.ExitStack() as hold:  # the folder stays held until the tables are written
+        outcome = run_sweep(spec, args.out, workers=args.workers, executor=args.executor,
+                            scheduler=args.scheduler, hold=hold)
+        from muexact.planning.sweep import RunsFile
 
-    rows = RunsFile(runs_path(args.out)).rows
-    cells = write_tables(args.out, rows)
-    if cells and not args.no_plots:
-        from muexact.planning.table1_plots import write_table1_plot
+        runs = RunsFile(runs_path(args.out))
+        rows = runs.rows
+        if runs.duplicates:
+            sys.stderr.write(f"muexact bench table1: warning: runs.csv repeats {runs.duplicates} "
+                             "plans; each is counted once (its first row)\n")
+        cells = write_tables(args.out, rows)
+        if cells and not args.no_plots:
+            from muexact.planning.table1_plots import write_table1_plot
 
-        write_table1_plot(os.path.join(args.out, "table1.png"), cells)
+            write_table1_plot(os.path.join(args.out, "table1.png"), cells)
     rate = outcome.ran / outcome.wall_s if outcome.wall_s > 0 and outcome.ran else 0.0
     outside = sum(c["agrees"] == 0 for c in cells)
     compared = sum(c["agrees"] is not None for c in cells)

@@ -20,7 +20,11 @@ SECTIONS = (
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", default="demo-out", help="directory for pictures and files")
+    p.add_argument("--out", default="demo-out",
+                   help="directory for pictures and files (created; a non-empty one that an "
+                        "earlier demo did not write needs --force)")
+    p.add_argument("--force", action="store_true",
+                   help="write into a non-empty folder (its other files are left alone)")
 
 
 def grid_section(out: Path, write) -> int:  # type: ignore[no-untyped-def]
@@ -99,18 +103,12 @@ def scene_reduction_section(out: Path, write) -> int:  # type: ignore[no-untyped
 
 
 def run(args: argparse.Namespace) -> int:
-    from muexact.errors import InputError
+    from muexact import files
     from muexact.planning import jitcache
 
+    # the rule of every output folder: a user's non-empty folder is refused without --force
+    out = Path(files.output_folder(args.out, "demo", force=args.force))
     jitcache.enable()  # one line on stderr if the planning section must compile its kernels
-
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError(str(out), "exists and is not a directory")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(str(out), f"cannot create the directory ({exc.strerror or exc})") from None
 
     def write(text: str) -> None:
         sys.stdout.write(text)

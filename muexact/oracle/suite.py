@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from muexact import jsonio
+from muexact import files, jsonio
 from muexact.errors import FormatError, InputError, ParameterError
 from muexact.exact.check import check_solution
 from muexact.exact.grid import GridProblem
@@ -220,16 +220,9 @@ def entry(inst: SuiteInstance) -> dict[str, Any]:
 
 
 def prepare_folder(out: str | os.PathLike[str], force: bool) -> Path:
-    """Refuse an existing non-empty folder unless ``force``; create a missing one."""
-    path = Path(out)
-    if path.exists() and not path.is_dir():
-        raise InputError(str(out), "exists and is not a folder")
-    if path.is_dir() and any(path.iterdir()) and not force:
-        raise InputError(str(out), "the folder is not empty (use --force to write into it)")
-    if not path.parent.is_dir():
-        raise InputError(str(out), f"parent folder {path.parent} does not exist")
-    path.mkdir(exist_ok=True)
-    return path
+    """The suite's folder, by the rule of every output folder (:func:`muexact.files.output_folder`):
+    a user's non-empty folder is refused unless ``force``; a missing one is created."""
+    return Path(files.output_folder(out, "suite", force=force))
 
 
 def write_instance(folder: Path, inst: SuiteInstance) -> None:
@@ -252,9 +245,7 @@ def answers_document(instances: Sequence[SuiteInstance],
 
 def load_suite(folder: str | os.PathLike[str]) -> list[SuiteInstance]:
     """Read a suite folder: every instance with the answers ``answers.json`` states."""
-    root = Path(folder)
-    if not root.is_dir():
-        raise InputError(str(folder), "is not a folder")
+    root = Path(files.input_folder(folder))
     doc = jsonio.read_json(root / ANSWERS)
     where = str(root / ANSWERS)
     obj = jsonio.expect_object(doc, where)

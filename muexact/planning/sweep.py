@@ -32,7 +32,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from muexact import jsonio
+from muexact import files, jsonio
 from muexact.errors import FormatError, InputError, ParameterError
 from muexact.names import (
     BUILTIN_PROBLEMS,
@@ -317,11 +317,14 @@ class RunsFile:
     """``runs.csv`` of a sweep folder: the rows there, and one row appended (and flushed) at a time.
 
     A last line cut short by a kill is dropped on opening, so the file always holds whole rows.
+    A plan is counted once: a later row with the key of an earlier one (a file edited or joined
+    by hand) is skipped on reading, and counted in ``duplicates``.
     """
 
     def __init__(self, path: Path) -> None:
         self.path = path
         self.rows: list[dict[str, str]] = []
+        self.duplicates = 0
         if path.exists():
             self._load()
         self._fh: io.TextIOWrapper | None = None
@@ -341,11 +344,18 @@ class RunsFile:
         if header != RUN_COLUMNS:
             raise FormatError(str(self.path), "is not a runs file of this muexact version "
                                               "(other columns); use another --out")
+        seen: set[tuple[str, ...]] = set()
         for line, fields in enumerate(reader, start=2):
             if len(fields) != len(RUN_COLUMNS):
                 raise FormatError(str(self.path), f"line {line} has {len(fields)} fields, "
                                                   f"expected {len(RUN_COLUMNS)}")
-            self.rows.append(dict(zip(RUN_COLUMNS, fields, strict=True)))
+            row = dict(zip(RUN_COLUMNS, fields, strict=True))
+            key = tuple(row[k] for k in KEY_COLUMNS)
+            if key in seen:
+                self.duplicates += 1
+                continue
+            seen.add(key)
+            self.rows.append(row)
 
     def done(self) -> set[tuple[str, ...]]:
         """The keys of the plans already there."""
@@ -378,27 +388,32 @@ def prepare(spec: SweepSpec,
             out: str | os.PathLike[str]) -> tuple[RunsFile, list[PlanSpec]]:
     """Make ``out`` a sweep folder for ``spec`` (refusing one made with other arguments) and
     return its runs file with the plans still to run."""
+    folder = prepare_folder(spec, out)
+    rf = RunsFile(folder / "runs.csv")
+    done = rf.done()
+    return rf, [p for p in spec.plans() if p.key() not in done]
+
+
+def prepare_folder(spec: SweepSpec, out: str | os.PathLike[str]) -> Path:
+    """Make ``out`` the sweep folder of ``spec``, with its manifest: a new or empty folder, or
+    one holding the same manifest (resumed); anything else is refused in one line."""
     folder = Path(out)
-    if folder.exists() and not folder.is_dir():
-        raise InputError(str(folder), "is not a directory")
     manifest = folder / "manifest.json"
     runs = folder / "runs.csv"
     wanted = spec.manifest()
-    if manifest.exists():
+    if os.path.isfile(manifest):  # os.path's tests never raise (a name too long: False)
         have = jsonio.read_json(manifest)
         if have != wanted:
             raise InputError(str(folder), f"holds a sweep made with other arguments "
                                           f"({_difference(have, wanted)}); give the same "
                                           "arguments to resume it, or another --out")
-    elif runs.exists():
+    elif os.path.lexists(runs):
         raise InputError(str(folder), "has a runs.csv but no manifest.json; refusing to mix "
                                       "sweeps (use another --out)")
-    folder.mkdir(parents=True, exist_ok=True)
+    files.output_folder(folder, "bench table1", force=None, own="manifest.json")
     if not manifest.exists():
         jsonio.write_text(manifest, jsonio.dumps_pretty(wanted))
-    rf = RunsFile(runs)
-    done = rf.done()
-    return rf, [p for p in spec.plans() if p.key() not in done]
+    return folder
 
 
 def _difference(have: Any, wanted: dict[str, Any]) -> str:

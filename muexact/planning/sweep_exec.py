@@ -10,6 +10,7 @@ kernels once each before their first plan (:func:`~muexact.planning.sweep.warm_u
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import time
@@ -18,9 +19,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from muexact import errors, interrupt
+from muexact import errors, files, interrupt
 from muexact.errors import InputError, ParameterError
-from muexact.planning.sweep import PlanSpec, SweepSpec, prepare, run_plan, warm_up
+from muexact.planning.sweep import PlanSpec, SweepSpec, prepare, prepare_folder, run_plan, warm_up
 
 __all__ = ["SweepOutcome", "run_sweep", "runs_path"]
 
@@ -186,8 +187,13 @@ _EXECUTORS: dict[str, Runner] = {"local": _local, "dask": _dask}
 
 def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], *, workers: int = 1,
               executor: str = "local", scheduler: str | None = None,
-              progress: bool = True) -> SweepOutcome:
+              progress: bool = True,
+              hold: contextlib.ExitStack | None = None) -> SweepOutcome:
     """Run what is missing of ``spec`` in folder ``out`` (see the module's docstring).
+
+    The folder is held (:func:`muexact.files.held_folder`) for the run, so a second sweep into
+    it is refused in one line; given ``hold``, the caller's stack keeps it held after the return
+    (``bench table1`` writes its tables under it).
 
     ``workers`` 1 with the local executor runs the plans in this process; more starts that many
     worker processes. With ``executor="dask"`` the plans go to the cluster at ``scheduler`` (a
@@ -213,7 +219,11 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], *, workers: int = 1,
     ran = 0
     bar = None
     runs = None
+    mine = contextlib.ExitStack()
     try:
+        # the folder is held for the run: a second sweep into it is refused, not interleaved
+        prepare_folder(spec, out)
+        (mine if hold is None else hold).enter_context(files.held_folder(out, "bench table1"))
         runs, todo = prepare(spec, out)
         before = len(runs.rows)
         if executor == "dask" and session is None and todo:
@@ -234,6 +244,7 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], *, workers: int = 1,
             session[0].close()
             if session[1] is not None:
                 session[1].close()
+        mine.close()
     return SweepOutcome(before=before, ran=ran, missing=len(todo) - ran,
                         wall_s=time.perf_counter() - t0,
                         interrupted=interrupt.requested() and ran < len(todo))
