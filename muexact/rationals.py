@@ -34,6 +34,8 @@ MAX_EXPONENT = 10_000
 
 #: Conversions below this many digits use Python's own (within its 4 300-digit limit).
 _SAFE_DIGITS = 4_000
+#: ``10**_SAFE_DIGITS``, computed once (it was computed on every call: 0.1 ms each)
+_SAFE_BOUND = 10**_SAFE_DIGITS
 
 _DECIMAL = re.compile(r"\s*([+-]?)([0-9]*)(?:\.([0-9]*))?(?:[eE]([+-]?[0-9]+))?\s*\Z")
 _RATIO = re.compile(r"\s*([+-]?)([0-9]+)\s*/\s*([+-]?)([0-9]+)\s*\Z")
@@ -60,7 +62,7 @@ def int_to_str(n: int) -> str:
     """
     if n < 0:
         return "-" + int_to_str(-n)
-    if n < 10**_SAFE_DIGITS:
+    if n < _SAFE_BOUND:
         return str(n)
     k = _SAFE_DIGITS
     while 10 ** (2 * k) <= n:

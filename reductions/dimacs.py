@@ -4,8 +4,10 @@ Accepted: ``c`` comment lines (anywhere), a ``p cnf VARS CLAUSES`` header with a
 clauses split across lines or several on one line, and the SATLIB ``%`` trailer (everything
 from a line starting with ``%`` on is ignored). A clause count that differs from the header (more,
 or fewer as in a truncated file) and a last clause without its terminating ``0`` are warnings
-(kept in :attr:`CNF.warnings`); a literal beyond the declared variable count, a non-integer token
-or a bad header is an :class:`~muexact.errors.InputError` naming the line.
+(kept in :attr:`CNF.warnings`); a literal beyond the declared variable count, a non-integer token,
+a bad header or a header declaring more than :data:`MAX_VARIABLES` variables or
+:data:`MAX_CLAUSES` clauses (checked before any clause is read) is an
+:class:`~muexact.errors.InputError` naming the line.
 """
 
 from __future__ import annotations
@@ -14,11 +16,17 @@ import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
-from muexact import jsonio
+from muexact import jsonio, rationals
 from muexact.errors import InputError
 
 #: Largest DIMACS file accepted, in bytes.
 MAX_DIMACS_BYTES = 256 * 1024 * 1024
+
+#: Most variables a formula may declare (the reductions' limit: docs/reduction.md, "Limits").
+MAX_VARIABLES = 10_000
+
+#: Most clauses a formula may declare or hold (the same).
+MAX_CLAUSES = 20_000
 
 Clause = tuple[int, ...]
 
@@ -98,9 +106,21 @@ class CNF:
 
 def _int_token(tok: str, where: str, what: str) -> int:
     try:
-        return int(tok, 10)
+        return rationals.parse_integer(tok, max_digits=30)
     except ValueError:
         raise InputError(where, f"{what} {jsonio.brief(tok)} is not an integer") from None
+
+
+def check_size(num_vars: int, num_clauses: int, where: str, *, declared: bool = False,
+               max_variables: int = MAX_VARIABLES, max_clauses: int = MAX_CLAUSES) -> None:
+    """Refuse a formula above the limits in one line, before any work is done on it."""
+    says = "the header declares" if declared else "the formula has"
+    if num_vars > max_variables:
+        raise InputError(where, f"{says} {jsonio.brief(num_vars)} variables, above the limit "
+                                f"of {max_variables} (docs/reduction.md)")
+    if num_clauses > max_clauses:
+        raise InputError(where, f"{says} {jsonio.brief(num_clauses)} clauses, above the limit "
+                                f"of {max_clauses} (docs/reduction.md)")
 
 
 def parse_dimacs(text: str, source: str = "") -> CNF:
@@ -136,6 +156,7 @@ def parse_dimacs(text: str, source: str = "") -> CNF:
             if nv < 0 or nc < 0:
                 raise InputError(where, f"bad header {jsonio.brief(line)}: counts must be "
                                         "non-negative")
+            check_size(nv, nc, where, declared=True)  # before a single clause is read
             header = (nv, nc)
             header_line = lineno
             continue
@@ -147,6 +168,8 @@ def parse_dimacs(text: str, source: str = "") -> CNF:
             if lit == 0:
                 clauses.append(tuple(current))
                 current = []
+                if len(clauses) > MAX_CLAUSES:
+                    check_size(nv, len(clauses), where)
                 continue
             if abs(lit) > nv:
                 raise InputError(where, f"literal {jsonio.brief(lit)} is beyond the "

@@ -22,7 +22,7 @@ from muexact.errors import InputError, ParameterError, PathError
 from muexact.exact.grid import MAX_CELLS, MAX_SIDE, Cell, GridObstacle, GridProblem, evaluate_path
 from muexact.exact.solution import Solution
 from muexact.model import Map, Scenario
-from reductions.dimacs import CNF
+from reductions.dimacs import CNF, check_size
 
 #: The value of ``extra["reduction"]["kind"]`` in reduced instances.
 KIND = "cnf-to-mufpp-s/1"
@@ -213,6 +213,7 @@ def reduce_cnf(cnf: CNF, name: str | None = None) -> GridProblem:
     """
     if not isinstance(cnf, CNF):
         raise ParameterError("cnf", f"expected a reductions.CNF, got {type(cnf).__name__}")
+    check_size(cnf.num_vars, cnf.num_clauses, "formula")
     w, h = predicted_size(cnf)
     if w > MAX_SIDE or w * h > MAX_CELLS:
         raise InputError("formula", f"the instance would be {jsonio.brief(w)} x {h} cells, "

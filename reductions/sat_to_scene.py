@@ -34,8 +34,16 @@ from muexact.model import Map, Obstacle, Scenario
 from muexact.planning.primitives import apply_primitives
 from muexact.planning.scene import Scene
 from muexact.planning.sceneio import builtin_scene, parse_scene, scene_to_json
-from reductions.dimacs import CNF
+from muexact.rationals import fraction_to_str
+from reductions.dimacs import CNF, check_size
 from reductions.sat_to_grid import Assignment, Decoding, as_assignment, distinct_literals
+
+#: Most variables, clauses and distinct literals in a clause of a formula reduced to a scene
+#: (docs/reduction.md, "Limits": a scene grows by a strip per variable and clause, a lane per
+#: literal of the longest clause)
+SCENE_MAX_VARIABLES = 10_000
+SCENE_MAX_CLAUSES = 10_000
+SCENE_MAX_CLAUSE_LENGTH = 20
 
 #: The value of ``extra["reduction"]["kind"]`` of a reduced scene.
 SCENE_KIND = "cnf-to-scene/1"
@@ -141,8 +149,9 @@ class ReducedScene:
             "clauses": [list(c) for c in self.cnf.clauses],
             "maps": [{"variable": v, "scenarios": [v, -v, 0]}
                      for v in range(1, self.cnf.num_vars + 1)],
-            "q": str(pr.q), "witness_risk": str(pr.witness),
-            "nonwitness_risk": str(pr.nonwitness), "gap": str(pr.gap), "margin": str(pr.margin),
+            "q": fraction_to_str(pr.q), "witness_risk": fraction_to_str(pr.witness),
+            "nonwitness_risk": fraction_to_str(pr.nonwitness), "gap": fraction_to_str(pr.gap),
+            "margin": fraction_to_str(pr.margin),  # of any size (str stops at 4 300 digits)
             "mode": "swept", "lanes": list(self.lanes),
             "manoeuvres": {"up": list(UP), "down": list(DOWN), "straight": STRAIGHT},
             "strips": [s.to_json() for s in self.strips],
@@ -199,6 +208,12 @@ def reduce_cnf_to_scene(cnf: CNF, name: str | None = None) -> ReducedScene:
     """
     if not isinstance(cnf, CNF):
         raise ParameterError("cnf", f"expected a reductions.CNF, got {type(cnf).__name__}")
+    check_size(cnf.num_vars, cnf.num_clauses, "formula", max_variables=SCENE_MAX_VARIABLES,
+               max_clauses=SCENE_MAX_CLAUSES)
+    if any(len(distinct_literals(c)) > SCENE_MAX_CLAUSE_LENGTH for c in cnf.clauses):
+        raise InputError("formula", f"a clause has more than {SCENE_MAX_CLAUSE_LENGTH} distinct "
+                                    "literals, above the scene reduction's limit "
+                                    "(docs/reduction.md)")
     robot = _robot()
     geo = _geometry(robot)
     k_lanes = max([2] + [len(distinct_literals(c)) for c in cnf.clauses])

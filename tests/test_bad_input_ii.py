@@ -316,3 +316,40 @@ def test_the_table_counts_a_plan_once_even_in_a_runs_file_damaged_by_hand(
     assert code == 0, err
     assert "runs.csv repeats 3 plans; each is counted once" in err
     assert (out / "table1.csv").read_text() == clean
+
+
+# --- item 6: huge declared sizes ------------------------------------------------------------------
+
+@pytest.mark.parametrize("header, words", [
+    ("p cnf 100000 1", "declares 100000 variables, above the limit of 10000"),
+    ("p cnf 3 99999999999", "declares 99999999999 clauses, above the limit of 20000"),
+    ("p cnf " + "9" * 40 + " 1", "is not an integer"),
+    ("p cnf 1_000 1", "is not an integer"),
+])
+@pytest.mark.parametrize("scene", [False, True], ids=["grid", "scene"])
+def test_a_huge_declared_size_is_refused_before_any_work(
+        tmp_path: Path, header: str, words: str, scene: bool,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """The campaign's 20-byte file declaring 100 000 variables ran for minutes: the header is
+    checked against the documented limits before a clause is read."""
+    (tmp_path / "f.cnf").write_text(header + "\n1 0\n")
+    code, err = _run(["reduce", str(tmp_path / "f.cnf"), *(["--scene"] if scene else []),
+                      "-o", str(tmp_path / "out.json")], capsys)
+    assert code == 2 and err.count("\n") == 1 and "f.cnf: line 1: " in err and words in err, err
+    assert not (tmp_path / "out.json").exists()
+
+
+def test_the_limits_hold_in_the_library_too() -> None:
+    from muexact.errors import InputError
+    from reductions import CNF, reduce_cnf, sat_to_scene
+    from reductions.dimacs import MAX_CLAUSES, MAX_VARIABLES
+
+    with pytest.raises(InputError, match="10001 variables, above the limit of 10000"):
+        reduce_cnf(CNF(MAX_VARIABLES + 1, ()))
+    with pytest.raises(InputError, match="20001 clauses, above the limit of 20000"):
+        reduce_cnf(CNF(1, ((1,),) * (MAX_CLAUSES + 1)))
+    with pytest.raises(InputError, match="10001 clauses, above the limit of 10000"):
+        sat_to_scene.reduce_cnf_to_scene(CNF(1, ((1,),) * (sat_to_scene.SCENE_MAX_CLAUSES + 1)))
+    with pytest.raises(InputError, match="more than 20 distinct literals"):
+        sat_to_scene.reduce_cnf_to_scene(CNF(21, (tuple(range(1, 22)),)))
+    assert reduce_cnf(CNF(3, ((1, -2),) * 5)).width == 1 + 18 + 10 + 20  # below: built
