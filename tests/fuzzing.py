@@ -41,8 +41,9 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 SATLIB = ROOT / "benchmarks" / "data" / "satlib"
 
-#: file kinds mutated, and the command-line values kind
-KINDS = ("grid", "solution", "false-claim", "scene", "poses", "dimacs", "cli")
+#: file kinds mutated, and the command-line values kind; then issue 21's (tests/fuzzing_ii.py)
+KINDS = ("grid", "solution", "false-claim", "scene", "poses", "dimacs", "cli", "json-type",
+         "names", "sizes", "concurrent")
 #: seconds a case may take before it counts as a hang: a case's work is kept small (see make_case)
 #: and takes under a second on a quiet machine; the bound is generous because a loaded 2-core
 #: machine (parallel test workers, a first compile from numba's cache) slows a case many times
@@ -377,6 +378,9 @@ class Case:
     #: for ``check``: the claim made false on purpose (check must not exit 0)
     false: str | None = None
     note: str = ""
+    #: a folder another process holds (as a running sweep does) while the case runs: the case
+    #: must be refused (exit 2) and write nothing into it
+    hold: str | None = None
 
     @property
     def command(self) -> str:
@@ -461,7 +465,9 @@ def make_case(kind: str, rnd: random.Random) -> Case:
         return Case(kind, argv, {"f.cnf": bad}, note=name)
     if kind == "cli":
         return _cli_case(rnd)
-    raise ValueError(f"unknown kind {kind!r}")
+    import fuzzing_ii
+
+    return fuzzing_ii.make_case(kind, rnd)
 
 
 def _cli_case(rnd: random.Random) -> Case:
@@ -568,8 +574,9 @@ def _child(case: Case, folder: Path, wfd: int) -> None:
         used = _vm_bytes()
         if used:
             resource.setrlimit(resource.RLIMIT_AS, (used + CASE_MEMORY, hard))
-        # as a terminal's: stdout strict UTF-8, stderr backslash-escaping what it cannot encode
-        sys.stdout = io.TextIOWrapper(out_b, encoding="utf-8")
+        # as muexact's main leaves a terminal's (cli._tolerant_stdout): UTF-8, escaping what it
+        # cannot encode (a file name's byte that is not UTF-8), on stdout and stderr alike
+        sys.stdout = io.TextIOWrapper(out_b, encoding="utf-8", errors="backslashreplace")
         sys.stderr = io.TextIOWrapper(err_b, encoding="utf-8", errors="backslashreplace")
         from muexact.cli import main  # imported by corpus(), so already in this process
         try:
@@ -607,8 +614,46 @@ def run_case(case: Case, folder: Path, timeout: float = CASE_TIMEOUT) -> Outcome
     """Write the case's files into the empty ``folder``, run it in a forked child, and report."""
     folder.mkdir(parents=True, exist_ok=True)
     for name, data in case.files.items():
+        (folder / name).parent.mkdir(parents=True, exist_ok=True)
         (folder / name).write_bytes(data)
     before = _digest(folder, list(case.files))
+    holder = _hold(folder / case.hold) if case.hold else None
+    try:
+        out = _run_forked(case, folder, timeout, before)
+        if case.hold:  # nothing may be written into the held folder but its lock
+            out.changed += [f"{case.hold}/{n}" for n in sorted(os.listdir(folder / case.hold))
+                            if n != ".muexact-lock"]
+        return out
+    finally:
+        if holder is not None:
+            os.close(holder[1])  # the holder reads end-of-file and lets go
+            os.waitpid(holder[0], 0)
+
+
+def _hold(folder: Path) -> tuple[int, int]:
+    """A forked process holding ``folder`` (muexact.files.held_folder) until the returned write
+    descriptor closes; (pid, descriptor), once it holds the folder."""
+    folder.mkdir(parents=True, exist_ok=True)
+    ready_r, ready_w = os.pipe()
+    stop_r, stop_w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the holder
+        os.close(ready_r)
+        os.close(stop_w)
+        from muexact import files
+
+        with files.held_folder(folder, "bench table1"):
+            os.write(ready_w, b"held")
+            os.read(stop_r, 1)
+        os._exit(0)
+    os.close(ready_w)
+    os.close(stop_r)
+    assert os.read(ready_r, 4) == b"held"
+    os.close(ready_r)
+    return pid, stop_w
+
+
+def _run_forked(case: Case, folder: Path, timeout: float, before: dict[str, str]) -> Outcome:
     rfd, wfd = os.pipe()
     t0 = time.perf_counter()
     pid = os.fork()
@@ -662,6 +707,8 @@ def judge(case: Case, out: Outcome) -> list[str]:
         bad.append(f"input changed: {', '.join(out.changed)}")
     if case.false and out.code == 0:
         bad.append(f"check accepted a false claim ({case.false})")
+    if case.hold and out.code != 2:
+        bad.append(f"ran into a folder another process holds (exit {out.code})")
     return bad
 
 

@@ -69,6 +69,11 @@ FLAG_CASES = [
      "argument --timeout: invalid number: 'nan'"),
     ("check {d}/g.json {d}/g.json --budget inf", "argument --budget: invalid number: 'inf'"),
     ("certify MG-HU {d}/p.json --confidence nan", "argument --confidence: invalid number"),
+    # found by the "sizes" fuzz kind: an OverflowError deep in multiprocessing, and two hangs
+    ("bench table1 --out {d}/t --instances 1 --problems BL --workers 99999999999",
+     "--workers: 99999999999 is above the limit of 1024"),
+    ("suite --out {d}/s --count 99999999999", "--count: 99999999999 is above the limit of"),
+    ("suite --out {d}/s --max-side 1000000", "--max-side: 1000000 is above the limit of 64"),
 ]
 
 

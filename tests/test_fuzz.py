@@ -19,7 +19,8 @@ pytestmark = pytest.mark.slow
 
 #: examples per kind in CI (about 0.1 s each; plan and certify cases about 0.3 s)
 EXAMPLES = {"grid": 50, "solution": 50, "false-claim": 60, "scene": 25, "poses": 30,
-            "dimacs": 50, "cli": 90}
+            "dimacs": 50, "cli": 90, "json-type": 60, "names": 60, "sizes": 40,
+            "concurrent": 6}
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -55,6 +56,10 @@ test_fuzz_scene = _test("scene")
 test_fuzz_poses = _test("poses")
 test_fuzz_dimacs = _test("dimacs")
 test_fuzz_cli = _test("cli")
+test_fuzz_json_type = _test("json-type")  # issue 21: every JSON type in every field
+test_fuzz_names = _test("names")  # over-long and newline names
+test_fuzz_sizes = _test("sizes")  # huge declared sizes
+test_fuzz_concurrent = _test("concurrent")  # a sweep into a folder another process holds
 
 
 def test_seed_files_are_valid() -> None:

@@ -181,10 +181,25 @@ def generate(count: int, *, seed: int = 0, kinds: Sequence[str] = SUITE_KINDS,
     return out
 
 
+#: most instances, grid side and scenarios per map a suite may ask for: beyond, one instance's
+#: exact answers (2^k worlds) or the suite's count would run for hours (docs/oracle.md)
+MAX_COUNT = 10_000
+MAX_SIDE_LIMIT = 64
+MAX_SCENARIOS_LIMIT = 24
+
+
 def check_settings(count: int, seed: int, kinds: Sequence[str], max_side: int,
                     max_scenarios: int, p_max: Fraction | None) -> None:
+    """Refuse settings out of range in one line, before any instance is made."""
     if count < 1:
         raise ParameterError("--count", f"must be at least 1, got {count}")
+    if count > MAX_COUNT:
+        raise ParameterError("--count", f"{count} is above the limit of {MAX_COUNT}")
+    if max_side > MAX_SIDE_LIMIT:
+        raise ParameterError("--max-side", f"{max_side} is above the limit of {MAX_SIDE_LIMIT}")
+    if max_scenarios > MAX_SCENARIOS_LIMIT:
+        raise ParameterError("--max-scenarios", f"{max_scenarios} is above the limit of "
+                                                f"{MAX_SCENARIOS_LIMIT}")
     if seed < 0:
         raise ParameterError("--seed", f"must be a non-negative integer, got {seed}")
     if not kinds:

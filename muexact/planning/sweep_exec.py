@@ -185,6 +185,10 @@ Runner = Callable[[list[PlanSpec], int, SweepSpec, Any], Iterable[dict[str, str]
 _EXECUTORS: dict[str, Runner] = {"local": _local, "dask": _dask}
 
 
+#: most worker processes of a sweep (more would exhaust the system's semaphores and processes)
+MAX_WORKERS = 1024
+
+
 def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], *, workers: int = 1,
               executor: str = "local", scheduler: str | None = None,
               progress: bool = True,
@@ -204,6 +208,8 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], *, workers: int = 1,
                                            f"{', '.join(_EXECUTORS)}")
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ParameterError("--workers", f"must be a positive integer, got {workers!r}")
+    if workers > MAX_WORKERS:
+        raise ParameterError("--workers", f"{workers} is above the limit of {MAX_WORKERS}")
     if scheduler is not None and executor != "dask":
         raise ParameterError("--scheduler", "needs --executor dask")
     # a scheduler named by the user is reached before anything is written (a bad address is
