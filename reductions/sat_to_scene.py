@@ -41,8 +41,8 @@ from reductions.sat_to_grid import Assignment, Decoding, as_assignment, distinct
 #: Most variables, clauses and distinct literals in a clause of a formula reduced to a scene
 #: (docs/reduction.md, "Limits": a scene grows by a strip per variable and clause, a lane per
 #: literal of the longest clause)
-SCENE_MAX_VARIABLES = 10_000
-SCENE_MAX_CLAUSES = 10_000
+SCENE_MAX_VARIABLES = 1_000
+SCENE_MAX_CLAUSES = 2_000
 SCENE_MAX_CLAUSE_LENGTH = 20
 
 #: The value of ``extra["reduction"]["kind"]`` of a reduced scene.
@@ -330,11 +330,11 @@ def scene_reduction(doc: Any) -> tuple[ReducedScene, Scene]:
         raise InputError("/extra/reduction/kind", f"expected {SCENE_KIND!r}, got "
                                                   f"{jsonio.show(rec.get('kind'))}")
     n = rec.get("variables")
-    if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n <= 10_000:
+    if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n <= SCENE_MAX_VARIABLES:
         raise InputError("/extra/reduction/variables", "expected a number of variables (at "
-                                                       "most 10000)")
+                                                       f"most {SCENE_MAX_VARIABLES})")
     raw = rec.get("clauses")
-    if not isinstance(raw, list) or len(raw) > 100_000:
+    if not isinstance(raw, list) or len(raw) > SCENE_MAX_CLAUSES:
         raise InputError("/extra/reduction/clauses", "expected an array of clauses")
     clauses = []
     for k, c in enumerate(raw):

@@ -353,7 +353,7 @@ def test_the_limits_hold_in_the_library_too() -> None:
         reduce_cnf(CNF(MAX_VARIABLES + 1, ()))
     with pytest.raises(InputError, match="20001 clauses, above the limit of 20000"):
         reduce_cnf(CNF(1, ((1,),) * (MAX_CLAUSES + 1)))
-    with pytest.raises(InputError, match="10001 clauses, above the limit of 10000"):
+    with pytest.raises(InputError, match="2001 clauses, above the limit of 2000"):
         sat_to_scene.reduce_cnf_to_scene(CNF(1, ((1,),) * (sat_to_scene.SCENE_MAX_CLAUSES + 1)))
     with pytest.raises(InputError, match="more than 20 distinct literals"):
         sat_to_scene.reduce_cnf_to_scene(CNF(21, (tuple(range(1, 22)),)))

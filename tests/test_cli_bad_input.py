@@ -60,6 +60,7 @@ FILES: dict[str, str] = {
     "red_huge.json": _reduced_with(variables=10**30),
     "poses_nan.json": '{"poses": [[0, 0, "NaN"]]}',
     "poses_inf.json": '{"poses": [[0, 0, 1e400]]}',
+    "huge.cnf": "p cnf 100000 1\n1 0\n",  # 20 bytes that once meant minutes of work
 }
 
 # (argv with {d} for the case directory, words the one-line message must contain)
@@ -138,6 +139,15 @@ CASES: list[tuple[str, str]] = [
     # demo
     ("demo --out {d}/f.cnf", "exists and is not a directory"),
     ("demo --out {d}/f.cnf/sub", "cannot create the directory"),
+    # issue 21: names the file system refuses, huge declared sizes, lenient numbers
+    ("demo --out {d}/" + "x" * 300, "File name too long"),
+    ("suite --out {d}/" + "x" * 300 + " --count 1", "File name too long"),
+    ("oracle --suite {d}/" + "x" * 300 + " --planner muexact.oracle.examples:exact_planner",
+     "File name too long"),
+    ("reduce {d}/huge.cnf -o {d}/out.json", "declares 100000 variables, above the limit"),
+    ("reduce {d}/huge.cnf --scene -o {d}/out.json", "declares 100000 variables"),
+    ("suite --out {d}/s --count 1_0", "invalid int value: '1_0'"),
+    ("solve {d}/inst.json --time-limit 1e400", "invalid number: '1e400'"),
     # argparse-level mistakes are one line and exit 2 as well
     ("plan MG-HU --p-max 0.1 --seed abc", "invalid int value"),
     ("", "muexact: error: a command is required"),
