@@ -620,9 +620,9 @@ def run_case(case: Case, folder: Path, timeout: float = CASE_TIMEOUT) -> Outcome
     holder = _hold(folder / case.hold) if case.hold else None
     try:
         out = _run_forked(case, folder, timeout, before)
-        if case.hold:  # nothing may be written into the held folder but its lock
+        if case.hold:  # nothing may be written into the held folder (its lock and mark are)
             out.changed += [f"{case.hold}/{n}" for n in sorted(os.listdir(folder / case.hold))
-                            if n != ".muexact-lock"]
+                            if n not in (".muexact-lock", ".muexact-output")]
         return out
     finally:
         if holder is not None:
@@ -642,6 +642,7 @@ def _hold(folder: Path) -> tuple[int, int]:
         os.close(stop_w)
         from muexact import files
 
+        files.output_folder(folder, "bench table1", force=None)  # a sweep's folder, then held
         with files.held_folder(folder, "bench table1"):
             os.write(ready_w, b"held")
             os.read(stop_r, 1)

@@ -389,14 +389,19 @@ def prepare(spec: SweepSpec,
     """Make ``out`` a sweep folder for ``spec`` (refusing one made with other arguments) and
     return its runs file with the plans still to run."""
     folder = prepare_folder(spec, out)
+    manifest = folder / "manifest.json"
+    if not manifest.exists():
+        jsonio.write_text(manifest, jsonio.dumps_pretty(spec.manifest()))
     rf = RunsFile(folder / "runs.csv")
     done = rf.done()
     return rf, [p for p in spec.plans() if p.key() not in done]
 
 
 def prepare_folder(spec: SweepSpec, out: str | os.PathLike[str]) -> Path:
-    """Make ``out`` the sweep folder of ``spec``, with its manifest: a new or empty folder, or
-    one holding the same manifest (resumed); anything else is refused in one line."""
+    """Make ``out`` the sweep folder of ``spec`` (its manifest is written by :func:`prepare`): a
+    new or empty folder, or one holding the same manifest (resumed); anything else is refused in
+    one line. Nothing but the folder and its mark is written, so it can run before the folder is
+    held."""
     folder = Path(out)
     manifest = folder / "manifest.json"
     runs = folder / "runs.csv"
@@ -411,8 +416,6 @@ def prepare_folder(spec: SweepSpec, out: str | os.PathLike[str]) -> Path:
         raise InputError(str(folder), "has a runs.csv but no manifest.json; refusing to mix "
                                       "sweeps (use another --out)")
     files.output_folder(folder, "bench table1", force=None, own="manifest.json")
-    if not manifest.exists():
-        jsonio.write_text(manifest, jsonio.dumps_pretty(wanted))
     return folder
 
 
