@@ -297,10 +297,6 @@ def _flush_streams_on(fd: int) -> None:
 
 # --- folders ------------------------------------------------------------------------------------
 
-#: the file that marks a folder as a muexact command's output folder (see :func:`output_folder`)
-FOLDER_MARK = ".muexact-output"
-
-
 def input_folder(path: PathLike) -> str:
     """``path`` if it names an existing folder, else a one-line InputError (a name too long for
     the file system, a loop of links, no permission: never an OSError)."""
@@ -320,13 +316,12 @@ def output_folder(path: PathLike, command: str, *, force: bool | None = False,
                   own: str | None = None) -> str:
     """Make ``path`` the output folder of ``command``, by the one rule of every output folder.
 
-    The folder is used when it is missing (created, with its parents), empty, or one ``command``
-    wrote before (it holds :data:`FOLDER_MARK` naming ``command``, or the file ``own``: a resumable
-    sweep's manifest); with ``force`` also when it holds other files (which are left alone; files
-    of the command's own names are replaced). Anything else is refused in one line before any work:
-    a user's non-empty folder, another command's folder, a file, a name the file system refuses
-    (too long, a loop of links). The mark is written when the folder is first used. ``force``
-    None: the command has no ``--force`` (the message does not offer it).
+    The folder is used when it is missing (created, with its parents) or empty; with ``force``
+    also when it holds files (the command's files of the same names are replaced, the others left
+    alone); a resumable folder (one holding the file ``own``: a sweep's manifest, which its
+    caller compares) is its caller's to judge. Anything else is refused in one line before any
+    work: a non-empty folder, a file, a name the file system refuses (too long, a loop of links,
+    no permission). ``force`` None: the command has no ``--force`` (the message does not offer it).
     """
     name = os.fspath(path)
     try:
@@ -337,29 +332,24 @@ def output_folder(path: PathLike, command: str, *, force: bool | None = False,
         raise InputError(name, _reason(exc)) from None
     if st is not None and not stat.S_ISDIR(st.st_mode):
         raise InputError(name, "exists and is not a directory")
-    mark = os.path.join(name, FOLDER_MARK)
     if st is not None:
         try:
-            entries = os.listdir(name)
+            entries = [e for e in os.listdir(name) if e != FOLDER_LOCK]  # a lock is not content
         except OSError as exc:
             raise InputError(name, _reason(exc)) from None
-        owner = _mark_owner(mark) if FOLDER_MARK in entries else None
-        mine = owner == command or (own is not None and own in entries)
-        if entries and not mine and not force:
-            why = (f"is the output folder of muexact {owner}" if owner is not None
-                   else "is not empty and was not written by muexact " + command)
+        resumable = own is not None and own in entries
+        if entries and not resumable and not force:
             hint = ("use another folder" if force is None
                     else "use --force to write its files into it, or another folder")
-            raise InputError(name, f"{why}; refusing to write into it ({hint})")
-    else:
-        try:
-            os.makedirs(name)
-        except FileExistsError:  # made meanwhile by someone else: judge it as it is now
-            return output_folder(name, command, force=force, own=own)  # pragma: no cover
-        except OSError as exc:
-            raise InputError(name, f"cannot create the directory ({_reason(exc)})") from None
-    if not os.path.exists(mark):
-        write_text(mark, f"muexact {command}\n")
+            raise InputError(name, f"the folder is not empty; muexact {command} refuses to write "
+                                   f"into it ({hint})")
+        return name
+    try:
+        os.makedirs(name)
+    except FileExistsError:  # made meanwhile by someone else: judge it as it is now
+        return output_folder(name, command, force=force, own=own)  # pragma: no cover
+    except OSError as exc:
+        raise InputError(name, f"cannot create the directory ({_reason(exc)})") from None
     return name
 
 
@@ -405,15 +395,6 @@ def held_folder(path: PathLike, command: str) -> Iterator[None]:
     finally:
         del _HELD[key]
         lock.release()
-
-
-def _mark_owner(mark: str) -> str | None:
-    """The command named by a folder mark (None when unreadable or not a mark)."""
-    try:
-        text = read_text(mark, 200).strip()
-    except InputError:
-        return None
-    return text.removeprefix("muexact ") if text.startswith("muexact ") else None
 
 
 def write_bytes(path: PathLike, data: bytes, protect: Iterable[PathLike] = ()) -> None:

@@ -386,6 +386,10 @@ class Case:
     def command(self) -> str:
         return self.argv[0]
 
+    def files_in(self, folder: str) -> set[str]:
+        """The names of the case's files inside ``folder``."""
+        return {n.split("/", 1)[1] for n in self.files if n.startswith(folder + "/")}
+
 
 PLAN_CHEAP = ["--max-iterations", "150", "--pool", "60"]
 CERTIFY_CHEAP = ["--samples", "300", "--mc-samples", "300"]
@@ -620,9 +624,9 @@ def run_case(case: Case, folder: Path, timeout: float = CASE_TIMEOUT) -> Outcome
     holder = _hold(folder / case.hold) if case.hold else None
     try:
         out = _run_forked(case, folder, timeout, before)
-        if case.hold:  # nothing may be written into the held folder (its lock and mark are)
+        if case.hold:  # nothing may be written into the held folder (but the holder's lock)
             out.changed += [f"{case.hold}/{n}" for n in sorted(os.listdir(folder / case.hold))
-                            if n not in (".muexact-lock", ".muexact-output")]
+                            if n != ".muexact-lock" and n not in case.files_in(case.hold)]
         return out
     finally:
         if holder is not None:
@@ -642,7 +646,6 @@ def _hold(folder: Path) -> tuple[int, int]:
         os.close(stop_w)
         from muexact import files
 
-        files.output_folder(folder, "bench table1", force=None)  # a sweep's folder, then held
         with files.held_folder(folder, "bench table1"):
             os.write(ready_w, b"held")
             os.read(stop_r, 1)

@@ -5,8 +5,9 @@
 - ``names``: a path argument of a command replaced by a name too long for the file system, or one
   holding a newline, a tab, quotes or a byte that is not UTF-8;
 - ``sizes``: huge declared sizes (a DIMACS header, a grid's sides, a flag's count);
-- ``concurrent``: ``bench table1`` into a folder another process holds as a running sweep does
-  (the case must be refused: exit 2, nothing written into the folder).
+- ``concurrent``: ``bench table1`` into the folder of a sweep begun with the same arguments,
+  while another process holds it as a running sweep does (the case must be refused: exit 2,
+  nothing written into the folder).
 
 The judge is :func:`fuzzing.judge` (exit code 0/1/2, one stderr line for exit 2, no traceback,
 inputs unchanged, an answer in time) plus, for ``concurrent``, the refusal.
@@ -65,11 +66,16 @@ def make_case(kind: str, rnd: random.Random) -> fuzzing.Case:
         return _names(c, rnd)
     if kind == "sizes":
         return _sizes(c, rnd)
-    if kind == "concurrent":
-        argv = [*BENCH, "--out", "t1"]
-        if rnd.random() < 0.5:
-            argv += ["--seed", str(rnd.randint(0, 9))]
-        return fuzzing.Case(kind, argv, {}, hold="t1")
+    if kind == "concurrent":  # the folder of a sweep begun with the same arguments, held
+        from muexact import jsonio
+        from muexact.planning.sweep import SweepSpec
+
+        seed = rnd.randint(0, 9)
+        spec = SweepSpec(instances=1, problems=("BL",), planners=("rrt",), tests=("sprt",),
+                         p_max=("0.25",), seed=seed)
+        manifest = jsonio.dumps_pretty(spec.manifest()).encode()
+        return fuzzing.Case(kind, [*BENCH, "--out", "t1", "--seed", str(seed)],
+                            {"t1/manifest.json": manifest}, hold="t1")
     raise ValueError(f"unknown kind {kind!r}")
 
 

@@ -188,32 +188,28 @@ def test_a_name_with_a_byte_that_is_not_utf8_is_one_line(tmp_path: Path) -> None
 # --- item 11: one rule for every output folder ------------------------------------------------
 
 def test_the_output_folder_rule(tmp_path: Path) -> None:
-    """Missing: made; empty or the same command's: used; a user's or another command's: refused
-    unless forced, and a forced write leaves the other files alone."""
+    """Missing: made (with its parents); empty: used; non-empty: refused unless forced, and a
+    forced write leaves the other files alone; a resumable sweep folder is its caller's."""
     from muexact import files
     from muexact.errors import InputError
 
     new = tmp_path / "a" / "b"
     assert files.output_folder(new, "demo") == str(new) and new.is_dir()
-    files.output_folder(new, "demo")  # again: its own folder
-    with pytest.raises(InputError, match="is the output folder of muexact demo; refusing"):
-        files.output_folder(new, "suite", force=False)
+    files.output_folder(new, "demo")  # still empty: used again
+    (new / "demo-grid.json").write_text("{}")
+    with pytest.raises(InputError, match="the folder is not empty; muexact demo refuses to "
+                                         "write into it \\(use --force"):
+        files.output_folder(new, "demo")
     user = tmp_path / "mine"
     user.mkdir()
     (user / "notes.txt").write_text("keep")
-    with pytest.raises(InputError, match="is not empty and was not written by muexact suite.*"
-                                         "--force"):
-        files.output_folder(user, "suite")
     with pytest.raises(InputError, match=r"\(use another folder\)"):
-        files.output_folder(user, "bench table1", force=None)
+        files.output_folder(user, "bench table1", force=None, own="manifest.json")
     files.output_folder(user, "suite", force=True)
     assert (user / "notes.txt").read_text() == "keep"
-    empty = tmp_path / "empty"
-    empty.mkdir()
-    files.output_folder(empty, "suite")
     sweep = tmp_path / "sweep"
     sweep.mkdir()
-    (sweep / "manifest.json").write_text("{}")  # a sweep folder of an earlier version
+    (sweep / "manifest.json").write_text("{}")
     files.output_folder(sweep, "bench table1", force=None, own="manifest.json")
     (tmp_path / "file").write_text("x")
     with pytest.raises(InputError, match="exists and is not a directory"):
@@ -234,7 +230,7 @@ def test_no_command_writes_into_a_users_folder(tmp_path: Path, argv: list[str],
     for name in ("demo-grid.json", "answers.json", "table1.md"):  # names they write
         (user / name).write_text("the user's")
     code, err = _run([*argv, str(user)], capsys)
-    assert code == 2 and err.count("\n") == 1 and "refusing to write into it" in err, err
+    assert code == 2 and err.count("\n") == 1 and "refuses to write into it" in err, err
     assert sorted(p.name for p in user.iterdir()) == ["answers.json", "demo-grid.json",
                                                       "table1.md"]
     assert all(p.read_text() == "the user's" for p in user.iterdir())
