@@ -33,7 +33,7 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from typing import BinaryIO
 
-from muexact.errors import FormatError, InputError
+from muexact.errors import FormatError, InputError, quote
 
 PathLike = str | os.PathLike[str]
 
@@ -174,8 +174,8 @@ def _target(name: str) -> _Target:
         if not os.path.isdir(parent):
             shown = os.path.dirname(name) if real == name else parent
             if os.path.exists(parent):
-                raise InputError(name, f"{shown} is not a directory")
-            raise InputError(name, f"directory {shown} does not exist")
+                raise InputError(name, f"{quote(shown)} is not a directory")
+            raise InputError(name, f"directory {quote(shown)} does not exist")
         return _Target(real, "atomic", None)
     mode = st.st_mode
     if stat.S_ISREG(mode):
@@ -293,6 +293,108 @@ def _flush_streams_on(fd: int) -> None:
                 stream.flush()
         except (AttributeError, OSError, ValueError):  # a replaced stream without a descriptor
             pass
+
+
+# --- folders ------------------------------------------------------------------------------------
+
+def input_folder(path: PathLike) -> str:
+    """``path`` if it names an existing folder, else a one-line InputError (a name too long for
+    the file system, a loop of links, no permission: never an OSError)."""
+    name = os.fspath(path)
+    try:
+        st = os.stat(name)
+    except (FileNotFoundError, NotADirectoryError):
+        raise InputError(name, "no such folder") from None
+    except OSError as exc:
+        raise InputError(name, _reason(exc)) from None
+    if not stat.S_ISDIR(st.st_mode):
+        raise InputError(name, "is not a folder")
+    return name
+
+
+def output_folder(path: PathLike, command: str, *, force: bool | None = False,
+                  own: str | None = None) -> str:
+    """Make ``path`` the output folder of ``command``, by the one rule of every output folder.
+
+    The folder is used when it is missing (created, with its parents) or empty; with ``force``
+    also when it holds files (the command's files of the same names are replaced, the others left
+    alone); a resumable folder (one holding the file ``own``: a sweep's manifest, which its
+    caller compares) is its caller's to judge. Anything else is refused in one line before any
+    work: a non-empty folder, a file, a name the file system refuses (too long, a loop of links,
+    no permission). ``force`` None: the command has no ``--force`` (the message does not offer it).
+    """
+    name = os.fspath(path)
+    try:
+        st: os.stat_result | None = os.stat(name)
+    except (FileNotFoundError, NotADirectoryError):
+        st = None
+    except OSError as exc:
+        raise InputError(name, _reason(exc)) from None
+    if st is not None and not stat.S_ISDIR(st.st_mode):
+        raise InputError(name, "exists and is not a directory")
+    if st is not None:
+        try:
+            entries = [e for e in os.listdir(name) if e != FOLDER_LOCK]  # a lock is not content
+        except OSError as exc:
+            raise InputError(name, _reason(exc)) from None
+        resumable = own is not None and own in entries
+        if entries and not resumable and not force:
+            hint = ("use another folder" if force is None
+                    else "use --force to write its files into it, or another folder")
+            raise InputError(name, f"the folder is not empty; muexact {command} refuses to write "
+                                   f"into it ({hint})")
+        return name
+    try:
+        os.makedirs(name)
+    except FileExistsError:  # made meanwhile by someone else: judge it as it is now
+        return output_folder(name, command, force=force, own=own)  # pragma: no cover
+    except OSError as exc:
+        raise InputError(name, f"cannot create the directory ({_reason(exc)})") from None
+    return name
+
+
+#: the lock file of a folder held by :func:`held_folder`
+FOLDER_LOCK = ".muexact-lock"
+
+#: folders this process holds (real path -> depth), so that a nested hold does not wait for itself
+_HELD: dict[str, int] = {}
+
+
+@contextlib.contextmanager
+def held_folder(path: PathLike, command: str) -> Iterator[None]:
+    """Hold the existing folder ``path`` for ``command`` until the block ends, however it ends.
+
+    A second process asking for the folder meanwhile is refused at once with one InputError
+    instead of writing into it beside the first (the lock is ``filelock``'s on
+    :data:`FOLDER_LOCK`; the operating system releases it when a process dies, even by
+    ``kill -9``). Holding it again inside the block, in the same process, is allowed.
+    """
+    from filelock import FileLock, Timeout
+
+    name = os.fspath(path)
+    key = os.path.realpath(name)
+    if key in _HELD:
+        _HELD[key] += 1
+        try:
+            yield
+        finally:
+            _HELD[key] -= 1
+        return
+    lock = FileLock(os.path.join(name, FOLDER_LOCK), timeout=0, is_singleton=False)
+    try:
+        lock.acquire()
+    except Timeout:
+        raise InputError(name, f"is in use by another muexact {command} (it holds "
+                               f"{FOLDER_LOCK}); wait for it to end, or use another folder"
+                         ) from None
+    except OSError as exc:
+        raise InputError(name, f"cannot lock the folder ({_reason(exc)})") from None
+    _HELD[key] = 1
+    try:
+        yield
+    finally:
+        del _HELD[key]
+        lock.release()
 
 
 def write_bytes(path: PathLike, data: bytes, protect: Iterable[PathLike] = ()) -> None:

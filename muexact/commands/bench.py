@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from muexact.rationals import int_arg
+
 HELP = "benchmarks: 'table1' reruns the paper's Table I (resumable, local processes or Dask)"
 
 TABLE1_HELP = ("rerun the paper's Table I protocol into DIR (runs.csv, table1.csv, table1.md, "
@@ -22,7 +24,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     t = sub.add_parser("table1", help=TABLE1_HELP, description=TABLE1_HELP)
     t.add_argument("--out", required=True, metavar="DIR",
                    help="folder for every output (created; nothing is written elsewhere)")
-    t.add_argument("--instances", type=int, default=200,
+    t.add_argument("--instances", type=int_arg, default=200,
                    help="planning instances per cell (default 200, as the paper)")
     t.add_argument("--problems", default="MG-HU,MG-SU,HG-HU,BL",
                    help="comma-separated problems (default all four; BL only at p_max 0.25)")
@@ -53,8 +55,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     t.add_argument("--primitive-duration", default=None, metavar="S",
                    help="seconds each motion primitive drives (default: the scene's 0.6 s; "
                         "0.5 with --preset paper, what the paper's code drives)")
-    t.add_argument("--seed", type=int, default=0, help="base seed of the sweep (default 0)")
-    t.add_argument("--workers", type=int, default=1,
+    t.add_argument("--seed", type=int_arg, default=0, help="base seed of the sweep (default 0)")
+    t.add_argument("--workers", type=int_arg, default=1,
                    help="worker processes (default 1: plans run in this process)")
     t.add_argument("--executor", choices=EXECUTORS, default="local",
                    help="local processes (default) or a dask.distributed cluster")
@@ -82,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _table1(args: argparse.Namespace) -> int:
+    import contextlib
     import os
 
     from muexact.planning import jitcache
@@ -102,16 +105,21 @@ def _table1(args: argparse.Namespace) -> int:
                      mode=args.mode, seed=args.seed, rrt_expand=expand, hastar_rules=rules,
                      primitive_duration=duration)
     jitcache.enable()
-    outcome = run_sweep(spec, args.out, workers=args.workers, executor=args.executor,
-                        scheduler=args.scheduler)
-    from muexact.planning.sweep import RunsFile
+    with contextlib.ExitStack() as hold:  # the folder stays held until the tables are written
+        outcome = run_sweep(spec, args.out, workers=args.workers, executor=args.executor,
+                            scheduler=args.scheduler, hold=hold)
+        from muexact.planning.sweep import RunsFile
 
-    rows = RunsFile(runs_path(args.out)).rows
-    cells = write_tables(args.out, rows)
-    if cells and not args.no_plots:
-        from muexact.planning.table1_plots import write_table1_plot
+        runs = RunsFile(runs_path(args.out))
+        rows = runs.rows
+        if runs.duplicates:
+            sys.stderr.write(f"muexact bench table1: warning: runs.csv repeats {runs.duplicates} "
+                             "plans; each is counted once (its first row)\n")
+        cells = write_tables(args.out, rows)
+        if cells and not args.no_plots:
+            from muexact.planning.table1_plots import write_table1_plot
 
-        write_table1_plot(os.path.join(args.out, "table1.png"), cells)
+            write_table1_plot(os.path.join(args.out, "table1.png"), cells)
     rate = outcome.ran / outcome.wall_s if outcome.wall_s > 0 and outcome.ran else 0.0
     outside = sum(c["agrees"] == 0 for c in cells)
     compared = sum(c["agrees"] is not None for c in cells)

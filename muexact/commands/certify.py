@@ -6,6 +6,8 @@ import argparse
 import sys
 from typing import Any
 
+from muexact.rationals import float_arg, int_arg
+
 HELP = "certify a path's collision probability: [lower, upper] at a confidence, and Monte Carlo"
 
 
@@ -16,13 +18,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mode", choices=("swept", "endpoints"), default=None,
                    help="check the sweep between poses or the given poses only (default: the "
                         "mode the poses file records, else swept)")
-    p.add_argument("--confidence", type=float, default=0.99,
+    p.add_argument("--confidence", type=float_arg, default=0.99,
                    help="joint confidence of [lower, upper] (default 0.99)")
-    p.add_argument("--samples", type=int, default=None,
+    p.add_argument("--samples", type=int_arg, default=None,
                    help="pose samples per obstacle for the interval (default 20000)")
-    p.add_argument("--mc-samples", type=int, default=10000,
+    p.add_argument("--mc-samples", type=int_arg, default=10000,
                    help="fresh worlds for the Monte Carlo estimate (default 10000)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=int_arg, default=0, help="random seed (default 0)")
     p.add_argument("--any-steps", action="store_true",
                    help="certify the poses as given, also steps the robot cannot drive (by "
                         "default each step must be one motion primitive of the scene's robot)")

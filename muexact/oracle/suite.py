@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from muexact import jsonio
+from muexact import files, jsonio
 from muexact.errors import FormatError, InputError, MuexactError, ParameterError
 from muexact.exact.check import check_solution
 from muexact.exact.grid import GridProblem
@@ -181,10 +181,25 @@ def generate(count: int, *, seed: int = 0, kinds: Sequence[str] = SUITE_KINDS,
     return out
 
 
+#: most instances, grid side and scenarios per map a suite may ask for: beyond, one instance's
+#: exact answers (2^k worlds) or the suite's count would run for hours (docs/oracle.md)
+MAX_COUNT = 10_000
+MAX_SIDE_LIMIT = 64
+MAX_SCENARIOS_LIMIT = 24
+
+
 def check_settings(count: int, seed: int, kinds: Sequence[str], max_side: int,
                     max_scenarios: int, p_max: Fraction | None) -> None:
+    """Refuse settings out of range in one line, before any instance is made."""
     if count < 1:
         raise ParameterError("--count", f"must be at least 1, got {count}")
+    if count > MAX_COUNT:
+        raise ParameterError("--count", f"{count} is above the limit of {MAX_COUNT}")
+    if max_side > MAX_SIDE_LIMIT:
+        raise ParameterError("--max-side", f"{max_side} is above the limit of {MAX_SIDE_LIMIT}")
+    if max_scenarios > MAX_SCENARIOS_LIMIT:
+        raise ParameterError("--max-scenarios", f"{max_scenarios} is above the limit of "
+                                                f"{MAX_SCENARIOS_LIMIT}")
     if seed < 0:
         raise ParameterError("--seed", f"must be a non-negative integer, got {seed}")
     if not kinds:
@@ -220,16 +235,9 @@ def entry(inst: SuiteInstance) -> dict[str, Any]:
 
 
 def prepare_folder(out: str | os.PathLike[str], force: bool) -> Path:
-    """Refuse an existing non-empty folder unless ``force``; create a missing one."""
-    path = Path(out)
-    if path.exists() and not path.is_dir():
-        raise InputError(str(out), "exists and is not a folder")
-    if path.is_dir() and any(path.iterdir()) and not force:
-        raise InputError(str(out), "the folder is not empty (use --force to write into it)")
-    if not path.parent.is_dir():
-        raise InputError(str(out), f"parent folder {path.parent} does not exist")
-    path.mkdir(exist_ok=True)
-    return path
+    """The suite's folder, by the rule of every output folder (:func:`muexact.files.output_folder`):
+    a user's non-empty folder is refused unless ``force``; a missing one is created."""
+    return Path(files.output_folder(out, "suite", force=force))
 
 
 def write_instance(folder: Path, inst: SuiteInstance) -> None:
@@ -270,9 +278,7 @@ def suite_files(folder: str | os.PathLike[str]) -> list[Path]:
 
 def load_suite(folder: str | os.PathLike[str]) -> list[SuiteInstance]:
     """Read a suite folder: every instance with the answers ``answers.json`` states."""
-    root = Path(folder)
-    if not root.is_dir():
-        raise InputError(str(folder), "is not a folder")
+    root = Path(files.input_folder(folder))
     doc = jsonio.read_json(root / ANSWERS)
     where = str(root / ANSWERS)
     obj = jsonio.expect_object(doc, where)
@@ -289,8 +295,7 @@ def load_suite(folder: str | os.PathLike[str]) -> list[SuiteInstance]:
         file = e["file"]
         if not isinstance(file, str) or Path(file).is_absolute() or ".." in Path(file).parts:
             raise InputError(f"{at}/file", "must be a path inside the suite folder")
-        if not isinstance(e["feasible"], bool):
-            raise InputError(f"{at}/feasible", "must be true or false")
+        jsonio.boolean(e["feasible"], f"{at}/feasible")
         mc = None if e["min_cost"] is None else jsonio.integer(e["min_cost"], f"{at}/min_cost")
         mr = None if e["min_risk"] is None else jsonio.probability(e["min_risk"], f"{at}/min_risk")
         prob = load_grid(root / file)
