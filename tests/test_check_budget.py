@@ -65,15 +65,63 @@ def test_false_min_risk_claim_fails() -> None:
     assert check_solution(prob, safe).valid
 
 
-def test_budget_zero_leaves_the_note(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_budget_zero_leaves_the_claim_unverified(tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
     prob, sol = _uncertified("min-cost", detour=True)
     report = check_solution(prob, sol, budget=0)
-    assert report.valid and any("claimed but not certified" in n for n in report.notes)
+    assert not report.valid and not report.verified and report.status == "unverified: budget"
+    assert [c.claim for c in report.unverified] == ["optimality (min-cost) holds"]
+    assert all(c.holds for c in report.claims)  # nothing failed: undecided, not false
     inst, out = tmp_path / "g.json", tmp_path / "s.json"
     dump_grid(prob, inst)
     out.write_text(json.dumps(sol.to_json()))
-    assert main(["check", str(inst), str(out), "--budget", "0"]) == 0
-    assert "claimed but not certified" in capsys.readouterr().out
+    assert main(["check", str(inst), str(out), "--budget", "0"]) == 1
+    text = capsys.readouterr().out
+    assert "UNVERIFIED optimality (min-cost) holds" in text
+    assert text.splitlines()[-1] == "UNVERIFIED: budget"
+    assert main(["check", str(inst), str(out), "--budget", "0", "--json"]) == 1
+    doc = json.loads(capsys.readouterr().out)
+    assert (doc["valid"], doc["verified"], doc["status"]) == (False, False, "unverified: budget")
+    assert doc["unverified"][0]["claim"] == "optimality (min-cost) holds"
     assert main(["check", str(inst), str(out)]) == 1
-    assert "FAIL optimality (min-cost)" in capsys.readouterr().out
+    text = capsys.readouterr().out
+    assert "FAIL optimality (min-cost)" in text and text.splitlines()[-1] == "INVALID"
     assert main(["check", str(inst), str(out), "--budget", "-1"]) == 2
+
+
+def _tiny_door(p_door: F) -> tuple[GridProblem, Solution]:
+    """The short way crosses a door blocked with probability ``p_door``; the long way is safe.
+    The short path claimed min-risk optimal: false by ``p_door`` (the optimum is 0)."""
+    door = Map((Scenario(p_door, (GridObstacle({(1, 0)}),)), Scenario(1 - p_door)))
+    prob = GridProblem(width=3, height=2, start=(0, 0), goal=((2, 0),), maps=(door,),
+                       p_max=F(1))
+    return prob, Solution(status="feasible", objective="min-risk", path=((0, 0), (1, 0), (2, 0)),
+                          p_coll=p_door, cost=2, optimal=True)
+
+
+def test_a_claim_off_by_1e30_never_reads_valid(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 21, item 10: at --budget 0 the false claim was 'valid (with a note)'."""
+    prob, sol = _tiny_door(F(1, 10**30))
+    zero = check_solution(prob, sol, budget=0)
+    assert (zero.valid, zero.status) == (False, "unverified: budget")
+    full = check_solution(prob, sol)
+    assert (full.valid, full.status) == (False, "invalid")
+    inst, out = tmp_path / "g.json", tmp_path / "s.json"
+    dump_grid(prob, inst)
+    out.write_text(json.dumps(sol.to_json()))
+    for flags, code, last in (([], 1, "INVALID"), (["--budget", "0"], 1, "UNVERIFIED: budget")):
+        assert main(["check", str(inst), str(out), *flags]) == code
+        assert capsys.readouterr().out.splitlines()[-1] == last
+    # a true claim is unverified at 0 too (not valid), and valid once recomputed
+    safe = dataclasses.replace(sol, path=((0, 0), (0, 1), (1, 1), (2, 1), (2, 0)),
+                               p_coll=F(0), cost=4)
+    assert check_solution(prob, safe, budget=0).status == "unverified: budget"
+    assert check_solution(prob, safe).status == "valid"
+
+
+def test_optimal_means_nothing_for_the_feasible_objective() -> None:
+    prob, sol = _tiny_door(F(1, 10**30))
+    feas = dataclasses.replace(sol, objective="feasible")
+    report = check_solution(prob, feas, budget=0)
+    assert report.status == "valid" and any("means nothing" in n for n in report.notes)

@@ -128,3 +128,68 @@ def test_binary_literal_codes_are_bounded() -> None:
         parse_binary_drup(b"a" + b"\xff" * 9 + b"\x01\x00")
     with pytest.raises(ValueError, match="longer than 9 bytes"):
         parse_binary_drup(b"a" + b"\x80" * 1_000_000 + b"\x02\x00")
+
+
+def test_copies_of_a_clause_are_deleted_one_at_a_time() -> None:
+    """A lemma equal to a live clause is kept as a copy: one deletion leaves the other."""
+    cnf = _all_signs(2)
+    assert check_refutation(cnf, ["1 2 0", "d 1 2 0", "1 0", "0"]).valid  # one copy left
+    assert not check_refutation(cnf, ["1 2 0", "d 1 2 0", "d 2 1 0", "1 0", "0"]).valid
+    assert not check_refutation([*cnf, [2, 1]], ["d 1 2 0", "d 1 2 0", "1 0", "0"]).valid
+    assert check_refutation([*cnf, [2, 1]], ["d 1 2 0", "1 0", "0"]).valid
+
+
+def _naive_refutes(clauses: list[list[int]], steps: list[tuple[bool, list[int]]]) -> bool:
+    """An independent RUP checker: a multiset of clauses, unit propagation by full scans."""
+    db = [sorted(set(c)) for c in clauses]
+
+    def conflict(assume: list[int]) -> bool:
+        val = set(assume)
+        if any(-v in val for v in val):
+            return True
+        while True:
+            unit = None
+            for c in db:
+                if any(v in val for v in c):
+                    continue
+                free = [v for v in c if -v not in val]
+                if not free:
+                    return True
+                if len(free) == 1:
+                    unit = free[0]
+                    break
+            if unit is None:
+                return False
+            val.add(unit)
+
+    for dele, lits in steps:
+        key = sorted(set(lits))
+        if dele:
+            if key in db:
+                db.remove(key)
+            continue
+        if not conflict([-v for v in key]):
+            return False
+        if not key:
+            return True
+        db.append(key)
+    return conflict([])
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(clause, min_size=1, max_size=12),
+       st.lists(st.tuples(st.booleans(), st.lists(literal, max_size=3)), max_size=20))
+def test_copies_and_deletions_against_a_naive_checker(
+    clauses: list[list[int]], steps: list[tuple[bool, list[int]]],
+) -> None:
+    """What the naive checker (every deletion honoured) accepts, ours accepts (it may ignore a
+    deletion of a reason, which keeps only implied clauses); what ours accepts is UNSAT."""
+    steps = [(d, lits) for d, lits in steps if not any(-v in lits for v in lits)]
+    steps = [*steps, (False, [])]
+    # deletions of lemmas and clauses we just added repeat often: copy some steps as deletions
+    steps = [*[(True, lits) for _, lits in steps[:2]], *steps]
+    ours = check_refutation(clauses, steps).valid
+    if _naive_refutes(clauses, steps):
+        assert ours
+    if ours:
+        assert not _satisfiable(clauses)

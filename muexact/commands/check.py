@@ -5,15 +5,17 @@ from __future__ import annotations
 import argparse
 import sys
 
-HELP = "verify a solution's claims against a grid instance (exit 0 valid, 1 a claim fails)"
+HELP = ("verify a solution's claims against a grid instance (exit 0 valid, 1 a claim fails or "
+        "is unverified within the budget)")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("instance", help="a muexact-grid/1 file")
     p.add_argument("solution", help="a solution file (as muexact solve --json writes)")
     p.add_argument("--budget", type=float, default=None, metavar="S",
-                   help="seconds to recompute an uncertified optimum (default 10; 0: never, "
-                        "leave a note)")
+                   help="seconds for all the checking beyond the path: certificates, "
+                        "recomputing an uncertified optimum (default 10); a claim not decided "
+                        "in time is reported unverified (exit 1)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
 
 
@@ -39,9 +41,12 @@ def run(args: argparse.Namespace) -> int:
         for c in report.claims:
             mark = "ok  " if c.holds else "FAIL"
             sys.stdout.write(f"{mark} {c.claim}{': ' + c.detail if c.detail else ''}\n")
+        for c in report.unverified:
+            sys.stdout.write(f"UNVERIFIED {c.claim}: {c.detail}\n")
         for n in report.notes:
             sys.stdout.write(f"note {n}\n")
         if report.p_coll is not None:
             sys.stdout.write(f"p_coll = {fraction_to_str(report.p_coll)}, cost = {report.cost}\n")
-        sys.stdout.write("valid\n" if report.valid else "INVALID\n")
+        last = {"valid": "valid", "invalid": "INVALID"}.get(report.status, "UNVERIFIED: budget")
+        sys.stdout.write(last + "\n")
     return 0 if report.valid else 1

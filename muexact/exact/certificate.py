@@ -16,13 +16,14 @@ import base64
 import binascii
 from collections import deque
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
 from muexact import jsonio, rationals
 from muexact.exact.claims import Claim
 from muexact.exact.grid import Cell, GridProblem, evaluate_path
-from muexact.exact.rup import check_refutation, parse_binary_drup
+from muexact.exact.rup import Clock, OutOfTime, check_refutation, parse_binary_drup
 from muexact.exact.solution import Solution
 from muexact.names import CERTIFICATE_CLAIMS as CLAIMS
 from muexact.names import CERTIFICATE_FORMAT as FORMAT
@@ -37,11 +38,13 @@ class _Bad(Exception):
 class _Placements:
     """The problem's legal placements, their hit sets, and components of equal hit sets."""
 
-    def __init__(self, problem: GridProblem) -> None:
+    def __init__(self, problem: GridProblem, clock: Clock | None = None) -> None:
+        clock = clock or Clock()
         self.problem = problem
         index: dict[Cell, int] = {}
         anchors: list[Cell] = []
         for y in range(problem.height):
+            clock.spend(problem.width, "building the grid graph")
             for x in range(problem.width):
                 if problem.is_legal((x, y)):
                     index[(x, y)] = len(anchors)
@@ -114,7 +117,9 @@ class _Placements:
         return None
 
 
-_Parsed = tuple[str, list[tuple[int, int]], list[dict[str, Any]], list[Any]]
+#: claim, variables, clauses, and the proof: text steps, or the bytes of a binary proof (decoded
+#: after the clauses are checked, so that a clause that fails is decided before a long decoding)
+_Parsed = tuple[str, list[tuple[int, int]], list[dict[str, Any]], list[Any] | bytes]
 
 
 def _parse(problem: GridProblem, cert: Any) -> _Parsed:
@@ -171,16 +176,25 @@ def _parse(problem: GridProblem, cert: Any) -> _Parsed:
         proof.get("base64"), str
     ):
         try:
-            data = base64.b64decode(proof["base64"], validate=True)
-            return claim, variables, clauses, list(parse_binary_drup(data))
+            return claim, variables, clauses, base64.b64decode(proof["base64"], validate=True)
         except (ValueError, binascii.Error) as exc:
             raise _Bad(f"/certificate/proof/base64: not a binary DRUP proof ({exc})") from None
     raise _Bad("/certificate/proof: expected {\"format\": \"drup\", \"steps\": [...]} or "
                "{\"format\": \"drup-binary\", \"base64\": \"...\"}")
 
 
+@dataclass(frozen=True)
+class Verdict:
+    """What a certificate check decided: ``claims`` (each holds or fails), ``notes``, and the
+    claims left ``unverified`` because the deadline passed first (each with the reason)."""
+
+    claims: list[Claim]
+    notes: list[str]
+    unverified: list[Claim] = field(default_factory=list)
+
+
 def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[str]]:
-    """Check ``solution.certificate`` against ``problem``; the claims made and notes.
+    """Check ``solution.certificate`` against ``problem``, without a deadline; claims and notes.
 
     >>> from muexact.exact.examples import demo_grid
     >>> from muexact.exact.solvers import solve
@@ -190,12 +204,43 @@ def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[
     >>> [c.claim for c in claims][-1], all(c.holds for c in claims)
     ('optimality (min-risk) is certified', True)
     """
+    verdict = verify_within(problem, solution, Clock())
+    return verdict.claims, verdict.notes
+
+
+def verify_within(problem: GridProblem, solution: Solution, clock: Clock) -> Verdict:
+    """Check ``solution.certificate`` against ``problem`` within ``clock``'s deadline
+    (:class:`muexact.exact.rup.Clock`); see :class:`Verdict`.
+
+    When the deadline passes first, the certificate's final claim is left unverified, unless a
+    claim decided before it already fails (then the final claim fails: a failed part is final).
+    """
     claims: list[Claim] = []
     notes: list[str] = []
+    cert = solution.certificate
+    final = "certificate is checked"
+    if isinstance(cert, dict) and cert.get("claim") in CLAIMS:
+        final = ("infeasibility is certified" if cert["claim"] == "infeasible"
+                 else f"optimality ({cert['claim']}) is certified")
     try:
-        claim, variables, clauses, steps = _parse(problem, solution.certificate)
+        _verify(problem, solution, clock, claims, notes)
+    except OutOfTime as exc:
+        if all(c.holds for c in claims):
+            return Verdict(claims, notes, [Claim(final, False, f"not decided within the budget "
+                                                               f"(stopped {exc})")])
+        claims.append(Claim(final, False, "a part of the certificate fails"))
+    return Verdict(claims, notes)
+
+
+def _verify(problem: GridProblem, solution: Solution, clock: Clock,
+            claims: list[Claim], notes: list[str]) -> None:
+    """The body of :func:`verify_within`: appends to ``claims`` and ``notes``; may raise
+    OutOfTime."""
+    try:
+        claim, variables, clauses, proof = _parse(problem, solution.certificate)
     except _Bad as exc:
-        return [Claim("certificate is well-formed", False, str(exc))], notes
+        claims.append(Claim("certificate is well-formed", False, str(exc)))
+        return
     claims.append(Claim("certificate is well-formed", True))
     final = ("infeasibility is certified" if claim == "infeasible"
              else f"optimality ({claim}) is certified")
@@ -212,7 +257,7 @@ def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[
     ))
     if not match:
         claims.append(Claim(final, False, "the certificate is for another claim"))
-        return claims, notes
+        return
 
     bound_p: Fraction | None = None
     bound_cost: int | None = None
@@ -220,7 +265,7 @@ def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[
         ev = evaluate_path(problem, solution.path or [])
         if not ev.legal or ev.p_coll is None or ev.cost is None:
             claims.append(Claim(final, False, "an optimality certificate needs a legal path"))
-            return claims, notes
+            return
         bound_p, bound_cost = ev.p_coll, ev.cost
 
     # what a risk clause must exceed: p_max (strictly), or the answer's p_coll (min-risk)
@@ -237,7 +282,7 @@ def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[
         risk_rule = f"p_coll > p_max = {jsonio.brief(problem.p_max)}"
     allowed_risk = not (claim == "infeasible" and solution.objective == "min-risk")
 
-    graph = _Placements(problem)
+    graph = _Placements(problem, clock)
     failures: dict[str, str] = {}
     counts = {"reach": 0, "risk": 0, "cost": 0}
 
@@ -274,6 +319,13 @@ def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[
     checks = {"reach": check_reach, "risk": check_risk, "cost": check_cost}
     cnf: list[list[int]] = []
     for k, c in enumerate(clauses):
+        try:  # each clause is a flood fill or a search over the graph
+            clock.spend(len(graph.anchors) if c["kind"] == "cost" else len(graph.comp_hits),
+                        f"checking clause {k}")
+        except OutOfTime:
+            for kind in failures:  # a clause that already fails is decided: report it
+                claims.append(Claim(f"clause checks ({kind})", False, failures[kind]))
+            raise
         lits = c["lits"]
         scen = frozenset(variables[abs(v) - 1] for v in lits)
         counts[c["kind"]] += 1
@@ -286,7 +338,14 @@ def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[
             claims.append(Claim(f"{counts[kind]} {name}", kind not in failures,
                                 failures.get(kind, "")))
     try:
-        rup = check_refutation(cnf, steps, max_var=len(variables))
+        steps = parse_binary_drup(proof, clock) if isinstance(proof, bytes) else proof
+    except ValueError as exc:  # the binary proof is not DRUP: the certificate is ill-formed
+        claims[0] = Claim("certificate is well-formed", False,
+                          f"/certificate/proof/base64: not a binary DRUP proof ({exc})")
+        claims.append(Claim(final, False))
+        return
+    try:
+        rup = check_refutation(cnf, steps, max_var=len(variables), clock=clock)
         detail = rup.reason
     except (TypeError, ValueError) as exc:
         rup = None
@@ -297,7 +356,6 @@ def verify(problem: GridProblem, solution: Solution) -> tuple[list[Claim], list[
         notes.append(f"certificate: {counts['reach']} reach, {counts['risk']} risk, "
                      f"{counts['cost']} cost clauses; {rup.lemmas_checked} lemmas checked")
     claims.append(Claim(final, all(c.holds for c in claims)))
-    return claims, notes
 
 
 def _frac(text: str) -> Fraction | None:

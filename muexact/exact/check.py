@@ -7,6 +7,7 @@ turn uses only flood fills, exact arithmetic and a RUP proof checker).
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -14,48 +15,76 @@ from typing import Any
 from muexact.exact import certificate
 from muexact.exact.claims import Claim
 from muexact.exact.grid import GridProblem, evaluate_path
+from muexact.exact.rup import Clock
 from muexact.exact.solution import Solution
 from muexact.jsonio import brief
 from muexact.rationals import fraction_to_str
 
+#: ``CheckReport.status`` values: every claim holds; a claim fails; none fails but some claim
+#: was not decided within the budget (it must not read as verified)
+STATUSES = ("valid", "invalid", "unverified: budget")
+
 
 @dataclass(frozen=True)
 class CheckReport:
-    """The checker's verdict: ``valid`` when every claim holds."""
+    """The checker's verdict: ``valid`` when every claim was decided and holds.
+
+    ``unverified`` lists the claims left undecided when the budget ran out (each with the
+    reason); with any of them and no failed claim, ``status`` is ``"unverified: budget"`` and
+    ``valid`` is False: a claim not verified never reads as verified.
+    """
 
     valid: bool
     p_coll: Fraction | None
     cost: int | None
     claims: tuple[Claim, ...]
     notes: tuple[str, ...] = ()
+    unverified: tuple[Claim, ...] = ()
+
+    @property
+    def verified(self) -> bool:
+        """Whether every claim was decided (held or failed) within the budget."""
+        return not self.unverified
+
+    @property
+    def status(self) -> str:
+        """One of :data:`STATUSES`: a failed claim wins over an undecided one."""
+        if not all(c.holds for c in self.claims):
+            return "invalid"
+        return "valid" if self.verified else "unverified: budget"
 
     def to_json(self) -> dict[str, Any]:
-        """``{"valid", "p_coll", "cost", "claims": [{"claim", "holds"}...], "notes"}``."""
+        """``{"valid", "verified", "status", "p_coll", "cost", "claims": [{"claim", "holds"}...],
+        "unverified": [{"claim", "reason"}...], "notes"}``."""
         return {
             "valid": self.valid,
+            "verified": self.verified,
+            "status": self.status,
             "p_coll": None if self.p_coll is None else fraction_to_str(self.p_coll),
             "cost": self.cost,
             "claims": [
                 {"claim": c.claim, "holds": c.holds, **({"detail": c.detail} if c.detail else {})}
                 for c in self.claims
             ],
+            "unverified": [{"claim": c.claim, "reason": c.detail} for c in self.unverified],
             "notes": list(self.notes),
         }
 
 
-#: default seconds ``check_solution`` spends recomputing an uncertified optimum
+#: default seconds ``check_solution`` may spend in all (certificates, recomputed optima)
 DEFAULT_BUDGET = 10.0
 
 
 def _recomputed_optimum(problem: GridProblem, solution: Solution, p_coll: Fraction, cost: int,
-                        budget: float) -> Claim | None:
-    """Decide an uncertified ``optimal: true`` by solving the instance again (exactly, within
-    ``budget`` seconds); None when the budget runs out first."""
-    if budget <= 0 or solution.objective not in ("min-cost", "min-risk"):
+                        deadline: float) -> Claim | None:
+    """Decide an uncertified ``optimal: true`` by solving the instance again (exactly, until
+    ``deadline``, a ``time.monotonic()`` instant); None when the time runs out first."""
+    left = deadline - time.monotonic()
+    if left <= 0 or solution.objective not in ("min-cost", "min-risk"):
         return None
     from muexact.exact.solvers import solve
 
-    ref = solve(problem, solution.objective, "auto", time_limit=budget, certify=False)
+    ref = solve(problem, solution.objective, "auto", time_limit=left, certify=False)
     if ref.status != "feasible" or not ref.optimal:
         return None  # unknown within the budget (the answer's own path rules out infeasible)
     name = f"optimality ({solution.objective}) holds (optimum recomputed)"
@@ -71,11 +100,16 @@ def check_solution(problem: GridProblem, solution: Solution, *,
                    budget: float = DEFAULT_BUDGET) -> CheckReport:
     """Check every claim of ``solution`` against ``problem``; see ``docs/formats.md``.
 
-    An ``optimal: true`` without a certificate is decided by recomputing the optimum with an
-    exact solver for at most ``budget`` seconds; only when that runs out is it left as a note.
+    ``budget`` (seconds) bounds all the work beyond replaying the path: checking a certificate
+    and, for an ``optimal: true`` without one, recomputing the optimum with an exact solver. A
+    claim not decided when it runs out is reported ``unverified`` (status
+    ``"unverified: budget"``, not valid); the clock is read every slice of work
+    (:data:`muexact.exact.rup.CLOCK_EVERY` units), so a small certificate is decided even at 0.
     """
+    deadline = time.monotonic() + max(0.0, budget)
     claims: list[Claim] = []
     notes: list[str] = []
+    unverified: list[Claim] = []
     p_coll = None
     cost = None
     if solution.path is not None:
@@ -105,21 +139,36 @@ def check_solution(problem: GridProblem, solution: Solution, *,
         if solution.path is not None:
             claims.append(Claim("an infeasible answer carries no path", False, "a path is given"))
     if solution.certificate is not None:
-        cert_claims, cert_notes = certificate.verify(problem, solution)
-        claims.extend(cert_claims)
-        notes.extend(cert_notes)
+        verdict = certificate.verify_within(problem, solution, Clock(deadline))
+        claims.extend(verdict.claims)
+        notes.extend(verdict.notes)
+        unverified.extend(verdict.unverified)
     elif solution.status == "infeasible":
         claims.append(Claim("infeasibility is certified", False, "no certificate given"))
-    if (solution.optimal and p_coll is not None and cost is not None
-            and solution.status == "feasible"
-            and not any(c.claim.startswith("optimality") for c in claims)):
-        decided = _recomputed_optimum(problem, solution, p_coll, cost, budget)
-        if decided is not None:
-            claims.append(decided)
-            if decided.holds:
-                notes.append(f"optimality ({solution.objective}) is not certified by the "
-                             "solution; the optimum recomputed by check agrees")
-    if solution.optimal and not any(c.claim.startswith("optimality") for c in claims):
-        notes.append(f"optimality ({solution.objective}) is claimed but not certified")
-    valid = all(c.holds for c in claims)
-    return CheckReport(valid, p_coll, cost, tuple(claims), tuple(notes))
+
+    def decided(prefix: str) -> bool:
+        return any(c.claim.startswith(prefix) for c in (*claims, *unverified))
+
+    optimality = f"optimality ({solution.objective})"
+    if solution.optimal and solution.objective == "feasible":
+        notes.append("optimal: true means nothing for the objective feasible (any path within "
+                     "p_max is optimal); not checked")
+    elif (solution.optimal and p_coll is not None and cost is not None
+            and solution.status == "feasible" and not decided("optimality")):
+        found = _recomputed_optimum(problem, solution, p_coll, cost, deadline)
+        if found is not None:
+            claims.append(found)
+            if found.holds:
+                notes.append(f"{optimality} is not certified by the solution; the optimum "
+                             "recomputed by check agrees")
+        else:
+            unverified.append(Claim(f"{optimality} holds", False,
+                                    f"not certified, and the optimum was not recomputed within "
+                                    f"the budget of {budget:g} s"))
+    elif solution.optimal and solution.status == "feasible" and not decided("optimality"):
+        unverified.append(Claim(f"{optimality} holds", False,
+                                "claimed for an answer without a legal path"))
+    elif solution.optimal and not decided("optimality"):
+        notes.append(f"optimal: true means nothing for a {solution.status} answer; not checked")
+    valid = all(c.holds for c in claims) and not unverified
+    return CheckReport(valid, p_coll, cost, tuple(claims), tuple(notes), tuple(unverified))

@@ -10,6 +10,7 @@ honouring them can never make a wrong proof pass. Propagation uses two watched l
 from __future__ import annotations
 
 import re
+import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -25,6 +26,38 @@ class RupResult:
     lemmas_checked: int
     deletions: int
     reason: str = ""
+
+
+class OutOfTime(Exception):
+    """The deadline given to a check passed before it was decided (neither valid nor invalid)."""
+
+
+#: Units of work (proof literals, watch visits, grid cells, ...) between two looks at the clock.
+CLOCK_EVERY = 1 << 16
+
+
+class Clock:
+    """A work meter with a deadline: :meth:`spend` counts units of work and, once every
+    :data:`CLOCK_EVERY` of them (never before the first slice), looks at ``time.monotonic()``
+    and raises :class:`OutOfTime` past ``deadline`` (None: no limit).
+
+    So a check stops within its deadline plus one slice of work (milliseconds), and with a
+    deadline already past it still decides what fits in one slice (a small certificate).
+    """
+
+    def __init__(self, deadline: float | None = None) -> None:
+        self.deadline = deadline
+        self.left = CLOCK_EVERY
+
+    def spend(self, units: int, what: str) -> None:
+        """Count ``units`` of work on ``what`` (named in the OutOfTime message)."""
+        if self.deadline is None:
+            return
+        self.left -= units
+        if self.left <= 0:
+            self.left = CLOCK_EVERY
+            if time.monotonic() >= self.deadline:
+                raise OutOfTime(what)
 
 
 class _Beyond(ValueError):
@@ -95,18 +128,21 @@ def _brief_int(v: int) -> str:
 _MAX_SHIFT = 56
 
 
-def parse_binary_drup(data: bytes) -> list[tuple[bool, list[int]]]:
+def parse_binary_drup(data: bytes, clock: Clock | None = None) -> list[tuple[bool, list[int]]]:
     """Decode a binary DRUP/DRAT proof (``a``/``d``, varint literals ``2v + sign``, ``0`` ends).
 
     This is the format CaDiCaL writes; only a clause's terminator is a zero byte. A literal code
     longer than 9 bytes (a variable above 2^62) is refused: no solver writes one, and decoding
     ever longer runs of continuation bytes would cost time quadratic in their length.
+    With a ``clock``, running past its deadline raises :class:`OutOfTime`.
 
     >>> parse_binary_drup(bytes([97, 2, 5, 0, 100, 2, 0]))
     [(False, [1, -2]), (True, [1])]
     """
     steps: list[tuple[bool, list[int]]] = []
+    clock = clock or Clock()
     for chunk in data.split(b"\x00"):
+        clock.spend(len(chunk) + 1, "decoding the binary proof")
         if not chunk:
             continue
         head = chunk[0]
@@ -141,7 +177,8 @@ class _Db:
     the reason of a root-level literal is ignored (as drat-trim does), which is always sound.
     """
 
-    def __init__(self, num_vars: int) -> None:
+    def __init__(self, num_vars: int, clock: Clock | None = None) -> None:
+        self.clock = clock or Clock()
         self.nv = num_vars
         self.val = [0] * (num_vars + 1)  # +1 true, -1 false, 0 unassigned (by variable)
         self.reason = [-1] * (num_vars + 1)  # root-level reason clause id, by variable
@@ -178,11 +215,16 @@ class _Db:
         self._grow(clause)
         if self.root_conflict:
             return
+        key = tuple(sorted(clause))
+        same = self.by_key.get(key)
+        if same:  # a live copy: the database is unchanged, count the copy (for its deletion)
+            same.append(same[-1])
+            return
         cid = len(self.clauses)
         clause.sort(key=lambda v: self._value(v) < 0)  # non-false literals first
         self.clauses.append(clause)
         self.alive.append(True)
-        self.by_key.setdefault(tuple(sorted(clause)), []).append(cid)
+        self.by_key.setdefault(key, []).append(cid)
         if len(clause) >= 2:
             self.watch.setdefault(clause[0], []).append(cid)
             self.watch.setdefault(clause[1], []).append(cid)
@@ -206,7 +248,8 @@ class _Db:
             self.ignored_deletions += 1
             return False
         ids.pop()
-        self.alive[cid] = False
+        if not ids or ids[-1] != cid:  # the last copy of this clause went
+            self.alive[cid] = False
         return True
 
     def refutes(self, assume: list[int]) -> bool:
@@ -232,6 +275,8 @@ class _Db:
     def _propagate(self, head: int, root: bool) -> bool:
         val, clauses, alive, watch = self.val, self.clauses, self.alive, self.watch
         trail = self.trail
+        clock = self.clock
+        timed = clock.deadline is not None
         while head < len(trail):
             false_lit = -trail[head]
             head += 1
@@ -242,6 +287,8 @@ class _Db:
             conflict = False
             i = 0
             n = len(wl)
+            if timed:  # the watch visits are the propagation's work
+                clock.spend(n, "propagating")
             while i < n:
                 cid = wl[i]
                 i += 1
@@ -284,13 +331,15 @@ class _Db:
 
 def check_refutation(
     clauses: Sequence[Sequence[int]], proof: Iterable[Step], num_vars: int = 0,
-    *, max_var: int | None = None,
+    *, max_var: int | None = None, clock: Clock | None = None,
 ) -> RupResult:
     """Check that ``proof`` (DRUP steps) refutes ``clauses`` by reverse unit propagation.
 
     With ``max_var`` (a certificate's variable count), a clause or proof literal whose variable
     exceeds it makes the proof invalid at once, before anything is allocated for it; without
-    it the variable table grows to the largest literal seen.
+    it the variable table grows to the largest literal seen. With a ``clock`` (:class:`Clock`),
+    running past its deadline raises :class:`OutOfTime`: the proof is neither accepted nor
+    refused.
 
     >>> cnf = [[1, 2], [-1, 2], [1, -2], [-1, -2]]
     >>> check_refutation(cnf, ["1 0", "0"]).valid
@@ -304,8 +353,10 @@ def check_refutation(
         if isinstance(max_var, bool) or not isinstance(max_var, int) or max_var < 0:
             raise ValueError(f"max_var must be a non-negative int, got {max_var!r:.40}")
         num_vars = max(num_vars, max_var)
-    db = _Db(num_vars)
+    clock = clock or Clock()
+    db = _Db(num_vars, clock)
     for k, c in enumerate(clauses):
+        clock.spend(len(c) + 1, "reading the clauses")
         lits = [int(v) for v in c]
         if max_var is not None and any(abs(v) > max_var for v in lits):
             return RupResult(False, 0, 0, f"clause {k} names a variable beyond the {max_var} "
@@ -314,6 +365,7 @@ def check_refutation(
     checked = 0
     deletions = 0
     for k, step in enumerate(proof):
+        clock.spend(1 + (len(step) if isinstance(step, str) else 1), f"at proof step {k}")
         try:
             dele, lits = _parse_step(step, max_var)
         except ValueError as exc:
