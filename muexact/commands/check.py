@@ -21,6 +21,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import math
+    import time
+
+    t0 = time.monotonic()  # the budget covers reading the files too
 
     from muexact import jsonio
     from muexact.errors import ParameterError
@@ -34,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError("--budget", f"must be non-negative seconds, got {args.budget}")
     problem = load_grid(args.instance)
     solution = load_solution(args.solution)
-    report = check_solution(problem, solution, budget=budget)
+    report = check_solution(problem, solution, budget=max(0.0, budget - (time.monotonic() - t0)))
     if args.json:
         sys.stdout.write(jsonio.dumps_pretty(report.to_json()))
     else:

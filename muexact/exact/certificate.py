@@ -35,8 +35,10 @@ class _Bad(Exception):
     """A malformed certificate (the message says where)."""
 
 
-class _Placements:
-    """The problem's legal placements, their hit sets, and components of equal hit sets."""
+class PlacementGraph:
+    """The checker's own graph of the problem's legal placements (4-neighbour moves), their hit
+    sets, and components of equal hit sets: what the clause checks search (public so that tests
+    compare it with an independently built graph)."""
 
     def __init__(self, problem: GridProblem, clock: Clock | None = None) -> None:
         clock = clock or Clock()
@@ -282,7 +284,7 @@ def _verify(problem: GridProblem, solution: Solution, clock: Clock,
         risk_rule = f"p_coll > p_max = {jsonio.brief(problem.p_max)}"
     allowed_risk = not (claim == "infeasible" and solution.objective == "min-risk")
 
-    graph = _Placements(problem, clock)
+    graph = PlacementGraph(problem, clock)
     failures: dict[str, str] = {}
     counts = {"reach": 0, "risk": 0, "cost": 0}
 
