@@ -69,12 +69,17 @@ class CertificationGate:
         self.certifications: list[Any] = []
 
     def __call__(self, poses: Any) -> bool:
-        """Certify the path through ``poses`` (try ``tries + 1``); True iff upper <= p_max."""
+        """Certify the path through ``poses`` (try ``tries + 1``); True iff upper <= p_max.
+
+        A Ctrl-C request during the certification (inside a deferred region) refuses: only a
+        finished certification can admit, and the admitted one is kept in ``admitted``.
+        """
         from muexact.planning.certify import certify_path
 
         t0 = time.perf_counter()
         self.tries += 1
         (child,) = self._seed.spawn(1)
+        cert = None
         try:
             cert = certify_path(self.scene, np.asarray(poses, dtype=float),
                                 confidence=try_confidence(self.confidence, self.tries),
@@ -82,11 +87,12 @@ class CertificationGate:
         except KeyboardInterrupt:  # a Ctrl-C inside a deferred region: refuse, the search stops
             if not interrupt.requested():
                 raise
-            return False
         finally:
             self.seconds += time.perf_counter() - t0
+        if cert is None:
+            return False
         self.certifications.append(cert)
-        if Fraction(cert.upper) <= self.p_max:
+        admit = Fraction(cert.upper) <= self.p_max
+        if admit:
             self.admitted = cert
-            return True
-        return False
+        return admit
