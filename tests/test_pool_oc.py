@@ -69,6 +69,8 @@ def test_pool_oc_is_the_enumerated_mixture(table, n_pool: int, p: Fraction) -> N
     assert got.expected_samples == samples and got.p_unsafe == 1 - safe
     approx = pool_oc(table, float(p), n_pool)
     assert approx.p_safe == pytest.approx(float(safe), abs=1e-12)
+    assert isinstance(approx.p_unsafe, float)
+    assert approx.p_unsafe == pytest.approx(float(1 - safe), abs=1e-12)
     assert approx.expected_samples == pytest.approx(float(samples), rel=1e-9)
     assert sum(approx.stop_probability) == pytest.approx(1.0, abs=1e-12)
 
@@ -105,6 +107,23 @@ def test_smallest_pool_is_the_boundary() -> None:
     assert bound(n) <= alpha < bound(n - 1)
     with pytest.raises(ParameterError, match="infinite pool"):
         smallest_pool(Fraction(1, 100), Fraction(1, 20), 100)  # 0.99^100 = 0.37 > 0.05
+
+
+def _all_clean_exact(p0: Fraction, m: int, samples: int) -> Fraction:
+    return sum(math.comb(m, k) * p0**k * (1 - p0) ** (m - k) * Fraction(m - k, m) ** samples
+               for k in range(m + 1))
+
+
+@pytest.mark.parametrize("p0", [Fraction(3, 200), Fraction(1, 50), Fraction(1, 7)])
+@pytest.mark.parametrize("m", [17, 40, 123])
+def test_smallest_pool_is_exact_on_the_boundary(p0: Fraction, m: int) -> None:
+    """alpha exactly at (or a hair below) the bound of a pool of m: the float bisection lands a
+    pool off, and the exact correction (both ways) must bring it back."""
+    samples = 60
+    on = _all_clean_exact(p0, m, samples)
+    assert smallest_pool(p0, on, samples) == m  # bound(m) <= alpha < bound(m - 1)
+    below = on - Fraction(1, 10**40)
+    assert smallest_pool(p0, below, samples) == m + 1
 
 
 def test_designed_for_the_pool_meets_alpha_on_the_pool() -> None:
