@@ -41,10 +41,11 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: module (relative to the repository) -> its quick test files
 TESTS: dict[str, list[str]] = {
-    "muexact/exact/check.py": ["tests/test_check_budget.py", "tests/test_check_deadline.py",
-                               "tests/test_certificate_oracles.py", "tests/test_checker.py"],
-    "muexact/exact/certificate.py": ["tests/test_certificate.py",
-                                     "tests/test_certificate_oracles.py",
+    "muexact/exact/check.py": ["tests/test_check_claims.py", "tests/test_check_budget.py",
+                               "tests/test_certificate_oracles.py", "tests/test_check_deadline.py",
+                               "tests/test_certificate.py", "tests/test_grid.py"],
+    "muexact/exact/certificate.py": ["tests/test_certificate_oracles.py",
+                                     "tests/test_certificate.py",
                                      "tests/test_check_deadline.py"],
     "muexact/exact/rup.py": ["tests/test_rup.py", "tests/test_check_deadline.py",
                              "tests/test_certificate.py"],
@@ -52,7 +53,7 @@ TESTS: dict[str, list[str]] = {
     "muexact/sequential/oc.py": ["tests/test_oc.py", "tests/test_pool_oc.py"],
     "muexact/sequential/pool.py": ["tests/test_pool_oc.py"],
     "muexact/planning/gate.py": ["tests/test_gate.py", "tests/test_guarantee.py"],
-    "muexact/planning/certify.py": ["tests/test_certify.py", "tests/test_certify_bounds.py",
+    "muexact/planning/certify.py": ["tests/test_certify_bounds.py", "tests/test_certify.py",
                                     "tests/test_certify_exact.py"],
     "reductions/sat_to_grid.py": ["tests/test_reduction.py"],
 }

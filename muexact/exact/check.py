@@ -169,6 +169,6 @@ def check_solution(problem: GridProblem, solution: Solution, *,
         unverified.append(Claim(f"{optimality} holds", False,
                                 "claimed for an answer without a legal path"))
     elif solution.optimal and not decided("optimality"):
-        notes.append(f"optimal: true means nothing for a {solution.status} answer; not checked")
+        notes.append(f"optimal: true means nothing for an {solution.status} answer; not checked")
     valid = all(c.holds for c in claims) and not unverified
     return CheckReport(valid, p_coll, cost, tuple(claims), tuple(notes), tuple(unverified))
