@@ -240,6 +240,8 @@ def main() -> None:
         doc = json.loads((ROOT / args.rerun_survivors).read_text())
         mutants = [Mutant(**m) for m in doc["mutants"]]
         todo = [m for m in mutants if m.status == "survived"]
+        doc.setdefault("reruns", []).append(
+            " ".join(["python", "benchmarks/mutation.py", *sys.argv[1:]]))
     else:
         mutants = []
         for module in args.modules.split(","):

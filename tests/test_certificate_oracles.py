@@ -122,3 +122,32 @@ def test_an_infeasible_answer_that_carries_a_path_fails() -> None:
         assert not report.valid and report.status == "invalid"
         assert [c.claim for c in report.claims if not c.holds] == \
             ["an infeasible answer carries no path"]
+
+
+@pytest.mark.parametrize("variable", [[-1, 0], [0, -1], [1, 0], [0, 2], [-2, -1]])
+def test_a_variable_outside_the_problem_is_ill_formed(variable: list[int]) -> None:
+    """Python would read ``maps[-1]`` as the last map: a negative index is not a scenario."""
+    door = Map((Scenario(F(1, 2), (GridObstacle({(1, 0)}),)), Scenario(F(1, 2))))
+    prob = GridProblem(width=3, height=1, start=(0, 0), goal=((2, 0),), maps=(door,),
+                       p_max=F(1, 4))
+    forged = _forged_infeasible([variable], [{"kind": "reach", "lits": [1]}])
+    report = check_solution(prob, forged)
+    first = report.claims[0]
+    assert (first.claim, first.holds) == ("certificate is well-formed", False)
+    assert "is not a scenario of the problem" in first.detail
+    genuine = _forged_infeasible([[0, 0]], [{"kind": "reach", "lits": [1]},
+                                            {"kind": "risk", "lits": [-1]}])
+    assert check_solution(prob, genuine).valid  # the one path hits the door: 1/2 > 1/4
+
+
+@pytest.mark.parametrize("kind, lits, sign", [("reach", [-1], "positive"),
+                                              ("risk", [1], "negative"),
+                                              ("cost", [-1], "positive")])
+def test_a_clause_of_the_wrong_sign_is_ill_formed(kind: str, lits: list[int], sign: str) -> None:
+    door = Map((Scenario(F(1, 2), (GridObstacle({(1, 0)}),)), Scenario(F(1, 2))))
+    prob = GridProblem(width=3, height=1, start=(0, 0), goal=((2, 0),), maps=(door,),
+                       p_max=F(1, 4))
+    report = check_solution(prob, _forged_infeasible([[0, 0]], [{"kind": kind, "lits": lits}]))
+    first = report.claims[0]
+    assert (first.claim, first.holds) == ("certificate is well-formed", False)
+    assert f"a {kind} clause has only {sign} literals" in first.detail

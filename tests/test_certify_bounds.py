@@ -85,3 +85,39 @@ def test_the_confidence_is_split_over_the_random_obstacles(k: int) -> None:
     want = 1 - (1 - u) ** k
     assert r.upper >= want * (1 - 1e-9)
     assert r.upper == pytest.approx(want, rel=1e-8)
+
+
+def test_an_empty_path_is_refused() -> None:
+    from muexact.errors import InputError
+
+    scene = _far_obstacles_scene(1)
+    for poses in (np.zeros((0, 3)), []):
+        with pytest.raises(InputError, match="non-empty"):
+            certify_path(scene, poses, mode="endpoints")
+
+
+@pytest.mark.parametrize("confidence", [0, 0.0, 1, 1.0, -0.5, 2])
+def test_a_confidence_outside_the_open_unit_interval_is_refused(confidence: float) -> None:
+    from muexact.errors import ParameterError
+
+    scene = _far_obstacles_scene(1)
+    with pytest.raises(ParameterError, match="strictly between 0 and 1"):
+        certify_path(scene, [scene.start], mode="endpoints", confidence=confidence)
+
+
+def test_fixed_hits_are_the_fixed_obstacles_only() -> None:
+    """A fixed box under the robot (hit, far from its edges: (1, 1)), a fixed box far away
+    (missed: (0, 0)), and a random obstacle (not a fixed one: absent)."""
+    from muexact.planning.certify import fixed_hits
+
+    box = ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0))
+    under = Obstacle.with_diagonal(box, (0.6, 0.6, 0.0), (0.0, 0.0, 0.0))
+    far = Obstacle.with_diagonal(box, (7.0, 7.0, 0.0), (0.0, 0.0, 0.0))
+    rand = Obstacle.with_diagonal(box, (4.0, 4.0, 0.0), (0.01, 0.01, 0.0))
+    scene = Scene(region=(0, 0, 10, 10), footprint=((0, 0), (0.1, 0), (0.1, 0.1), (0, 0.1)),
+                  forward_speed=0.8, angular_speeds=(0.0,), duration=0.6, step_cost=0.48,
+                  start=(1.0, 1.0, 0.0), goal_box=((8, 9), (4, 6)),
+                  maps=(Map((Scenario(Fraction(1, 2), (under, far)),
+                             Scenario(Fraction(1, 2), (rand,)))),))
+    hits = fixed_hits(scene, np.array([[1.0, 1.0, 0.0], [1.05, 1.0, 0.0]]))
+    assert hits == {(0, 0, 0): (1, 1), (0, 0, 1): (0, 0)}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from fractions import Fraction
 from typing import Any
@@ -11,7 +12,7 @@ import pytest
 
 from muexact import interrupt
 from muexact.planning import certify
-from muexact.planning.gate import CertificationGate
+from muexact.planning.gate import CertificationGate, try_confidence
 from muexact.planning.planner_api import plan
 from muexact.planning.sceneio import builtin_scene
 
@@ -89,3 +90,12 @@ def test_gate_s_is_the_gates_time_in_a_plan() -> None:
     r = plan("HG-HU", planner="rrt", p_max="0.1", seed=0, mode="endpoints")
     assert r.solved and r.gate_tries >= 1
     assert 0.0 < r.gate_s <= r.time_s
+
+
+@pytest.mark.parametrize("c, t", [(Fraction(1, 2), 1), (Fraction(3, 4), 3), (Fraction(99, 100), 1),
+                                  (Fraction(99, 100), 7), (Fraction(9, 10), 1000)])
+def test_a_try_confidence_is_the_exact_one_rounded_up(c: Fraction, t: int) -> None:
+    """The smallest float at or above ``1 - (1 - c) / (t (t + 1))``, computed here exactly."""
+    exact = 1 - (1 - c) / (t * (t + 1))
+    got = try_confidence(c, t)
+    assert Fraction(got) >= exact and Fraction(math.nextafter(got, 0.0)) < exact

@@ -160,3 +160,32 @@ def test_cli_pool_reports_the_effective_oc(capsys: pytest.CaptureFixture[str]) -
     assert Fraction(doc["p_safe_exact"]) == pool_oc(t, Fraction(13, 50), 40).p_safe
     assert Fraction(doc["nominal"]["p_safe_exact"]) == \
         operating_characteristic(t, Fraction(13, 50)).p_safe
+
+
+def test_smallest_pool_can_be_one_world() -> None:
+    # one world hit w.p. p0 = 2/3: "all clean" passes w.p. 1/3 = alpha exactly; the float
+    # bisection says 2, the exact correction must come down to 1
+    assert smallest_pool(Fraction(2, 3), Fraction(1, 3), 5) == 1
+
+
+def test_the_all_clean_fallback_at_the_smallest_pool() -> None:
+    """At the smallest pool only "safe iff every draw is clean" works: the fallback, whose
+    table declares safe only after all draws (checked here draw by draw) and whose effective
+    type-I error, recomputed by enumeration of the pool, is at most alpha."""
+    d = design_for_pool("0.5", 5, max_samples=40)
+    assert d.pool == d.smallest_pool == 5 and d.design_alpha == 0
+    assert d.test.method == "all-clean fixed-sample (pool fallback)"
+    table = d.test.table
+    for n, row in zip(table.checkpoints, table.verdict, strict=True):
+        assert int(row[0]) == (1 if n == 40 else 0)  # clean so far: safe only at the end
+        assert all(int(v) == -1 for v in row[1:])     # any collision: unsafe at once
+    p0 = Fraction(51, 100)
+    want = sum(math.comb(5, k) * p0**k * (1 - p0) ** (5 - k) * Fraction(5 - k, 5) ** 40
+               for k in range(6))
+    assert d.effective_type_one == want <= Fraction(1, 20)
+
+
+def test_the_designed_test_is_not_the_fallback_on_a_roomy_pool() -> None:
+    d = design_for_pool("0.1", 1000)
+    assert d.test.method != "all-clean fixed-sample (pool fallback)"
+    assert 0 < d.design_alpha < Fraction(1, 20) and d.effective_type_one <= Fraction(1, 20)

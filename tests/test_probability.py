@@ -10,7 +10,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from muexact.interval import Interval
-from muexact.probability import collision_probability, p_coll_from_hits
+from muexact.probability import (
+    collision_probability,
+    map_p_coll,
+    p_coll_from_hits,
+    scenario_p_coll,
+)
 
 
 @st.composite
@@ -94,6 +99,18 @@ def enumerate_obstacles(model: list[list[tuple[F, list[F]]]]) -> F:
 @given(obstacle_model())
 def test_general_formula_equals_enumeration(model: list[list[tuple[F, list[F]]]]) -> None:
     assert collision_probability(model) == enumerate_obstacles(model)
+
+
+@settings(max_examples=25, deadline=None)
+@given(obstacle_model())
+def test_each_equation_equals_enumeration(model: list[list[tuple[F, list[F]]]]) -> None:
+    """The quick slice of the enumeration oracle, equation by equation, with the default
+    ``one`` (Eq. (1) over maps, Eq. (2) for a map, the product rule for a scenario)."""
+    assert collision_probability(model) == enumerate_obstacles(model)
+    for terms in model:
+        assert map_p_coll(terms) == enumerate_obstacles([terms])
+        for _, obs in terms:
+            assert scenario_p_coll(obs) == enumerate_obstacles([[(F(1), obs)]])
 
 
 @settings(max_examples=150, deadline=None)

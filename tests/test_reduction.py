@@ -481,3 +481,17 @@ def test_reduce_of_15000_variables_round_trips(tmp_path: Path,
     assert prob.p_max == 1 - Fraction(1, 2**n)
     assert (prob.width, prob.height, len(prob.maps)) == (1 + 6 * n + 2 * n + 2 * n, 3, n)
     assert all(s.p == Fraction(1, 2) for m in prob.maps[:50] for s in m.scenarios)
+
+
+def test_a_formula_too_wide_for_the_grid_is_refused_before_any_work() -> None:
+    """125 000 clauses make a 1 000 019 x 3 grid: wider than MAX_SIDE (10^6) though below
+    MAX_CELLS (2^24); the side limit alone must refuse it, naming both limits."""
+    from muexact.errors import InputError
+    from muexact.exact.grid import MAX_CELLS, MAX_SIDE
+    from reductions.sat_to_grid import predicted_size
+
+    cnf = CNF(3, tuple((1, -2, 3) for _ in range(125_000)))
+    w, h = predicted_size(cnf)
+    assert w > MAX_SIDE and w * h < MAX_CELLS
+    with pytest.raises(InputError, match="above the grid limits"):
+        reduce_cnf(cnf)

@@ -193,3 +193,22 @@ def test_copies_and_deletions_against_a_naive_checker(
         assert ours
     if ours:
         assert not _satisfiable(clauses)
+
+
+def test_long_steps_and_literals_are_shortened_in_messages() -> None:
+    cnf = _all_signs(2)
+    long_bad = "1 " * 40 + "x 0"  # 83 characters, not a DRUP step
+    reason = check_refutation(cnf, [long_bad]).reason
+    assert reason.startswith("step 0: proof step '1 1 1") and "1'... has a token" in reason
+    assert len(reason) < 140
+    exactly = "9" * 24  # up to 24 characters a literal is shown whole, beyond it shortened
+    assert f"literal {exactly} names" in check_refutation(cnf, [f"{exactly} 0"], max_var=2).reason
+    longer = "9" * 25
+    assert "literal 99999999999999999999... (25 characters) names" in \
+        check_refutation(cnf, [f"{longer} 0"], max_var=2).reason
+
+
+@pytest.mark.parametrize("step", ["1 2", "", "d", "d 1"])
+def test_a_step_without_its_zero_is_unreadable(step: str) -> None:
+    res = check_refutation(_all_signs(2), [step, "1 0", "0"])
+    assert not res.valid and res.reason.endswith("does not end with 0")
