@@ -226,6 +226,19 @@ def run_mutant(m: Mutant, source: str, timeout: float) -> None:
         _clear_bytecode(path)
 
 
+def summarise(mutants: list[Mutant]) -> dict[str, dict[str, int]]:
+    """Per module: mutants run, killed (a test failed or the run timed out), survived; mutants
+    never run (a run stopped early) are left out."""
+    summary: dict[str, dict[str, int]] = {}
+    for m in mutants:
+        if m.status == "pending":
+            continue
+        s = summary.setdefault(m.module, {"mutants": 0, "killed": 0, "survived": 0})
+        s["mutants"] += 1
+        s["survived" if m.status == "survived" else "killed"] += 1
+    return summary
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--per-module", type=int, default=32)
@@ -265,15 +278,10 @@ def main() -> None:
         doc["mutants"] = [asdict(x) for x in mutants]
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(doc, indent=1) + "\n")  # after each mutant: resumable reading
-    summary: dict[str, dict[str, int]] = {}
-    for m in mutants:
-        s = summary.setdefault(m.module, {"mutants": 0, "killed": 0, "survived": 0})
-        s["mutants"] += 1
-        s["killed" if m.status != "survived" else "survived"] += 1
-    doc["summary"] = summary
+    doc["summary"] = summarise(mutants)
     doc["seconds"] = round(time.perf_counter() - t0, 1)
     out.write_text(json.dumps(doc, indent=1) + "\n")
-    for module, s in summary.items():
+    for module, s in doc["summary"].items():
         print(f"{module}: {s['killed']} of {s['mutants']} killed")
     for m in mutants:
         if m.status == "survived":
