@@ -69,6 +69,8 @@ def test_pool_oc_is_the_enumerated_mixture(table, n_pool: int, p: Fraction) -> N
     assert got.expected_samples == samples and got.p_unsafe == 1 - safe
     approx = pool_oc(table, float(p), n_pool)
     assert approx.p_safe == pytest.approx(float(safe), abs=1e-12)
+    assert isinstance(approx.p_unsafe, float)
+    assert approx.p_unsafe == pytest.approx(float(1 - safe), abs=1e-12)
     assert approx.expected_samples == pytest.approx(float(samples), rel=1e-9)
     assert sum(approx.stop_probability) == pytest.approx(1.0, abs=1e-12)
 
@@ -107,6 +109,23 @@ def test_smallest_pool_is_the_boundary() -> None:
         smallest_pool(Fraction(1, 100), Fraction(1, 20), 100)  # 0.99^100 = 0.37 > 0.05
 
 
+def _all_clean_exact(p0: Fraction, m: int, samples: int) -> Fraction:
+    return sum(math.comb(m, k) * p0**k * (1 - p0) ** (m - k) * Fraction(m - k, m) ** samples
+               for k in range(m + 1))
+
+
+@pytest.mark.parametrize("p0", [Fraction(3, 200), Fraction(1, 50), Fraction(1, 7)])
+@pytest.mark.parametrize("m", [17, 40, 123])
+def test_smallest_pool_is_exact_on_the_boundary(p0: Fraction, m: int) -> None:
+    """alpha exactly at (or a hair below) the bound of a pool of m: the float bisection lands a
+    pool off, and the exact correction (both ways) must bring it back."""
+    samples = 60
+    on = _all_clean_exact(p0, m, samples)
+    assert smallest_pool(p0, on, samples) == m  # bound(m) <= alpha < bound(m - 1)
+    below = on - Fraction(1, 10**40)
+    assert smallest_pool(p0, below, samples) == m + 1
+
+
 def test_designed_for_the_pool_meets_alpha_on_the_pool() -> None:
     opts = {"max_samples": 60, "step": 10}
     made = design_for_pool("0.25", 30, **opts)
@@ -141,3 +160,32 @@ def test_cli_pool_reports_the_effective_oc(capsys: pytest.CaptureFixture[str]) -
     assert Fraction(doc["p_safe_exact"]) == pool_oc(t, Fraction(13, 50), 40).p_safe
     assert Fraction(doc["nominal"]["p_safe_exact"]) == \
         operating_characteristic(t, Fraction(13, 50)).p_safe
+
+
+def test_smallest_pool_can_be_one_world() -> None:
+    # one world hit w.p. p0 = 2/3: "all clean" passes w.p. 1/3 = alpha exactly; the float
+    # bisection says 2, the exact correction must come down to 1
+    assert smallest_pool(Fraction(2, 3), Fraction(1, 3), 5) == 1
+
+
+def test_the_all_clean_fallback_at_the_smallest_pool() -> None:
+    """At the smallest pool only "safe iff every draw is clean" works: the fallback, whose
+    table declares safe only after all draws (checked here draw by draw) and whose effective
+    type-I error, recomputed by enumeration of the pool, is at most alpha."""
+    d = design_for_pool("0.5", 5, max_samples=40)
+    assert d.pool == d.smallest_pool == 5 and d.design_alpha == 0
+    assert d.test.method == "all-clean fixed-sample (pool fallback)"
+    table = d.test.table
+    for n, row in zip(table.checkpoints, table.verdict, strict=True):
+        assert int(row[0]) == (1 if n == 40 else 0)  # clean so far: safe only at the end
+        assert all(int(v) == -1 for v in row[1:])     # any collision: unsafe at once
+    p0 = Fraction(51, 100)
+    want = sum(math.comb(5, k) * p0**k * (1 - p0) ** (5 - k) * Fraction(5 - k, 5) ** 40
+               for k in range(6))
+    assert d.effective_type_one == want <= Fraction(1, 20)
+
+
+def test_the_designed_test_is_not_the_fallback_on_a_roomy_pool() -> None:
+    d = design_for_pool("0.1", 1000)
+    assert d.test.method != "all-clean fixed-sample (pool fallback)"
+    assert 0 < d.design_alpha < Fraction(1, 20) and d.effective_type_one <= Fraction(1, 20)
