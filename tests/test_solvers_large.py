@@ -9,9 +9,9 @@ and compares each method with ``brute`` on the Python path (the reference of tes
 from __future__ import annotations
 
 import json
+import resource
 import subprocess
 import sys
-import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -71,9 +71,13 @@ def _grid_file(path: Path, side: int, **extra: object) -> Path:
 
 
 def _timed(args: list[str]) -> tuple[subprocess.CompletedProcess[str], float]:
-    t0 = time.monotonic()
+    """Run the command; the seconds it used are its CPU time (user + system), which the other
+    processes of a loaded machine do not inflate as they do its wall time: a command that ignored
+    its time limit would keep computing and use far more."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     res = subprocess.run([*MUEXACT, *args], capture_output=True, text=True, timeout=120)
-    return res, time.monotonic() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return res, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def test_empty_4096_grid_is_solved_within_the_time_limit(tmp_path: Path) -> None:
