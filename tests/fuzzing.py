@@ -466,6 +466,10 @@ def make_case(kind: str, rnd: random.Random) -> Case:
         argv = ["reduce", "f.cnf", "-o", "out.json"]
         if rnd.random() < 0.1 and name in ("paper.cnf", "unsat.cnf"):
             argv += ["--render", "out.svg"]
+        roll = rnd.random()
+        if roll < 0.25:  # the explorer page reads the same files (its scene page is the costly one)
+            argv = ["explain", "f.cnf", "-o", "out.html",
+                    *(["--scene"] if roll < 0.04 and name in ("paper.cnf", "unsat.cnf") else [])]
         return Case(kind, argv, {"f.cnf": bad}, note=name)
     if kind == "cli":
         return _cli_case(rnd)
