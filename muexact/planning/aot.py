@@ -50,6 +50,9 @@ def warm_up() -> None:
             plan(scene, planner=planner, p_max="0.25", pool=50, max_iterations=20, mode=mode,
                  guarantee="none", certify=False, planner_options=option)
     for mode in MODES:
+        plan(scene, planner="hybrid-astar-labels", p_max="0.25", pool=50, max_iterations=20,
+             mode=mode, guarantee="none", certify=False)
+    for mode in MODES:
         certify_path(scene, [scene.start, scene.start], mode=mode, samples=100, mc_samples=100)
     square = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
     geometry.convex_intersect(square, [(x + 0.5, y) for x, y in square])

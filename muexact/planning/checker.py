@@ -157,6 +157,8 @@ class ChanceConstraintChecker:
         #: node index -> (end poses, checked poses, offsets, inside, end poses as tuples' lists)
         self._succ: dict[int, tuple[Any, ...]] = {}
         self._tested: dict[tuple[int, int], Node | None] = {}
+        #: node index -> its complete hit row as bits (see :meth:`hit_set`)
+        self._hit_bits: dict[int, int] = {}
         self.checks = 0
         #: (node, world) results filled in, as the paper's memo misses (checks + short cuts)
         self.memo_misses = 0
@@ -250,6 +252,41 @@ class ChanceConstraintChecker:
             raise ParameterError("index", f"no accepted node {index}")
         row = self._store.state[index]
         return row != UNKNOWN, row == HIT
+
+    def hit_set(self, node: Node) -> int:
+        """Every pool world ``node``'s path collides in, as an int (bit ``w`` set: world ``w``).
+
+        For planners that compare paths by what they hit (a path hitting a subset of another's
+        worlds is at least as safe in every world). Fills the node's memo row (and its
+        ancestors') over the whole pool (:mod:`muexact.planning.hit_rows`): no draws, no
+        change to any test's answer; the segments evaluated count in ``checks`` and
+        ``memo_misses``. Asking again costs nothing.
+        """
+        bits = self._hit_bits.get(node.index)
+        if bits is not None:
+            return bits
+        from muexact.planning import hit_rows
+
+        st = self._store
+        chain = []
+        i = node.index
+        while i >= 0 and i not in self._hit_bits:
+            chain.append(i)
+            i = self.nodes[i].parent
+        chain.reverse()
+        if self.engine == "python":
+            checks, fills = hit_rows.fill_rows_python(chain, st, self.pool)
+        else:
+            fp, ps = self._fp, self._ps
+            checks, fills = hit_rows.fill_rows(np.asarray(chain, dtype=np.int64), st.state,
+                                               st.parent, st.seg_off, st.seg_len, st.pfw,
+                                               st.pbox, st.ubox, fp.nv, ps.start, ps.verts,
+                                               ps.nv, ps.aabb)
+        self.checks += int(checks)
+        self.memo_misses += int(fills)
+        for i in chain:
+            self._hit_bits[i] = hit_rows.row_bits(st.state[i])
+        return self._hit_bits[node.index]
 
     def stats(self) -> CheckerStats:
         """The counters so far."""

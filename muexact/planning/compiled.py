@@ -34,7 +34,7 @@ from types import ModuleType
 from typing import Any
 
 #: the modules whose ``@njit`` functions the build holds (in :data:`PACKAGE`)
-MODULES = ("kernels", "rrt_loop", "hybrid_astar_loop")
+MODULES = ("kernels", "rrt_loop", "hybrid_astar_loop", "hit_rows")
 PACKAGE = "muexact.planning"
 #: ``MUEXACT_AOT=0``: never load (or make) the ahead-of-time build
 ENV = "MUEXACT_AOT"

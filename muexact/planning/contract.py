@@ -2,7 +2,8 @@
 
 A planner is an ordinary deterministic search (its own random numbers come from the generator
 it is given); all probability stays behind :class:`PlannerChecker`. The protocol lists exactly
-the members the built-in planners (``rrt``, ``hybrid_astar``, ``examples_greedy``) use, and the
+the members the built-in planners (``rrt``, ``hybrid_astar``, ``examples_greedy``,
+``hybrid_astar_labels``) use, and the
 tests run every registered built-in planner against a checker that exposes nothing else.
 :class:`~muexact.planning.checker.ChanceConstraintChecker` satisfies it; the caller of a planner
 (:func:`~muexact.planning.plan`) also reads ``checker.path(node)`` and the counters, which are not
@@ -78,7 +79,10 @@ class PlannerChecker(Protocol):
       and, in the certified mode, fresh samples certify its path: see
       :mod:`muexact.planning.gate`); the goal test a planner should use;
     - ``in_goal(pose)``: whether a pose's (x, y) lies in the goal box (geometry only; a planner
-      that stops on it instead of ``goal_reached`` has its goal gated once by ``plan()``).
+      that stops on it instead of ``goal_reached`` has its goal gated once by ``plan()``);
+    - ``hit_set(node)``: what ``node``'s path collides with, as an int bit set (our checker:
+      bit ``w`` for pool world ``w``); a path whose set is a subset of another's is at least as
+      safe, which ``hybrid-astar-labels`` prunes on.
     """
 
     @property
@@ -106,10 +110,13 @@ class PlannerChecker(Protocol):
 
     def in_goal(self, pose: Sequence[float]) -> bool: ...
 
+    def hit_set(self, node: Node) -> int: ...
+
 
 #: the members of :class:`PlannerChecker`, for tests that hide everything else
 PLANNER_CHECKER_MEMBERS = ("root", "region", "goal_centre", "n_primitives", "step_cost",
-                           "successors", "extend", "extend_many", "goal_reached", "in_goal")
+                           "successors", "extend", "extend_many", "goal_reached", "in_goal",
+                           "hit_set")
 
 
 class Planner(Protocol):

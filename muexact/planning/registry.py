@@ -24,8 +24,9 @@ from muexact.planning.contract import Planner
 __all__ = ["PLANNERS", "RegisteredPlanner", "register_planner", "get_planner", "planner_names"]
 
 #: the built-in planners (the ``--planner`` choices of ``muexact plan``); ``hybrid-astar-published``
-#: is Hybrid A* under the published code's rules (``muexact.planning.hybrid_astar``)
-PLANNERS = ("rrt", "hybrid-astar", "greedy", "hybrid-astar-published")
+#: is Hybrid A* under the published code's rules (``muexact.planning.hybrid_astar``);
+#: ``hybrid-astar-labels`` keeps labels by what the path hit (``muexact.planning.hybrid_astar_labels``)
+PLANNERS = ("rrt", "hybrid-astar", "greedy", "hybrid-astar-published", "hybrid-astar-labels")
 
 #: built-in name -> (module, search function, warm-up function or "", keyword options)
 _BUILTIN: dict[str, tuple[str, str, str, tuple[str, ...]]] = {
@@ -34,6 +35,8 @@ _BUILTIN: dict[str, tuple[str, str, str, tuple[str, ...]]] = {
     "greedy": ("muexact.planning.examples_greedy", "search", "", ()),
     "hybrid-astar-published": ("muexact.planning.hybrid_astar", "search_published", "warm_up",
                                ("loop",)),
+    "hybrid-astar-labels": ("muexact.planning.hybrid_astar_labels", "search", "warm_up",
+                            ("labels_per_cell", "max_labels", "heuristic")),
 }
 
 
