@@ -58,7 +58,8 @@ REGIONS = ("around", "below")
 GUARANTEES = ("certified", "none")
 #: ``muexact bench table1``: the paper's planners, its tests and ours, the cell presets and the
 #: executors the plans run on
-SWEEP_PLANNERS = ("rrt", "hybrid-astar")
+#: (``hybrid-astar-labels``: muexact's own, not in the paper's table; default sweeps leave it out)
+SWEEP_PLANNERS = ("rrt", "hybrid-astar", "hybrid-astar-labels")
 SWEEP_TESTS = SEQUENTIAL_TESTS
 SWEEP_PRESETS = ("none", "paper")
 EXECUTORS = ("local", "dask")

@@ -1,4 +1,4 @@
-"""Hybrid A* with risk labels (planner ``hybrid-astar-labels``): complete where closed cells are not.
+"""Hybrid A* with risk labels (planner ``hybrid-astar-labels``): search states are (bin, hits).
 
 Hybrid A* (:mod:`muexact.planning.hybrid_astar`) expands each (cell, heading) bin once, so the
 first path into a bin blocks every other, whatever it has hit: on the 3-SAT scenes

@@ -25,8 +25,10 @@ __all__ = ["PLANNERS", "RegisteredPlanner", "register_planner", "get_planner", "
 
 #: the built-in planners (the ``--planner`` choices of ``muexact plan``); ``hybrid-astar-published``
 #: is Hybrid A* under the published code's rules (``muexact.planning.hybrid_astar``);
-#: ``hybrid-astar-labels`` keeps labels by what the path hit (``muexact.planning.hybrid_astar_labels``)
-PLANNERS = ("rrt", "hybrid-astar", "greedy", "hybrid-astar-published", "hybrid-astar-labels")
+#: ``hybrid-astar-labels`` keeps labels by what the path hit
+#: (``muexact.planning.hybrid_astar_labels``)
+PLANNERS = ("rrt", "hybrid-astar", "greedy", "hybrid-astar-published",
+            "hybrid-astar-labels")
 
 #: built-in name -> (module, search function, warm-up function or "", keyword options)
 _BUILTIN: dict[str, tuple[str, str, str, tuple[str, ...]]] = {
@@ -36,7 +38,8 @@ _BUILTIN: dict[str, tuple[str, str, str, tuple[str, ...]]] = {
     "hybrid-astar-published": ("muexact.planning.hybrid_astar", "search_published", "warm_up",
                                ("loop",)),
     "hybrid-astar-labels": ("muexact.planning.hybrid_astar_labels", "search", "warm_up",
-                            ("labels_per_cell", "max_labels", "heuristic")),
+                            ("labels_per_cell", "max_labels", "heuristic", "xy_cell",
+                             "theta_cell")),
 }
 
 

@@ -138,7 +138,7 @@ class SweepSpec:
 
     instances: int = 200
     problems: tuple[str, ...] = BUILTIN_PROBLEMS
-    planners: tuple[str, ...] = SWEEP_PLANNERS
+    planners: tuple[str, ...] = SWEEP_PLANNERS[:2]
     tests: tuple[str, ...] = ("sprt", "ztest")
     guarantees: tuple[str, ...] = ("none",)
     p_max: tuple[str, ...] = ("0.01", "0.1", "0.25")

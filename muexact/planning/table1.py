@@ -32,7 +32,8 @@ __all__ = ["ANCHOR_COLUMNS", "TABLE_COLUMNS", "PLANNER_SPELLING", "TEST_SPELLING
            "anchors", "aggregate", "table_csv", "table_markdown", "colour", "Z_1PCT",
            "write_tables"]
 
-PLANNER_SPELLING = {"rrt": "RRT", "hybrid-astar": "HA*"}
+PLANNER_SPELLING = {"rrt": "RRT", "hybrid-astar": "HA*",
+                    "hybrid-astar-labels": "HA*-labels"}
 TEST_SPELLING = {"sprt": "SPRT", "ztest": "MC", "designed": "DESIGNED"}
 ANCHOR_COLUMNS = ("p_max", "problem", "planner", "test", "solved_percent", "checks_1e6_mean",
                   "checks_1e6_std", "time_s_mean", "time_s_std", "p_coll_mean", "p_coll_std")
