@@ -6,9 +6,10 @@ first path into a bin blocks every other, whatever it has hit: on the 3-SAT scen
 ``p_max`` the first, often riskiest, path into a bin is the only one kept. Here the search state
 is (bin, what the path has hit): a *label* is an accepted node with its cost ``g`` and its hit set
 ``checker.hit_set(node)`` (our checker: the pool worlds the path collides in, its complete memo
-row). A label is pruned only when another label of the same bin costs no more **and** has hit a
-subset: that one is at least as cheap and, in every world, at least as safe, so on a lattice
-(all poses of a bin equal, e.g. the exactness tests' scenes) no path within ``p_max`` is lost.
+row, asked for only when a comparison needs it: a label alone in its bin costs no fill). A label
+is pruned only when another label of the same bin costs no more **and** has hit a subset: that
+one is at least as cheap and, in every world, at least as safe, so on a lattice (all poses of a
+bin equal, e.g. the exactness tests' scenes) no path within ``p_max`` is lost.
 This is the label setting of the exact grid solver (:mod:`muexact.exact.solvers.labels`) on the
 continuous planner.
 
@@ -38,6 +39,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -64,19 +66,29 @@ class _Label:
 
     __slots__ = ("node", "cell", "bits", "alive")
 
-    def __init__(self, node: Node, cell: tuple[int, int, int], bits: int) -> None:
+    def __init__(self, node: Node, cell: tuple[int, int, int], bits: int | None) -> None:
         self.node = node
         self.cell = cell
         self.bits = bits
         self.alive = True
 
 
-def _dominated(labels: list[_Label], g: float, bits: int) -> bool:
+def _dominated(labels: list[_Label], g: float, bits: int,
+               bits_of: Callable[[_Label], int]) -> bool:
     """Whether a label of ``labels`` costs at most ``g`` and has hit a subset of ``bits``."""
     for lab in labels:
-        if lab.node.cost <= g and (lab.bits | bits) == bits:
+        if lab.node.cost <= g and (bits_of(lab) | bits) == bits:
             return True
     return False
+
+
+def _pre_dominated(labels: list[_Label], g: float, parent: _Label,
+                   bits_of: Callable[[_Label], int]) -> bool:
+    """Whether a child of ``parent`` costing ``g`` is dominated before its test: a label costs
+    at most ``g`` and has hit a subset of the parent's hits (the child hits at least those)."""
+    if not labels:
+        return False
+    return _dominated(labels, g, bits_of(parent), bits_of)
 
 
 def warm_up() -> None:
@@ -123,7 +135,16 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
     x, y, t = root.pose
     h0 = distance(x - gx, y - gy) if use_h else 0.0
     c0 = cell_of(x, y, t, xy_cell, theta_cell, nth)
-    first = _Label(root, c0, checker.hit_set(root))
+    hit_set = checker.hit_set
+
+    def bits_of(lab: _Label) -> int:
+        """A label's hit set, asked of the checker the first time a comparison needs it."""
+        b = lab.bits
+        if b is None:
+            b = lab.bits = hit_set(lab.node)
+        return b
+
+    first = _Label(root, c0, None)
     bins: dict[tuple[int, int, int], list[_Label]] = {c0: [first]}
     heap: list[tuple[float, float, int, _Label]] = [(h0, h0, 0, first)]
     counter = iterations = accepted = 0
@@ -146,11 +167,10 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
             bins[lab.cell].remove(lab)
             continue
         g = node.cost + step
-        pbits = lab.bits
         cells, xy = end_cells(checker.successors(node), xy_cell, theta_cell, nth, 0)
         xy = xy.tolist()
         waiting = [(k, c) for k, c in enumerate(map(tuple, cells.tolist()))
-                   if not _dominated(bins.get(c, ()), g, pbits)]
+                   if not _pre_dominated(bins.get(c, []), g, lab, bits_of)]
         while waiting:
             batch, rest, taken = [], [], set()
             for kc in waiting:
@@ -161,13 +181,15 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
                 if child is None:
                     continue
                 accepted += 1
-                bits = checker.hit_set(child)
                 here = bins.setdefault(c, [])
-                if _dominated(here, g, bits):
-                    continue
+                bits = None
+                if here:  # compared with the bin's labels: its hit set is needed now
+                    bits = hit_set(child)
+                    if _dominated(here, g, bits, bits_of):
+                        continue
                 keep = []
                 for old in here:  # the new label evicts those it dominates
-                    if g <= old.node.cost and (old.bits | bits) == old.bits:
+                    if g <= old.node.cost and (bits_of(old) | bits) == old.bits:
                         old.alive = False
                     else:
                         keep.append(old)
@@ -183,7 +205,8 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
                 push(heap, (g + h, h, counter, new))
             if accepted >= max_labels:
                 return SearchResult(False, None, iterations, stop_reason="limit")
-            waiting = [kc for kc in rest if not _dominated(bins.get(kc[1], ()), g, pbits)]
+            waiting = [kc for kc in rest
+                       if not _pre_dominated(bins.get(kc[1], []), g, lab, bits_of)]
     if heap and iterations >= max_iterations and any(e[3].alive for e in heap):
         return SearchResult(False, None, iterations, stop_reason="iteration-limit")
     return SearchResult(False, None, iterations, stop_reason="limit" if dropped else "exhausted")
