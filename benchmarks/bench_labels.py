@@ -79,6 +79,9 @@ def reduced(args: argparse.Namespace) -> None:
                     r = plan(red.scene, planner=planner, seed=0, max_iterations=args.iterations,
                              **SETTINGS[name])
                     got["t_" + verdict].append(r.time_s)
+                    print(f"{name} {planner} {verdict} n={cnf.num_vars} m={len(cnf.clauses)}: "
+                          f"solved={r.solved} iterations={r.iterations} time={r.time_s:.2f} s",
+                          file=sys.stderr, flush=True)
                     if verdict == "sat":
                         got["it"].append(r.iterations)
                     if not r.solved:
