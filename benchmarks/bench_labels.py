@@ -76,8 +76,10 @@ def reduced(args: argparse.Namespace) -> None:
             for verdict, fs in (("sat", sat), ("unsat", unsat)):
                 for cnf in fs:
                     red = reduce_cnf_to_scene(cnf)
+                    opts = ({"labels_per_cell": args.labels_per_cell}
+                            if planner == "hybrid-astar-labels" else None)
                     r = plan(red.scene, planner=planner, seed=0, max_iterations=args.iterations,
-                             **SETTINGS[name])
+                             planner_options=opts, **SETTINGS[name])
                     got["t_" + verdict].append(r.time_s)
                     print(f"{name} {planner} {verdict} n={cnf.num_vars} m={len(cnf.clauses)}: "
                           f"solved={r.solved} iterations={r.iterations} time={r.time_s:.2f} s",
@@ -116,7 +118,8 @@ def _anchors() -> dict[tuple[str, str, str], float]:
                 for r in csv.DictReader(fh) if r["test"] == "SPRT"}
 
 
-def run_one(cell: tuple[str, str, str, str], seed: int, worlds: int) -> dict:
+def run_one(cell: tuple[str, str, str, str], seed: int, worlds: int,
+            labels_per_cell: int | None = None) -> dict:
     """One certified plan of a cell and, if solved, its truth (as ``bench_calibration``'s)."""
     import zlib
 
@@ -126,8 +129,10 @@ def run_one(cell: tuple[str, str, str, str], seed: int, worlds: int) -> dict:
     from muexact.planning.planner_api import plan
 
     p_max, problem, planner, test = cell
+    opts = ({"labels_per_cell": labels_per_cell}
+            if labels_per_cell and planner == "hybrid-astar-labels" else None)
     r = plan(problem, planner=planner, test=test, p_max=p_max, seed=seed, mode="endpoints",
-             guarantee="certified", confidence=0.99)
+             guarantee="certified", confidence=0.99, planner_options=opts)
     row = {"solved": int(r.solved), "time_s": r.time_s, "cost": r.cost, "violation": 0,
            "truth": None, "se": None}
     if r.solved:
@@ -143,35 +148,37 @@ def problems(args: argparse.Namespace) -> None:
     paper = _anchors()
     out = []
     t0 = time.time()
-    for p_max, probs in PROBLEMS.items():
-        for problem in probs:
+    for p_max in args.p_max.split(","):
+        for problem in PROBLEMS[p_max]:
             for test in args.tests.split(","):
-                res = {pl: [run_one((p_max, problem, pl, test), s, args.worlds)
-                            for s in range(args.seeds)] for pl in PLANNERS}
-                out.append((p_max, problem, test, res))
-                lab, ha = res[PLANNERS[0]], res[PLANNERS[1]]
-                print(f"{p_max} {problem} {test}: {sum(r['solved'] for r in lab)} vs "
-                      f"{sum(r['solved'] for r in ha)} ({time.time() - t0:.0f} s)",
-                      file=sys.stderr)
+                res = {pl: [run_one((p_max, problem, pl, test), s, args.worlds,
+                                    args.labels_per_cell) for s in range(args.seeds)]
+                       for pl in PLANNERS}
+                out.append(_cell_row(p_max, problem, test, res, paper))
+                print(out[-1], f"({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
     print("| p_max | problem | test | labels solved | HA* solved | paper HA* SPRT | paper RRT "
           "SPRT | labels above p_max | HA* above p_max | cost labels / HA* (median, both "
           "solved) | time labels (median s) | time HA* (median s) |")
     print("| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
-    for p_max, problem, test, res in out:
-        lab, ha = res[PLANNERS[0]], res[PLANNERS[1]]
-        n = len(lab)
-        ratios = []
-        for a, b in zip(lab, ha, strict=True):
-            if a["solved"] and b["solved"]:
-                ratios.append(a["cost"] / b["cost"])
-        ratio = f"{statistics.median(ratios):.3f} ({len(ratios)})" if ratios else "-"
-        print(f"| {p_max} | {problem} | {test} | {100 * sum(r['solved'] for r in lab) / n:.0f} % "
-              f"| {100 * sum(r['solved'] for r in ha) / n:.0f} % | "
-              f"{paper.get((p_max, problem, 'HA*'), float('nan')):.0f} % | "
-              f"{paper.get((p_max, problem, 'RRT'), float('nan')):.0f} % | "
-              f"{sum(r['violation'] for r in lab)} | {sum(r['violation'] for r in ha)} | "
-              f"{ratio} | {statistics.median(r['time_s'] for r in lab):.3f} | "
-              f"{statistics.median(r['time_s'] for r in ha):.3f} |")
+    for row in out:
+        print(row)
+
+
+def _cell_row(p_max: str, problem: str, test: str, res: dict, paper: dict) -> str:
+    """One markdown row of the ``problems`` table."""
+    lab, ha = res[PLANNERS[0]], res[PLANNERS[1]]
+    n = len(lab)
+    ratios = [a["cost"] / b["cost"] for a, b in zip(lab, ha, strict=True)
+              if a["solved"] and b["solved"]]
+    ratio = f"{statistics.median(ratios):.3f} ({len(ratios)})" if ratios else "-"
+    return (f"| {p_max} | {problem} | {test} | "
+            f"{100 * sum(r['solved'] for r in lab) / n:.0f} % "
+            f"| {100 * sum(r['solved'] for r in ha) / n:.0f} % | "
+            f"{paper.get((p_max, problem, 'HA*'), float('nan')):.0f} % | "
+            f"{paper.get((p_max, problem, 'RRT'), float('nan')):.0f} % | "
+            f"{sum(r['violation'] for r in lab)} | {sum(r['violation'] for r in ha)} | "
+            f"{ratio} | {statistics.median(r['time_s'] for r in lab):.3f} | "
+            f"{statistics.median(r['time_s'] for r in ha):.3f} |")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -183,10 +190,15 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--settings", default="paper,fine")
     r.add_argument("--planners", default=",".join(PLANNERS))
     r.add_argument("--iterations", type=int, default=200_000)
+    r.add_argument("--labels-per-cell", type=int, default=64,
+                   help="the label planner's labels_per_cell (default 64 here)")
     p = sub.add_parser("problems")
     p.add_argument("--seeds", type=int, default=30)
     p.add_argument("--worlds", type=int, default=20_000)
     p.add_argument("--tests", default="sprt")
+    p.add_argument("--p-max", default="0.01,0.1,0.25", help="the cells' p_max, in this order")
+    p.add_argument("--labels-per-cell", type=int, default=None,
+                   help="the label planner's labels_per_cell (default: the planner's)")
     args = ap.parse_args(argv)
     (reduced if args.part == "reduced" else problems)(args)
     return 0

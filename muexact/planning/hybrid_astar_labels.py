@@ -53,8 +53,10 @@ __all__ = ["hybrid_astar_labels", "search", "warm_up", "LABELS_PER_CELL", "MAX_L
 
 XY_CELL = 0.25
 THETA_CELL = math.pi / 2
-#: live labels a bin keeps at most (see the module docstring)
-LABELS_PER_CELL = 64
+#: live labels a bin keeps at most (see the module docstring): 4 keeps the search within the
+#: Table I protocol's 5000 iterations on the four problems at p_max 0.25 (64 did not on HG-HU:
+#: docs/table1.md); the reduced 3-SAT scenes were solved with 64 (docs/ground-truth.md)
+LABELS_PER_CELL = 4
 #: accepted children a search makes at most (memory: one memo row of ``pool`` bytes each)
 MAX_LABELS = 200_000
 #: ``h``: Euclidean distance to the goal box centre, or none (Dijkstra)
