@@ -169,7 +169,7 @@ def _check_exact(scene: tuple, heuristic: str) -> None:
     cells, probs, p_max, start, goal = scene
     best = exhaustive(cells, probs, p_max, start, goal)
     c = LatticeChecker(cells, probs, p_max, start, goal)
-    r = hybrid_astar_labels(c, 100_000, xy_cell=1.0, heuristic=heuristic)
+    r = hybrid_astar_labels(c, 100_000, xy_cell=1.0, heuristic=heuristic, labels_per_cell=64)
     assert r.solved == (best is not None), (best, r)
     if best is None:
         assert r.stop_reason == "exhausted"
@@ -206,7 +206,7 @@ def test_a_cheaper_riskier_label_does_not_close_the_cell() -> None:
     best = exhaustive(cells, probs, p_max, start, goal)
     assert best == 7
     c = LatticeChecker(cells, probs, p_max, start, goal)
-    r = hybrid_astar_labels(c, 10_000, xy_cell=1.0)
+    r = hybrid_astar_labels(c, 10_000, xy_cell=1.0, labels_per_cell=64)
     assert r.solved and r.goal is not None and r.goal.cost == best and _path_ok(c, r.goal)
 
 

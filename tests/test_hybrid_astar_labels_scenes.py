@@ -25,7 +25,8 @@ from reductions.sat_to_scene import decode_scene_path, reduce_cnf_to_scene
 #: test settings fine enough for the reduced scenes' narrow margin below p_max (the paper's
 #: SPRT, 250 samples at most, accepts a path at the witness risk 0.23 < p_max 0.264 in 0.3 % of
 #: tests: docs/ground-truth.md)
-FINE = {"pool": 4000, "max_samples": 4000, "max_iterations": 200_000}
+FINE = {"pool": 4000, "max_samples": 4000, "max_iterations": 200_000,
+        "planner_options": {"labels_per_cell": 64}}
 #: enough for 1-2 variables (a wider margin), and quicker to set up
 COARSER = {**FINE, "pool": 2000, "max_samples": 2000}
 

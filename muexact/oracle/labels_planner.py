@@ -7,9 +7,9 @@ move's whole path tested by the continuous checker's own engine
 (:func:`muexact.planning.memo.python_test`) over a :class:`GridWorldPool`, as
 :func:`~muexact.oracle.grid_planner.plan_grid` tests. Poses are the anchors ``(x, y, 0)``; one
 primitive per move of :data:`muexact.exact.grid.MOVES`; the search runs on 1 x 1 cells with
-``heuristic="zero"``. ``hit_set`` is the set of scenarios the path hits (bit ``i * S + j`` for
-scenario ``j`` of map ``i``): exact, and a subset of scenarios is a subset of worlds in every
-world.
+``heuristic="zero"`` and 64 labels per cell. ``hit_set`` is the set of scenarios the path hits
+(bit ``i * S + j`` for scenario ``j`` of map ``i``): exact, and a subset of scenarios is a subset
+of worlds in every world.
 
     muexact oracle --planner muexact.oracle.labels_planner:labels_grid_planner --generate 12
 """
@@ -137,10 +137,12 @@ class GridChecker:
 
 def labels_grid_planner(problem: GridProblem, p_max: Fraction, seed: int, *,
                         test: str = "sprt", pool_size: int = 1000,
-                        max_iterations: int = 200_000) -> list[list[int]] | None:
+                        max_iterations: int = 200_000,
+                        labels_per_cell: int = 64) -> list[list[int]] | None:
     """The cheapest path the label search finds with each move's path test-accepted, or None."""
     c = GridChecker(problem, p_max, test, pool_size, seed)
     if not c.start_ok:
         return None
-    r = hybrid_astar_labels(c, max_iterations, xy_cell=1.0, heuristic="zero")
+    r = hybrid_astar_labels(c, max_iterations, xy_cell=1.0, heuristic="zero",
+                            labels_per_cell=labels_per_cell)
     return c.path(r.goal) if r.solved and r.goal is not None else None
