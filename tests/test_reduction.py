@@ -484,13 +484,15 @@ def test_reduce_of_15000_variables_round_trips(tmp_path: Path,
 
 
 def test_a_formula_too_wide_for_the_grid_is_refused_before_any_work() -> None:
-    """125 000 clauses make a 1 000 019 x 3 grid: wider than MAX_SIDE (10^6) though below
-    MAX_CELLS (2^24); the side limit alone must refuse it, naming both limits."""
+    """2 000 clauses of 250 distinct literals each (within the DIMACS limits of clauses and
+    variables) make a 1 005 801 x 3 grid: wider than MAX_SIDE (10^6) though below MAX_CELLS
+    (2^24); the side limit alone must refuse it, naming both limits."""
     from muexact.errors import InputError
     from muexact.exact.grid import MAX_CELLS, MAX_SIDE
     from reductions.sat_to_grid import predicted_size
 
-    cnf = CNF(3, tuple((1, -2, 3) for _ in range(125_000)))
+    long_clause = tuple(range(1, 251))
+    cnf = CNF(300, tuple(long_clause for _ in range(2_000)))
     w, h = predicted_size(cnf)
     assert w > MAX_SIDE and w * h < MAX_CELLS
     with pytest.raises(InputError, match="above the grid limits"):
