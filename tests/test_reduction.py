@@ -466,17 +466,20 @@ def test_demo_section(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-def test_reduce_of_15000_variables_round_trips(tmp_path: Path,
-                                                capsys: pytest.CaptureFixture[str]) -> None:
-    """p_max = 1 - (1/2)^15000 has 4516 digits below the bar (beyond Python's str() of ints)."""
+def test_reduce_at_the_variable_limit_round_trips(tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """At the DIMACS limit of 10 000 variables, p_max = 1 - (1/2)^10000 has 3011 digits below the
+    bar: written and read back exactly, and shown briefly."""
     from muexact.cli import main
+    from reductions.dimacs import MAX_VARIABLES
 
-    n = 15_000
+    n = MAX_VARIABLES
     lines = [f"p cnf {n} {n}"] + [f"{v if v % 3 else -v} 0" for v in range(1, n + 1)]
     (tmp_path / "f.cnf").write_text("\n".join(lines) + "\n")
     assert main(["reduce", str(tmp_path / "f.cnf"), "-o", str(tmp_path / "f.json")]) == 0
     out = capsys.readouterr().out
-    assert out.count("\n") == 1 and len(out) < 300 and "(4516 digits below the bar)" in out
+    assert out.count("\n") == 1 and len(out) < 300
+    assert f"({len(str(2**n))} digits below the bar)" in out
     prob = load_grid(tmp_path / "f.json")
     assert prob.p_max == 1 - Fraction(1, 2**n)
     assert (prob.width, prob.height, len(prob.maps)) == (1 + 6 * n + 2 * n + 2 * n, 3, n)
