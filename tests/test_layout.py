@@ -92,7 +92,8 @@ FORBIDDEN = {
 #: the shared top-level modules sit below every package (docs/architecture.md)
 SHARED = ("muexact.errors", "muexact.rationals", "muexact.files", "muexact.jsonio",
           "muexact.interrupt", "muexact.names", "muexact.model", "muexact.mapsio",
-          "muexact.probability", "muexact.interval", "muexact.loader", "muexact._lazy")
+          "muexact.probability", "muexact.interval", "muexact.loader", "muexact.cachedir",
+          "muexact._lazy")
 FORBIDDEN.update({m: ("muexact.exact", "muexact.sequential", "muexact.planning",
                       "muexact.commands", "muexact.cli", "muexact.pyro_model", "reductions")
                   for m in SHARED})

@@ -33,13 +33,13 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+from muexact.cachedir import cache_dir
+
 #: the modules whose ``@njit`` functions the build holds (in :data:`PACKAGE`)
 MODULES = ("kernels", "rrt_loop", "hybrid_astar_loop", "hit_rows")
 PACKAGE = "muexact.planning"
 #: ``MUEXACT_AOT=0``: never load (or make) the ahead-of-time build
 ENV = "MUEXACT_AOT"
-#: where the build lives (default ``$XDG_CACHE_HOME/muexact`` or ``~/.cache/muexact``)
-CACHE_ENV = "MUEXACT_CACHE_DIR"
 
 _loaded: dict[str, ModuleType | None] = {}
 
@@ -47,15 +47,6 @@ _loaded: dict[str, ModuleType | None] = {}
 def enabled() -> bool:
     """Whether the ahead-of-time build may be used here (``MUEXACT_AOT`` is not ``0``)."""
     return os.environ.get(ENV, "1").strip() != "0"
-
-
-def cache_dir() -> Path:
-    """The folder of muexact's builds: ``$MUEXACT_CACHE_DIR``, else the user's cache folder."""
-    chosen = os.environ.get(CACHE_ENV)
-    if chosen:
-        return Path(chosen)
-    base = os.environ.get("XDG_CACHE_HOME")
-    return (Path(base) if base else Path.home() / ".cache") / "muexact"
 
 
 def source_key() -> str:

@@ -27,6 +27,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TextIO, TypeVar
 
+from muexact.cachedir import CACHE_ENV, cache_dir
+
 __all__ = ["cached", "cache_dir", "code_digest", "enable", "computed", "FORMAT", "ENV",
            "CACHE_ENV", "MESSAGE"]
 
@@ -36,8 +38,6 @@ T = TypeVar("T")
 FORMAT = "muexact-design-cache/1"
 #: ``MUEXACT_DESIGN_CACHE=0``: never read or write the disk
 ENV = "MUEXACT_DESIGN_CACHE"
-#: the cache folder's variable (shared with the kernels' build, muexact.planning.compiled)
-CACHE_ENV = "MUEXACT_CACHE_DIR"
 #: the one line a computed design writes after :func:`enable`
 MESSAGE = ("muexact: designing the sequential test once for these parameters (seconds; later "
            "runs read it from the cache)...\n")
@@ -54,19 +54,6 @@ def enable(on: bool = True) -> None:
     global _enabled, _told
     _enabled = on
     _told = False
-
-
-def cache_dir() -> Path:
-    """``$MUEXACT_CACHE_DIR``, else ``$XDG_CACHE_HOME/muexact`` or ``~/.cache/muexact``.
-
-    The same rule as :func:`muexact.planning.compiled.cache_dir` (which this package may not
-    import: it sits below the planners).
-    """
-    chosen = os.environ.get(CACHE_ENV)
-    if chosen:
-        return Path(chosen)
-    base = os.environ.get("XDG_CACHE_HOME")
-    return (Path(base) if base else Path.home() / ".cache") / "muexact"
 
 
 def code_digest() -> str:
