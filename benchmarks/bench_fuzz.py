@@ -30,7 +30,8 @@ import fuzzing  # noqa: E402
 
 #: the mix of kinds in a campaign (file kinds first; flags last)
 WEIGHTS = {"grid": 3, "solution": 3, "false-claim": 3, "scene": 2, "poses": 2, "dimacs": 3,
-           "cli": 3, "json-type": 3, "names": 2, "sizes": 2, "concurrent": 1}
+           "cli": 3, "json-type": 3, "names": 2, "sizes": 2, "concurrent": 1,
+           "startup-interrupt": 1}
 
 
 def main(argv: list[str] | None = None) -> int:

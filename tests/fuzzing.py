@@ -43,7 +43,7 @@ SATLIB = ROOT / "benchmarks" / "data" / "satlib"
 
 #: file kinds mutated, and the command-line values kind; then issue 21's (tests/fuzzing_ii.py)
 KINDS = ("grid", "solution", "false-claim", "scene", "poses", "dimacs", "cli", "json-type",
-         "names", "sizes", "concurrent")
+         "names", "sizes", "concurrent", "startup-interrupt")
 #: seconds a case may take before it counts as a hang: a case's work is kept small (see make_case)
 #: and takes under a second on a quiet machine; the bound is generous because a loaded 2-core
 #: machine (parallel test workers, a first compile from numba's cache) slows a case many times
@@ -381,6 +381,9 @@ class Case:
     #: a folder another process holds (as a running sweep does) while the case runs: the case
     #: must be refused (exit 2) and write nothing into it
     hold: str | None = None
+    #: seconds after its start at which the case's real process gets a SIGINT (Ctrl-C), for
+    #: the moments before muexact's main exists (imports); None: run in a forked child as usual
+    interrupt_after: float | None = None
 
     @property
     def command(self) -> str:
@@ -625,6 +628,8 @@ def run_case(case: Case, folder: Path, timeout: float = CASE_TIMEOUT) -> Outcome
         (folder / name).parent.mkdir(parents=True, exist_ok=True)
         (folder / name).write_bytes(data)
     before = _digest(folder, list(case.files))
+    if case.interrupt_after is not None:
+        return _run_interrupted(case, folder, timeout, before)
     holder = _hold(folder / case.hold) if case.hold else None
     try:
         out = _run_forked(case, folder, timeout, before)
@@ -636,6 +641,53 @@ def run_case(case: Case, folder: Path, timeout: float = CASE_TIMEOUT) -> Outcome
         if holder is not None:
             os.close(holder[1])  # the holder reads end-of-file and lets go
             os.waitpid(holder[0], 0)
+
+
+def _run_interrupted(case: Case, folder: Path, timeout: float,
+                     before: dict[str, str]) -> Outcome:
+    """Run the case as a real ``muexact`` process and send it a SIGINT
+    ``case.interrupt_after`` seconds after its entry module (``muexact.__main__``, whose first
+    lines install the guard) was imported, as Python's import log on stderr shows: what runs
+    before it is the interpreter's own start, which no program can guard (docs/reliability.md).
+    """
+    import subprocess
+
+    t0 = time.perf_counter()
+    # as the console script runs it (``python -m muexact`` runs the module as __main__, which
+    # the import log does not name)
+    entry = "import sys; from muexact.__main__ import main; sys.exit(main())"
+    proc = subprocess.Popen([sys.executable, "-c", entry, *case.argv], cwd=folder,
+                            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE,
+                            env={**os.environ, "PYTHONPROFILEIMPORTTIME": "1"})
+    assert proc.stderr is not None
+    seen = b""
+    deadline = time.monotonic() + timeout
+    while (not any(ln.endswith(b"| muexact.__main__") for ln in seen.splitlines())
+           and time.monotonic() < deadline):
+        ready, _, _ = select.select([proc.stderr], [], [], 1.0)
+        chunk = os.read(proc.stderr.fileno(), 1 << 16) if ready else b""
+        if ready and not chunk:
+            break  # it ended (or closed stderr) before its entry point: nothing to interrupt
+        seen += chunk
+    time.sleep(case.interrupt_after or 0.0)
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+    died = None
+    try:
+        out_b, err_b = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out_b, err_b = proc.communicate()
+        died = "hang"
+    code = proc.returncode
+    if died is None and code < 0:
+        died = f"signal {-code}"
+    err = "\n".join(ln for ln in (seen + err_b).decode("utf-8", "replace").splitlines()
+                    if not ln.startswith("import time:"))
+    changed = [n for n, h in _digest(folder, list(case.files)).items() if before[n] != h]
+    return Outcome(None if died else code, out_b.decode("utf-8", "replace")[-20000:],
+                   err[-20000:], None, changed, time.perf_counter() - t0, died)
 
 
 def _hold(folder: Path) -> tuple[int, int]:
@@ -704,11 +756,15 @@ def judge(case: Case, out: Outcome) -> list[str]:
                    else f"the process died ({out.died})")
     if out.escaped:
         bad.append(f"traceback: {error_line(out.escaped)}")
-    if out.code is not None and out.code not in (0, 1, 2):
+    codes = (0, 1, 2, 130) if case.interrupt_after is not None else (0, 1, 2)
+    if out.code is not None and out.code not in codes:
         bad.append(f"exit code {out.code}")
     lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
     if out.code == 2 and len(lines) != 1:
         bad.append(f"exit 2 with {len(lines)} lines on stderr")
+    if out.code == 130 and not (lines and _INTERRUPTED.match(lines[-1])):
+        bad.append(f"exit 130 without 'muexact[ COMMAND]: interrupted' as its last line "
+                   f"({lines[-1:]})")
     if "Traceback (most recent call last)" in out.stderr:
         bad.append("a traceback on stderr")
     if out.changed:
@@ -720,6 +776,7 @@ def judge(case: Case, out: Outcome) -> list[str]:
     return bad
 
 
+_INTERRUPTED = re.compile(r"^muexact( [a-z0-9-]+)*: interrupted")
 _EXC_LINE = re.compile(r"^[A-Za-z_][\w.]*(Error|Exception|Zero|Overflow|Interrupt|Exit)\w*(:|$)")
 
 

@@ -7,7 +7,11 @@
 - ``sizes``: huge declared sizes (a DIMACS header, a grid's sides, a flag's count);
 - ``concurrent``: ``bench table1`` into the folder of a sweep begun with the same arguments,
   while another process holds it as a running sweep does (the case must be refused: exit 2,
-  nothing written into the folder).
+  nothing written into the folder);
+- ``startup-interrupt``: a real ``muexact`` process of a cheap command, sent a SIGINT
+  (Ctrl-C) 0-0.6 s after its entry module is imported, so during its imports too (exit 130 and
+  the line ``muexact[ COMMAND]: interrupted``, or its normal answer if it finished first; never
+  a traceback, a death by the signal or exit 1).
 
 The judge is :func:`fuzzing.judge` (exit code 0/1/2, one stderr line for exit 2, no traceback,
 inputs unchanged, an answer in time) plus, for ``concurrent``, the refusal.
@@ -22,7 +26,7 @@ from typing import Any
 
 import fuzzing
 
-KINDS = ("json-type", "names", "sizes", "concurrent")
+KINDS = ("json-type", "names", "sizes", "concurrent", "startup-interrupt")
 
 #: one value of each JSON type
 JSON_TYPES: list[Any] = [None, True, False, 0, 7, -1, 0.5, "", "x", [], [0], {}, {"a": 1}]
@@ -76,7 +80,30 @@ def make_case(kind: str, rnd: random.Random) -> fuzzing.Case:
         manifest = jsonio.dumps_pretty(spec.manifest()).encode()
         return fuzzing.Case(kind, [*BENCH, "--out", "t1", "--seed", str(seed)],
                             {"t1/manifest.json": manifest}, hold="t1")
+    if kind == "startup-interrupt":
+        return _startup_interrupt(c, rnd)
     raise ValueError(f"unknown kind {kind!r}")
+
+
+def _startup_interrupt(c: fuzzing.Corpus, rnd: random.Random) -> fuzzing.Case:
+    """A cheap command as a real process, interrupted early (during the imports, or soon after)."""
+    files = {"inst.json": c.grids["demo.json"],
+             "sol.json": c.solutions[("demo.json", "min-cost-auto")],
+             "f.cnf": c.dimacs["paper.cnf"], "scene.json": c.scenes["MG-SU.scene.json"]}
+    argv = rnd.choice([
+        ["--help"], ["check", "inst.json", "sol.json"], ["solve", "inst.json", "--json"],
+        ["reduce", "f.cnf", "-o", "out.json"], ["explain", "f.cnf", "-o", "out.html"],
+        ["oc", "--test", "sprt", "--p-max", "0.1", "--true-p", "0.09"],
+        ["plan", "scene.json", "--planner", "rrt", "--p-max", "0.25", *fuzzing.PLAN_CHEAP],
+        ["oracle", "--planner", "muexact.oracle.examples:exact_planner", "--generate", "2",
+         "--runs", "1"],
+    ])
+    # after the entry module: at once and in the first milliseconds (the command line's own
+    # imports), then anywhere in a cheap command's life
+    delay = rnd.choice([0.0, 0.0, rnd.uniform(0.0, 0.01), rnd.uniform(0.0, 0.15),
+                        rnd.uniform(0.0, 0.6)])
+    return fuzzing.Case("startup-interrupt", argv,
+                        {n: d for n, d in files.items() if n in argv}, interrupt_after=delay)
 
 
 def _json_type(c: fuzzing.Corpus, rnd: random.Random) -> fuzzing.Case:

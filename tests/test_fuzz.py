@@ -20,7 +20,7 @@ pytestmark = pytest.mark.slow
 #: examples per kind in CI (about 0.1 s each; plan and certify cases about 0.3 s)
 EXAMPLES = {"grid": 50, "solution": 50, "false-claim": 60, "scene": 25, "poses": 30,
             "dimacs": 50, "cli": 90, "json-type": 60, "names": 60, "sizes": 40,
-            "concurrent": 6}
+            "concurrent": 6, "startup-interrupt": 12}
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -60,6 +60,7 @@ test_fuzz_json_type = _test("json-type")  # issue 21: every JSON type in every f
 test_fuzz_names = _test("names")  # over-long and newline names
 test_fuzz_sizes = _test("sizes")  # huge declared sizes
 test_fuzz_concurrent = _test("concurrent")  # a sweep into a folder another process holds
+test_fuzz_startup_interrupt = _test("startup-interrupt")  # Ctrl-C during the imports, too
 
 
 def test_seed_files_are_valid() -> None:
