@@ -29,10 +29,22 @@ except ValueError:  # pragma: no cover - imported off the main thread
 
 
 def main() -> int:
-    """Run the command line (:func:`muexact.cli.main`) on ``sys.argv``."""
+    """Run the command line (:func:`muexact.cli.main`) on ``sys.argv``.
+
+    The guard is put back once the command has returned, for the interpreter's teardown: a
+    Ctrl-C there is exit 130 with one line too, not death by SIGINT or a traceback from an
+    exit handler (only the teardown's last instants, after Python restores the default
+    handler, stay unguarded).
+    """
     from muexact.cli import main as run
 
-    return run()
+    code = run()
+    try:  # as at the start: a SIGINT the process ignores (a background job) stays ignored
+        if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            signal.signal(signal.SIGINT, _interrupted_at_start)
+    except ValueError:  # pragma: no cover - called off the main thread
+        pass
+    return code
 
 
 if __name__ == "__main__":

@@ -90,7 +90,10 @@ def test_ctrl_c_while_importing_any_command_is_exit_130(args: list[str], delay: 
     if args == ["--help"] and code == 0:
         return
     assert code == 130, lines
-    assert len(lines) == 1 and lines[0].endswith("interrupted"), lines
+    # a first run on a fresh machine may say, first, that it compiles the kernels or designs a
+    # test (the documented one-line notices); then the one interrupted line
+    said = [ln for ln in lines if not ln.startswith(("muexact: compiling", "muexact: designing"))]
+    assert len(said) == 1 and said[0].endswith("interrupted"), lines
 
 
 def test_the_command_line_hands_sigint_back_to_python(grid_files: tuple[str, str],
