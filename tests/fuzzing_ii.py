@@ -39,18 +39,22 @@ BENCH = ["bench", "table1", "--instances", "1", "--problems", "BL", "--planners"
          "--tests", "sprt", "--p-max", "0.25", "--no-plots"]
 
 
-def _paths(doc: Any, path: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
+def field_paths(doc: Any, items: int = 6,
+                path: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
+    """Every path into ``doc`` (object keys; the first ``items`` items of each array), the root
+    too (shared with tests/test_json_types.py)."""
     out = [path]
     if isinstance(doc, dict):
         for k, v in doc.items():
-            out += _paths(v, (*path, k))
+            out += field_paths(v, items, (*path, k))
     elif isinstance(doc, list):
-        for i, v in enumerate(doc[:6]):
-            out += _paths(v, (*path, i))
+        for i, v in enumerate(doc[:items]):
+            out += field_paths(v, items, (*path, i))
     return out
 
 
-def _replaced(doc: Any, path: tuple[Any, ...], value: Any) -> Any:
+def replaced(doc: Any, path: tuple[Any, ...], value: Any) -> Any:
+    """A copy of ``doc`` with the field at ``path`` replaced by ``value``."""
     if not path:
         return copy.deepcopy(value)
     new = copy.deepcopy(doc)
@@ -113,7 +117,7 @@ def _json_type(c: fuzzing.Corpus, rnd: random.Random) -> fuzzing.Case:
         (gname, sname) = rnd.choice(sorted(c.solutions))
         grid, sol = c.grids[gname], c.solutions[(gname, sname)]
         target = json.loads(grid if fmt == "grid" else sol)
-        bad = json.dumps(_replaced(target, rnd.choice(_paths(target)), value)).encode()
+        bad = json.dumps(replaced(target, rnd.choice(field_paths(target)), value)).encode()
         files = {"inst.json": bad if fmt == "grid" else grid,
                  "sol.json": bad if fmt == "solution" else sol}
         argv = rnd.choice([["check", "inst.json", "sol.json"],
@@ -123,7 +127,7 @@ def _json_type(c: fuzzing.Corpus, rnd: random.Random) -> fuzzing.Case:
     name = rnd.choice(sorted(c.poses))
     scene, poses = c.scenes[name], c.poses[name]
     target = json.loads(scene if fmt == "scene" else poses)
-    bad = json.dumps(_replaced(target, rnd.choice(_paths(target)), value)).encode()
+    bad = json.dumps(replaced(target, rnd.choice(field_paths(target)), value)).encode()
     files = {"scene.json": bad if fmt == "scene" else scene,
              "poses.json": bad if fmt == "poses" else poses}
     return fuzzing.Case("json-type", ["certify", "scene.json", "poses.json",

@@ -10,13 +10,13 @@ the type; the exhaustive sweep over every field and type is the slow test at the
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Callable
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
 import pytest
+from fuzzing_ii import field_paths, replaced
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -28,27 +28,9 @@ JSON_TYPES: list[Any] = [None, True, False, 7, -1, jsonio.JsonDecimal("0.5"), "x
                          [1], [[0, 0]], {"a": 1}]
 
 
-def _paths(doc: Any, path: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
+def _paths(doc: Any) -> list[tuple[Any, ...]]:
     """Every path into ``doc`` (object keys; the first four items of each array), root too."""
-    out = [path]
-    if isinstance(doc, dict):
-        for k, v in doc.items():
-            out += _paths(v, (*path, k))
-    elif isinstance(doc, list):
-        for i, v in enumerate(doc[:4]):
-            out += _paths(v, (*path, i))
-    return out
-
-
-def _replaced(doc: Any, path: tuple[Any, ...], value: Any) -> Any:
-    if not path:
-        return copy.deepcopy(value)
-    new = copy.deepcopy(doc)
-    parent = new
-    for k in path[:-1]:
-        parent = parent[k]
-    parent[path[-1]] = copy.deepcopy(value)
-    return new
+    return field_paths(doc, items=4)
 
 
 def _json(doc: Any) -> Any:
@@ -145,7 +127,7 @@ def test_any_field_of_any_type_is_accepted_or_refused_in_one_line(
     doc, read = documents[name]
     path = data.draw(st.sampled_from(_paths(doc)), label="field")
     value = data.draw(st.sampled_from(JSON_TYPES), label="value")
-    _accepts_or_refuses(read, _replaced(doc, path, value))
+    _accepts_or_refuses(read, replaced(doc, path, value))
 
 
 def test_a_certificate_clause_kind_of_the_wrong_type_is_refused(
@@ -153,7 +135,7 @@ def test_a_certificate_clause_kind_of_the_wrong_type_is_refused(
     """The campaign's case: ``kind`` a list or an object (unhashable) is a failed claim, named."""
     doc, read = documents["certificate"]
     for value in ([], ["risk"], {"risk": 1}, 1, None):
-        bad = _replaced(doc, ("certificate", "clauses", 0, "kind"), value)
+        bad = replaced(doc, ("certificate", "clauses", 0, "kind"), value)
         report = read(bad)
         failed = [c for c in report.claims if not c.holds]  # type: ignore[attr-defined]
         assert failed and "/certificate/clauses/0" in failed[0].detail, failed
@@ -177,5 +159,5 @@ def test_every_field_of_every_format_with_every_type(
         doc, read = documents[name]
         for path in _paths(doc):
             for value in JSON_TYPES:
-                _accepts_or_refuses(read, _replaced(doc, path, value))
+                _accepts_or_refuses(read, replaced(doc, path, value))
 
