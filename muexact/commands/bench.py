@@ -29,7 +29,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     t.add_argument("--problems", default="MG-HU,MG-SU,HG-HU,BL",
                    help="comma-separated problems (default all four; BL only at p_max 0.25)")
     t.add_argument("--planners", default="rrt,hybrid-astar",
-                   help="comma-separated planners (default rrt,hybrid-astar)")
+                   help="comma-separated planners (default rrt,hybrid-astar): built-in names "
+                        "or any planner spec (ompl:NAME, MODULE:FUNC, FILE.py:FUNC, an entry "
+                        "point)")
     t.add_argument("--tests", default=None,
                    help="comma-separated tests: sprt, ztest, designed (default sprt,ztest; "
                         "with --preset paper all three)")

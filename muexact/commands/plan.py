@@ -18,8 +18,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     from muexact.names import GUARANTEES, MODES, PLAN_TESTS, RRT_EXPANSIONS
     from muexact.planning.registry import PLANNERS  # plain names: no numpy, no numba
 
-    p.add_argument("--planner", choices=PLANNERS, default="rrt",
-                   help="the search algorithm (default rrt; greedy is the docs' example)")
+    p.add_argument("--planner", default="rrt", metavar="SPEC",
+                   help=f"the search: {', '.join(PLANNERS)} (default rrt; greedy is the docs' "
+                        "example), ompl:NAME, MODULE:FUNC, FILE.py:FUNC or a muexact.planners "
+                        "entry point (docs/planning.md)")
     p.add_argument("--rrt-expand", choices=RRT_EXPANSIONS, default=None,
                    help="--planner rrt only: ask one primitive per iteration (default), test "
                         "all of the nearest node's at once (all), or that and a repeated node's "
@@ -157,6 +159,9 @@ def _run(args: argparse.Namespace) -> int:
         planner_options = {"expand": args.rrt_expand}
     builtin = args.problem.upper() in BUILTIN
     inputs = [] if builtin else [args.problem]
+    target = args.planner.rpartition(":")[0]
+    if target.endswith(".py") or os.sep in target:  # a FILE.py:FUNC planner is an input too
+        inputs.append(target)
     if args.output is not None and args.plot is not None and _same_target(args.output,
                                                                            args.plot):
         raise InputError("--plot", f"names the same file as -o ({args.plot}): refusing to "

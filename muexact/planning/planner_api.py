@@ -46,7 +46,7 @@ from muexact.errors import InputError, ParameterError
 from muexact.jsonio import brief
 from muexact.names import GUARANTEES
 from muexact.names import PLAN_TESTS as TESTS
-from muexact.planning.registry import PLANNERS, get_planner
+from muexact.planning.registry import PLANNERS
 
 __all__ = ["plan", "PlanResult", "Tree", "PLANNERS", "TESTS", "GUARANTEES"]
 
@@ -194,7 +194,9 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     defaults for that bound), so that fewer goal candidates fail the gate at ``p_max``.
 
     ``planner`` is a name of :func:`muexact.planning.registry.planner_names` (the built-ins
-    ``rrt``, ``hybrid-astar``, ``greedy``, or one added by ``register_planner``);
+    ``rrt``, ``hybrid-astar``, ``greedy``, or one added by ``register_planner``) or any spec of
+    :mod:`muexact.planning.planner_spec` (``MODULE:FUNC``, ``FILE.py:FUNC``, ``ompl:NAME``, an
+    entry point of group ``muexact.planners``);
     ``test`` is ``sprt``, ``ztest``, ``designed`` or a baseline (``all-real``, ``most-likely``,
     which run the SPRT on a collapsed scene, see ``muexact.planning.baselines``);
     ``test_options`` (``alpha``, ``beta``, ``half_width``, ``max_samples``, ...) default to the
@@ -227,7 +229,9 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     if not 0 < conf < 1:
         raise ParameterError("confidence", f"must lie strictly between 0 and 1, got "
                                            f"{brief(conf)}")
-    search = get_planner(planner)  # any registered planner (see muexact.planning.registry)
+    from muexact.planning.planner_spec import resolve_planner
+
+    search = resolve_planner(planner)  # any planner spec (see muexact.planning.planner_spec)
     popts = _planner_options(planner_options, search.options, planner)
     if test not in TESTS:
         raise ParameterError("test", f"unknown test {test!r}; choose one of {', '.join(TESTS)}")

@@ -122,6 +122,20 @@ def _choices(values: Iterable[str], allowed: Iterable[str], flag: str) -> tuple[
     return values
 
 
+def _planner_specs(planners: Iterable[str]) -> None:
+    """``--planners``: sweep planners, or any planner spec (``MODULE:FUNC``, ``FILE.py:FUNC``,
+    ``ompl:NAME``, an entry point), each resolved now so a bad one is refused before any run."""
+    from muexact.planning.planner_spec import resolve_planner
+
+    values = _choices(planners, planners, "--planners")
+    for v in values:
+        if v not in SWEEP_PLANNERS:
+            try:
+                resolve_planner(v)
+            except ParameterError as exc:
+                raise ParameterError("--planners", exc.problem) from None
+
+
 @dataclass(frozen=True)
 class SweepSpec:
     """What a sweep plans: the cells (cross product of the lists, or the ``paper`` preset's
@@ -157,7 +171,7 @@ class SweepSpec:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ParameterError("--seed", f"must be a non-negative integer, got {self.seed!r}")
         _choices(self.problems, BUILTIN_PROBLEMS, "--problems")
-        _choices(self.planners, SWEEP_PLANNERS, "--planners")
+        _planner_specs(self.planners)
         _choices(self.tests, SWEEP_TESTS, "--tests")
         _choices(self.guarantees, GUARANTEES, "--guarantee")
         _choices((self.preset,), SWEEP_PRESETS, "--preset")
