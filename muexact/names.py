@@ -12,7 +12,7 @@ __all__ = [
     "SPRT_OPTIONS", "ZTEST_OPTIONS", "DESIGNED_OPTIONS", "CONSERVATIVE", "REGIONS",
     "CERTIFICATE_FORMAT", "GUARANTEES", "SWEEP_PLANNERS", "SWEEP_TESTS", "SWEEP_PRESETS",
     "EXECUTORS", "RRT_EXPANSIONS",
-    "SUITE_KINDS", "RUN_OUTCOMES", "VERDICTS",
+    "SUITE_KINDS", "SCENE_KINDS", "RUN_OUTCOMES", "VERDICTS",
 ]
 
 #: what an exact grid solve asks for
@@ -69,6 +69,8 @@ EXECUTORS = ("local", "dask")
 RRT_EXPANSIONS = ("one", "all", "published")
 #: the instance kinds of ``muexact suite`` (random grids, reduced random 3-SAT formulas)
 SUITE_KINDS = ("random", "reduced")
+#: the continuous instance kinds of ``muexact suite`` (reduced 3-SAT scenes, the paper's problems)
+SCENE_KINDS = ("scene-reduced", "scene-paper")
 #: what one planner run of ``muexact oracle`` ends in
 RUN_OUTCOMES = ("path", "none", "infeasible", "failed")
 #: the oracle's verdicts

@@ -16,7 +16,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     who = p.add_mutually_exclusive_group(required=True)
     who.add_argument("--planner", metavar="MODULE:FUNC",
                      help="a function plan(problem, p_max, seed) -> path or None "
-                          "(MODULE or FILE.py, a colon, the function name)")
+                          "(MODULE or FILE.py, a colon, the function name); on scenes the "
+                          "path is a list of [x, y, theta] poses")
+    who.add_argument("--search", metavar="SPEC",
+                     help="scene suites: any planner spec of muexact plan --planner (a "
+                          "built-in, ompl:NAME, MODULE:FUNC, FILE.py:FUNC, an entry point), "
+                          "run through muexact.plan with the certified guarantee")
     who.add_argument("--command", metavar="CMD", dest="shell_command",
                      help="a shell command line; {instance} {p_max} {seed} {solution} are "
                           "replaced; it writes a solution document to {solution}")
@@ -24,6 +29,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     on.add_argument("--suite", metavar="DIR", help="a folder written by muexact suite")
     on.add_argument("--generate", type=int_arg, metavar="N",
                     help="generate N instances (as muexact suite --count N --seed S would)")
+    p.add_argument("--kinds", default=None, metavar="K,...",
+                   help="with --generate: the kinds, as muexact suite --kinds (default "
+                        "random,reduced)")
     p.add_argument("--seed", type=int_arg, default=0, metavar="S",
                    help="seed of the runs (and of --generate) (default 0)")
     p.add_argument("--runs", type=int_arg, default=4, metavar="K",
@@ -47,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
 
     from muexact import jsonio
     from muexact.errors import ParameterError
+    from muexact.names import SCENE_KINDS
     from muexact.oracle import check, runner, stats, suite
 
     tol = stats.check_rate(args.max_violation_rate, "--max-violation-rate")
@@ -62,14 +71,25 @@ def run(args: argparse.Namespace) -> int:
     protect: list[str | os.PathLike[str]] = []
     if args.suite is not None:
         protect += suite.suite_files(args.suite)
-    if args.planner is not None and ":" in args.planner:
-        target = args.planner.rpartition(":")[0]
-        if target.endswith(".py") or os.sep in target:
-            protect.append(target)
+    for spec in (args.planner, args.search):
+        if spec is not None and ":" in spec:
+            target = spec.rpartition(":")[0]
+            if target.endswith(".py") or os.sep in target:
+                protect.append(target)
     if args.output:
         jsonio.check_output(args.output, protect)
+    if args.kinds is not None and args.generate is None:
+        raise ParameterError("--kinds", "applies to --generate only (a suite has its kinds)")
     if args.shell_command is not None:
         plan: object = runner.CommandPlanner(args.shell_command, args.timeout)
+    elif args.search is not None:
+        from muexact.commands.plan import named_flags
+        from muexact.oracle.scene_check import SpecPlanner
+        from muexact.planning.planner_spec import resolve_planner
+
+        with named_flags({"planner": "--search"}):
+            resolve_planner(args.search)  # bad input is found before any work
+        plan = SpecPlanner(args.search)
     else:
         runner.load_planner(args.planner)  # bad input is found before any work
         plan = args.planner
@@ -78,8 +98,14 @@ def run(args: argparse.Namespace) -> int:
     else:
         if args.generate < 1:
             raise ParameterError("--generate", f"must be at least 1, got {args.generate}")
+        kinds = suite.SUITE_KINDS if args.kinds is None else \
+            [k.strip() for k in args.kinds.split(",") if k.strip()]
         with tqdm(total=args.generate, desc="instances", disable=None) as bar:
-            instances = suite.generate(args.generate, seed=args.seed, progress=bar.update)
+            instances = suite.generate(args.generate, seed=args.seed, kinds=kinds,
+                                       progress=bar.update)
+    if args.search is not None and not all(i.kind in SCENE_KINDS for i in instances):
+        raise ParameterError("--search", "runs on scene instances only (muexact suite --kinds "
+                                         "scene-reduced,scene-paper); on grids use --planner")
     with tqdm(total=len(instances) * args.runs, desc="runs", disable=None) as bar:
         report = check.check_planner(plan, instances, runs=args.runs, max_violation_rate=tol,
                                      min_success_rate=need, confidence=conf, seed=args.seed,

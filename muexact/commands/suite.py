@@ -8,8 +8,8 @@ from fractions import Fraction
 
 from muexact.rationals import int_arg
 
-HELP = ("write a certified instance suite: grids, their exact answers (answers.json) and the "
-        "solutions that prove them (exit 0 written, 2 bad input)")
+HELP = ("write a certified instance suite: grids (or scenes), their exact answers (answers.json) "
+        "and the solutions that prove them (exit 0 written, 2 bad input)")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -18,7 +18,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--count", type=int_arg, default=20, metavar="N", help="instances (default 20)")
     p.add_argument("--seed", type=int_arg, default=0, metavar="S", help="seed (default 0)")
     p.add_argument("--kinds", default="random,reduced", metavar="K,...",
-                   help="comma-separated kinds, used in turn: random, reduced (default both)")
+                   help="comma-separated kinds, used in turn: random, reduced (default both); "
+                        "or the continuous scene-reduced, scene-paper (muexact-scene/1 files)")
     p.add_argument("--max-side", type=int_arg, default=8, metavar="W",
                    help="largest width and height of a random grid (default 8; a reduced "
                         "instance is as wide as its formula needs)")
@@ -49,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from muexact import jsonio
+    from muexact.names import SCENE_KINDS
     from muexact.oracle import suite
 
     p_max = parse_budget(args.p_max)
@@ -69,7 +71,10 @@ def run(args: argparse.Namespace) -> int:
                  "p_max": args.p_max}
     jsonio.write_text(folder / suite.ANSWERS,
                       jsonio.dumps_pretty(suite.answers_document(instances, generator)))
-    feasible = sum(i.answers.feasible for i in instances)
+    known = [getattr(i, "feasible", None) if i.kind in SCENE_KINDS else i.answers.feasible
+             for i in instances]
+    feasible, infeasible = known.count(True), known.count(False)
+    unknown = f", {len(known) - feasible - infeasible} unknown" if None in known else ""
     sys.stdout.write(f"wrote {len(instances)} instances to {folder} ({feasible} feasible, "
-                     f"{len(instances) - feasible} infeasible)\n")
+                     f"{infeasible} infeasible{unknown})\n")
     return 0

@@ -1,9 +1,11 @@
 """``check_planner``: run a planner on instances with exact answers and judge it (docs/oracle.md).
 
 Per run the returned path is replayed (``muexact.exact.grid.evaluate_path``) and its exact
-``p_coll`` compared with ``p_max``. The verdict fails on an illegal path, a false infeasibility
-claim, a failed run, a violation rate whose exact Clopper-Pearson lower bound exceeds the declared
-tolerance, or (only when asked) a success rate whose upper bound is below the required one.
+``p_coll`` compared with ``p_max``; on a scene instance it is judged by
+:func:`muexact.oracle.scene_check.judge_path` (legal motions, start, goal, certified ``p_coll``).
+The verdict fails on an illegal path, a false infeasibility claim, a failed run, a violation rate
+whose exact Clopper-Pearson lower bound exceeds the declared tolerance, or (only when asked) a
+success rate whose upper bound is below the required one.
 """
 
 from __future__ import annotations
@@ -24,7 +26,11 @@ from muexact.exact.gridio import dump_grid, loads_grid
 from muexact.names import VERDICTS
 from muexact.oracle import stats
 from muexact.oracle.runner import RunOutcome, invoke, load_planner
+from muexact.oracle.scene_check import scene_row_fields
+from muexact.oracle.scene_suite import SceneInstance
 from muexact.oracle.suite import Answers, SuiteInstance, exact_answers
+from muexact.planning.scene import Scene
+from muexact.planning.sceneio import dump_scene, loads_scene
 from muexact.rationals import fraction_to_str
 
 FORMAT = "muexact-oracle/1"
@@ -70,11 +76,16 @@ class InstanceRow:
     cost_ratios: tuple[Fraction, ...]
     reasons: tuple[str, ...]
     seconds: float
+    #: legal paths whose certified interval holds p_max (scene instances only)
+    undecided: int = 0
+    #: whether ``feasible`` is known (False for the paper's problems: misses not judged)
+    known: bool = True
 
     def to_json(self) -> dict[str, Any]:
-        """The row as JSON (fractions as strings)."""
+        """The row as JSON (fractions as strings; ``feasible`` null when not known)."""
         return {
-            "name": self.name, "p_max": fraction_to_str(self.p_max), "feasible": self.feasible,
+            "name": self.name, "p_max": fraction_to_str(self.p_max),
+            "feasible": self.feasible if self.known else None, "undecided": self.undecided,
             "min_cost": self.min_cost,
             "min_risk": None if self.min_risk is None else fraction_to_str(self.min_risk),
             "runs": self.runs, "paths": self.paths, "violations": self.violations,
@@ -112,6 +123,8 @@ class OracleReport:
     risk_gap_median: float | None
     seconds_median: float | None
     rows: tuple[InstanceRow, ...]
+    #: legal paths on scenes whose certified interval holds p_max (neither safe nor unsafe)
+    undecided: int = 0
 
     @property
     def passed(self) -> bool:
@@ -134,7 +147,7 @@ class OracleReport:
             "failed": self.failed, "misses": self.misses,
             "cost_ratio_median": self.cost_ratio_median,
             "risk_gap_median": self.risk_gap_median, "seconds_median": self.seconds_median,
-            "instances": [r.to_json() for r in self.rows],
+            "instances": [r.to_json() for r in self.rows], "undecided": self.undecided,
             # every rate names its denominator (issue 21, item 14)
             "legal_paths": self.paths - self.illegal, "violation_rate_of": "legal_paths",
             "success_rate_of": "feasible_runs",
@@ -160,6 +173,9 @@ class OracleReport:
             f"illegal paths {self.illegal} of {self.paths} returned, false infeasibility claims "
             f"{self.false_infeasible}, failed runs {self.failed} of {self.runs} runs",
         ]
+        if self.undecided:
+            lines.append(f"undecided: {self.undecided} legal paths whose certified p_coll "
+                         "interval holds p_max (neither certified safe nor unsafe)")
         if self.cost_ratio_median is not None:
             lines.append(f"cost / min_cost: median {self.cost_ratio_median:.4f}")
         if self.risk_gap_median is not None:
@@ -177,22 +193,31 @@ def _pct(c: Fraction) -> str:
 def _as_instances(instances: Iterable[Any]) -> list[SuiteInstance]:
     out = []
     for k, item in enumerate(instances):
-        if isinstance(item, SuiteInstance):
+        if isinstance(item, (SuiteInstance, SceneInstance)):
             out.append(item)
+        elif isinstance(item, Scene):
+            if item.p_max is None:
+                raise ParameterError("instances", f"item {k}: the scene has no p_max")
+            out.append(SceneInstance(item.name or f"instance {k}", "given", item, None))
         elif isinstance(item, GridProblem):
             name = item.extra.get("name") if isinstance(item.extra.get("name"), str) else None
             out.append(SuiteInstance(name or f"instance {k}", "given", item, answers_of(item)))
         else:
             raise ParameterError("instances", f"item {k} is a {type(item).__name__}, not a "
-                                              "GridProblem or SuiteInstance")
+                                              "GridProblem, Scene, SuiteInstance or "
+                                              "SceneInstance")
     if not out:
         raise ParameterError("instances", "no instances to check the planner on")
     return out
 
 
-def _worker(spec: Any, text: str, p_max: Fraction, seed: int) -> RunOutcome:
+def _dump(problem: Any) -> str:
+    return dump_scene(problem) if isinstance(problem, Scene) else dump_grid(problem)
+
+
+def _worker(spec: Any, text: str, p_max: Fraction, seed: int, scene: bool = False) -> RunOutcome:
     plan = load_planner(spec) if isinstance(spec, str) else spec
-    return invoke(plan, loads_grid(text), p_max, seed)
+    return invoke(plan, loads_scene(text) if scene else loads_grid(text), p_max, seed)
 
 
 def _outcomes(plan: Any, insts: Sequence[SuiteInstance], runs: int, seed: int,
@@ -212,9 +237,10 @@ def _outcomes(plan: Any, insts: Sequence[SuiteInstance], runs: int, seed: int,
     except Exception:  # noqa: BLE001 - a lambda, a closure, a local function...
         raise ParameterError("workers", "the planner cannot be sent to worker processes; pass "
                                         "it as \"MODULE:FUNC\" text") from None
-    texts = [dump_grid(x.problem) for x in insts]
+    texts = [_dump(x.problem) for x in insts]
     with ProcessPoolExecutor(max_workers=workers) as ex:
-        futs = [ex.submit(_worker, plan, texts[i], insts[i].problem.p_max, run_seed(seed, i, r))
+        futs = [ex.submit(_worker, plan, texts[i], insts[i].problem.p_max, run_seed(seed, i, r),
+                          isinstance(insts[i], SceneInstance))
                 for i, r in tasks]
         for (i, _r), f in zip(tasks, futs, strict=True):
             try:
@@ -269,6 +295,11 @@ def _row(inst: SuiteInstance, outcomes: list[RunOutcome]) -> InstanceRow:
     )
 
 
+def _scene_row(inst: SceneInstance, outcomes: list[RunOutcome], seeds: list[int],
+               conf: Fraction) -> InstanceRow:
+    return InstanceRow(**scene_row_fields(inst, outcomes, seeds, conf))
+
+
 def check_planner(plan: Any, instances: Iterable[Any], *, runs: int = 4,
                   max_violation_rate: Any = 0, min_success_rate: Any = None,
                   confidence: Any = Fraction(99, 100), seed: int = 0, workers: int = 1,
@@ -279,7 +310,11 @@ def check_planner(plan: Any, instances: Iterable[Any], *, runs: int = 4,
     anchors; a :class:`~muexact.exact.solution.Solution` is accepted too), a
     :class:`~muexact.oracle.runner.CommandPlanner`, or a ``"MODULE:FUNC"`` text (needed for
     ``workers > 1`` with a function defined in ``__main__``). ``instances`` are
-    ``GridProblem`` (answers computed and cached) or :class:`SuiteInstance` (answers given).
+    ``GridProblem`` (answers computed and cached) or :class:`SuiteInstance` (answers given),
+    or continuous: :class:`~muexact.oracle.scene_suite.SceneInstance` (or a ``Scene`` with its
+    ``p_max``, feasibility unknown), on which ``plan(scene, p_max, seed)`` returns poses
+    ``[x, y, theta]`` or None and each path is judged by
+    :func:`~muexact.oracle.scene_check.judge_path`.
     Rates and ``confidence`` are exact (Fraction, int, or a text / float read as a decimal).
     ``progress``, when given, is called once after each run (e.g. a tqdm bar's ``update``).
     """
@@ -295,7 +330,9 @@ def check_planner(plan: Any, instances: Iterable[Any], *, runs: int = 4,
     conf = stats.check_confidence(confidence)
     insts = _as_instances(instances)
     outcomes = _outcomes(plan, insts, runs, seed, workers, progress)
-    rows = tuple(_row(x, o) for x, o in zip(insts, outcomes, strict=True))
+    rows = tuple(_scene_row(x, o, [run_seed(seed, i, r) for r in range(len(o))], conf)
+                 if isinstance(x, SceneInstance) else _row(x, o)
+                 for i, (x, o) in enumerate(zip(insts, outcomes, strict=True)))
     return judge(rows, tol, need, conf, [o.seconds for os_ in outcomes for o in os_])
 
 
@@ -311,6 +348,7 @@ def judge(rows: Sequence[InstanceRow], tol: Fraction, need: Fraction | None, con
     misses = sum(r.misses for r in rows)
     f_runs = sum(r.runs for r in rows if r.feasible)
     succ = sum(r.paths - r.illegal - r.violations for r in rows if r.feasible)
+    undecided = sum(r.undecided for r in rows)
     reasons = []
     if illegal:
         first = next(f"{r.name}: {x}" for r in rows for x in r.reasons if "illegal" in x)
@@ -350,6 +388,7 @@ def judge(rows: Sequence[InstanceRow], tol: Fraction, need: Fraction | None, con
         cost_ratio_median=statistics.median(ratios) if ratios else None,
         risk_gap_median=statistics.median(gaps) if gaps else None,
         seconds_median=statistics.median(seconds) if seconds else None, rows=tuple(rows),
+        undecided=undecided,
     )
 
 

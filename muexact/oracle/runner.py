@@ -28,9 +28,13 @@ from muexact.exact.gridio import dump_grid
 from muexact.exact.solution import Solution, load_solution
 from muexact.loader import load_function
 from muexact.names import RUN_OUTCOMES
+from muexact.planning.posesio import PosesFile, read_poses
+from muexact.planning.scene import Scene
+from muexact.planning.sceneio import dump_scene
 from muexact.rationals import fraction_to_str
 
-#: the planner function's signature: ``plan(problem, p_max, seed) -> path or None``
+#: the planner function's signature: ``plan(problem, p_max, seed) -> path or None`` (a
+#: problem is a ``GridProblem``, or a ``Scene`` whose path is a list of ``[x, y, theta]``)
 PlanFunction = Callable[[GridProblem, Fraction, int], Any]
 #: default seconds of one command run
 DEFAULT_TIMEOUT = 60.0
@@ -66,6 +70,15 @@ def _of_value(value: Any) -> tuple[str, Any, str | None]:
             return "path", [list(a) for a in value.path], None
         return "none", None, None
     return "path", _normalised(value), None
+
+
+def _of_poses(doc: PosesFile) -> tuple[str, Any, str | None]:
+    """Classify a ``muexact-poses/1`` answer: no poses (``"solved": false``) is no path."""
+    if doc.solved is False or not doc.poses:
+        if doc.poses:
+            return "failed", None, '"solved": false with poses'
+        return "none", None, None
+    return "path", [list(p) for p in doc.poses], None
 
 
 def _normalised(path: Any) -> Any:
@@ -104,7 +117,9 @@ def load_planner(spec: str) -> PlanFunction:
 class CommandPlanner:
     """A planner that is a program: ``template`` is a shell command line with ``{instance}``,
     ``{p_max}``, ``{seed}`` and ``{solution}`` replaced (shell-quoted) per run; other braces are
-    left alone, an unknown ``{name}`` is refused."""
+    left alone, an unknown ``{name}`` is refused. On a grid the instance is a muexact-grid/1
+    file answered by a solution document; on a scene a muexact-scene/1 file answered by a
+    muexact-poses/1 file (``"solved": false`` and no poses when no path was found)."""
 
     template: str
     timeout: float = DEFAULT_TIMEOUT
@@ -126,7 +141,11 @@ class CommandPlanner:
         with tempfile.TemporaryDirectory(prefix="muexact-oracle-") as tmp:
             inst = Path(tmp).resolve() / "instance.json"
             sol = Path(tmp).resolve() / "solution.json"
-            dump_grid(problem, inst)
+            scene = isinstance(problem, Scene)
+            if scene:  # a continuous instance: a muexact-scene/1 file, answered by poses
+                dump_scene(problem, inst)
+            else:
+                dump_grid(problem, inst)
             values = {"instance": shlex.quote(str(inst)),
                       "p_max": shlex.quote(fraction_to_str(p_max)),
                       "seed": str(int(seed)), "solution": shlex.quote(str(sol))}
@@ -148,10 +167,12 @@ class CommandPlanner:
             if proc.returncode != 0:
                 return RunOutcome("failed", None, f"exit code {proc.returncode}{why}", seconds)
             try:
-                solution = load_solution(sol)
+                if scene:
+                    outcome, path, reason = _of_poses(read_poses(sol))
+                else:
+                    outcome, path, reason = _of_value(load_solution(sol))
             except (MuexactError, OSError) as exc:
                 return RunOutcome("failed", None, f"unreadable solution: {exc}{why}", seconds)
-            outcome, path, reason = _of_value(solution)
             return RunOutcome(outcome, path, reason, seconds)
 
 

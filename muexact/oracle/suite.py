@@ -25,8 +25,15 @@ from muexact.exact.grid import GridProblem
 from muexact.exact.gridio import dump_grid, load_grid
 from muexact.exact.solution import Solution
 from muexact.exact.solvers import solve
-from muexact.names import SUITE_KINDS
+from muexact.names import SCENE_KINDS, SUITE_KINDS
 from muexact.oracle.instances import random_cnf, random_grid
+from muexact.oracle.scene_suite import (
+    SceneInstance,
+    load_scene_entry,
+    make_scene_instance,
+    scene_entry,
+    write_scene_instance,
+)
 from muexact.rationals import fraction_to_str
 from reductions import reduce_cnf
 
@@ -127,9 +134,11 @@ def make_instance(index: int, kind: str, *, seed: int = 0, max_side: int = 8,
     reduction's own budget (feasible iff its formula is satisfiable, and then ``min_risk`` equals
     ``p_max``): its formula is redrawn until it is satisfiable or not as the target asks.
     """
+    if kind in SCENE_KINDS:  # a continuous instance (muexact.oracle.scene_suite)
+        return make_scene_instance(index, kind, seed=seed)  # type: ignore[return-value]
     if kind not in SUITE_KINDS:
         raise ParameterError("kinds", f"unknown kind {kind!r}; choose from "
-                                      f"{', '.join(SUITE_KINDS)}")
+                                      f"{', '.join(SUITE_KINDS + SCENE_KINDS)}")
     target = TARGETS[index % 3]
     want = target != "infeasible"
     for attempt in range(MAX_ATTEMPTS):
@@ -205,9 +214,16 @@ def check_settings(count: int, seed: int, kinds: Sequence[str], max_side: int,
     if not kinds:
         raise ParameterError("--kinds", "name at least one kind")
     for k in kinds:
-        if k not in SUITE_KINDS:
+        if k not in SUITE_KINDS + SCENE_KINDS:
             raise ParameterError("--kinds", f"unknown kind {k!r}; choose from "
-                                            f"{', '.join(SUITE_KINDS)}")
+                                            f"{', '.join(SUITE_KINDS + SCENE_KINDS)}")
+    if any(k in SCENE_KINDS for k in kinds) and any(k in SUITE_KINDS for k in kinds):
+        raise ParameterError("--kinds", "grid kinds (random, reduced) and scene kinds "
+                                        "(scene-reduced, scene-paper) make separate suites: a "
+                                        "planner plans on one or the other")
+    if any(k in SCENE_KINDS for k in kinds) and p_max is not None:
+        raise ParameterError("--p-max", "a scene suite keeps each instance's own budget (the "
+                                        "reduction's, the paper's)")
     if max_side < 3:
         raise ParameterError("--max-side", f"must be at least 3, got {max_side}")
     if max_scenarios < 2:
@@ -222,6 +238,8 @@ def _frac(x: Fraction | None) -> str | None:
 
 def entry(inst: SuiteInstance) -> dict[str, Any]:
     """The ``answers.json`` entry of an instance (see docs/oracle.md)."""
+    if isinstance(inst, SceneInstance):
+        return scene_entry(inst)
     return {
         "name": inst.name,
         "file": f"{inst.name}.json",
@@ -242,6 +260,9 @@ def prepare_folder(out: str | os.PathLike[str], force: bool) -> Path:
 
 def write_instance(folder: Path, inst: SuiteInstance) -> None:
     """Write an instance file and its solution files into ``folder``."""
+    if isinstance(inst, SceneInstance):
+        write_scene_instance(folder, inst)
+        return
     dump_grid(inst.problem, folder / f"{inst.name}.json")
     for obj, sol in inst.solutions.items():
         jsonio.write_text(folder / f"{inst.name}.{obj}.json",
@@ -270,9 +291,10 @@ def suite_files(folder: str | os.PathLike[str]) -> list[Path]:
         return out
     entries = doc.get("instances") if isinstance(doc, dict) else None
     for e in entries if isinstance(entries, list) else []:
-        file = e.get("file") if isinstance(e, dict) else None
-        if isinstance(file, str) and not Path(file).is_absolute():
-            out.append(root / file)
+        for key in ("file", "witness"):
+            file = e.get(key) if isinstance(e, dict) else None
+            if isinstance(file, str) and not Path(file).is_absolute():
+                out.append(root / file)
     return out
 
 
@@ -295,6 +317,9 @@ def load_suite(folder: str | os.PathLike[str]) -> list[SuiteInstance]:
         file = e["file"]
         if not isinstance(file, str) or Path(file).is_absolute() or ".." in Path(file).parts:
             raise InputError(f"{at}/file", "must be a path inside the suite folder")
+        if isinstance(e.get("kind"), str) and e["kind"] in SCENE_KINDS:
+            out.append(load_scene_entry(root, e, at))  # type: ignore[arg-type]
+            continue
         jsonio.boolean(e["feasible"], f"{at}/feasible")
         mc = None if e["min_cost"] is None else jsonio.integer(e["min_cost"], f"{at}/min_cost")
         mr = None if e["min_risk"] is None else jsonio.probability(e["min_risk"], f"{at}/min_risk")
