@@ -9,6 +9,8 @@ Module map (heavy submodules load on first use of a name):
 - ``tests``: ``check_test``, the real error rates of a sequential test.
 - ``grid_planner``: ``plan_grid``, our grid sampling planner; ``agreement``: its per-test check.
 - ``examples``: an exact planner and a broken one, for the worked examples.
+- ``scene_suite``, ``scene_check``, ``scene_examples``: the continuous oracle (scene instances
+  with their answers, a path judged by certify's rules, four planners showing the verdicts).
 """
 
 from __future__ import annotations
@@ -39,6 +41,11 @@ _EXPORTS: dict[str, str] = {
     "grid_sampling_planner": "muexact.oracle.grid_planner:grid_sampling_planner",
     "sampling_planner": "muexact.oracle.grid_planner:sampling_planner",
     "Agreement": "muexact.oracle.agreement:Agreement",
+    "SceneInstance": "muexact.oracle.scene_suite:SceneInstance",
+    "make_scene_instance": "muexact.oracle.scene_suite:make_scene_instance",
+    "PathJudgement": "muexact.oracle.scene_check:PathJudgement",
+    "judge_path": "muexact.oracle.scene_check:judge_path",
+    "SpecPlanner": "muexact.oracle.scene_check:SpecPlanner",
 }
 
 __all__ = list(_EXPORTS)
