@@ -11,17 +11,34 @@ Use them to test a planner or solver of your own against muexact's exact ground 
         assert muexact.check_solution(problem, answer).valid
 
 Every strategy draws exact ``Fraction`` probabilities; maps always sum to exactly 1.
+
+For continuous planners, :func:`scenes` draws ``Scene`` objects (the paper's robot in a
+rectangular region, static walls, fixed or Gaussian obstacles) and :func:`pose_paths` chains of
+the scene's motion primitives from its start, the paths the continuous oracle calls legal
+motions (they may still leave the region or hit a wall: that is for the judge to find)::
+
+    @given(mst.scenes().flatmap(lambda s: mst.pose_paths(s).map(lambda p: (s, p))))
+    def test_my_judge(case):
+        scene, poses = case
+        ...
 """
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
+from typing import TYPE_CHECKING
 
 from hypothesis import strategies as st
 
 from muexact.errors import ParameterError
 from muexact.exact.grid import Cell, GridObstacle, GridProblem
-from muexact.model import Map, Scenario
+from muexact.model import Map, Obstacle, Scenario
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from muexact.planning.scene import Scene
 
 
 def probabilities(max_denominator: int = 20) -> st.SearchStrategy[Fraction]:
@@ -139,3 +156,71 @@ def cnf_formulas(draw: st.DrawFn, max_vars: int = 8, max_clauses: int = 40,
     clause = st.lists(lit, min_size=clause_len[0], max_size=clause_len[1]).map(tuple)
     clauses = draw(st.lists(clause, min_size=0, max_size=max_clauses))
     return n, tuple(clauses)
+
+
+def _rectangle(x: float, y: float, w: float, h: float) -> tuple[tuple[float, float], ...]:
+    return ((x, y), (x + w, y), (x + w, y + h), (x, y + h))
+
+
+@st.composite
+def scenes(draw: st.DrawFn, max_maps: int = 2, max_scenarios: int = 2, max_obstacles: int = 2,
+           max_static: int = 2, deterministic: bool | None = None) -> Scene:
+    """A valid ``Scene`` for the paper's robot (its footprint, speed and nine primitives).
+
+    The region is 4-12 m wide and 3-10 m high; the start sits near the left edge, the goal box
+    near the right; static walls (rectangles) lie clear of the start; each map's scenarios hold
+    rectangular obstacles, fixed (zero covariance) when ``deterministic`` is True, Gaussian
+    (a small diagonal covariance) when False, either when None. ``p_max`` is in (0, 1).
+    """
+    import dataclasses
+
+    from muexact.planning.sceneio import builtin_scene
+
+    robot = builtin_scene("BL")
+    w = draw(st.integers(4, 12))
+    h = draw(st.integers(3, 10))
+    y0 = draw(st.floats(1.0, h - 1.0))
+    start = (0.5, y0, draw(st.sampled_from((0.0, math.pi / 4, -math.pi / 4))))
+    gy = draw(st.floats(0.0, h - 1.0))
+    goal = ((w - 1.5, w - 0.5), (gy, gy + 1.0))
+    static = []
+    for _ in range(draw(st.integers(0, max_static))):
+        x = draw(st.floats(2.0, w - 2.0))
+        y = draw(st.floats(0.0, h - 1.0))
+        static.append(_rectangle(x, y, 0.3, draw(st.floats(0.3, 1.0))))
+    fixed = draw(st.booleans()) if deterministic is None else deterministic
+    maps = []
+    for _ in range(draw(st.integers(0, max_maps))):
+        scenarios = []
+        for p in draw(distributions(1, max_scenarios)):
+            obstacles = []
+            for _ in range(draw(st.integers(0, max_obstacles))):
+                side = draw(st.floats(0.2, 1.0))
+                mean = (draw(st.floats(1.5, w - 0.5)), draw(st.floats(0.5, h - 0.5)), 0.0)
+                var = 0.0 if fixed else draw(st.floats(1e-4, 0.05))
+                cov = ((var, 0.0, 0.0), (0.0, var, 0.0), (0.0, 0.0, 0.0))
+                obstacles.append(Obstacle(_rectangle(0.0, 0.0, side, side), mean, cov))
+            scenarios.append(Scenario(p, tuple(obstacles)))
+        maps.append(Map(tuple(scenarios)))
+    p_max = draw(st.fractions(min_value=Fraction(1, 100), max_value=Fraction(99, 100),
+                              max_denominator=100))
+    return dataclasses.replace(robot, region=(0.0, 0.0, float(w), float(h)), start=start,
+                               goal_box=goal, maps=tuple(maps), static=tuple(static),
+                               p_max=p_max, name="hypothesis scene", description=None)
+
+
+@st.composite
+def pose_paths(draw: st.DrawFn, scene: Scene, min_steps: int = 0,
+               max_steps: int = 20) -> np.ndarray:
+    """A path of ``scene``'s motion primitives from its start: an ``(n, 3)`` array of poses
+    (``n - 1`` primitives drawn uniformly, ``min_steps <= n - 1 <= max_steps``)."""
+    import numpy as np
+
+    from muexact.planning.primitives import apply_primitives
+
+    steps = draw(st.lists(st.integers(0, len(scene.angular_speeds) - 1), min_size=min_steps,
+                          max_size=max_steps))
+    poses = [np.asarray(scene.start, dtype=np.float64)]
+    for k in steps:
+        poses.append(apply_primitives(poses[-1], scene)[k])
+    return np.array(poses)

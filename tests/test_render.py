@@ -163,3 +163,67 @@ def test_picture_through_a_link_and_no_temporary_left(tmp_path: Path) -> None:
         render_grid(demo_grid(), tmp_path / "fifo.png")
     assert (tmp_path / "fifo.png").is_fifo()
     assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []
+
+
+# ---- scenes (muexact render SCENE --poses P.json): drawn without planning -------------------
+
+def test_render_a_scene_with_a_poses_path(tmp_path: Path) -> None:
+    from muexact.cli import main
+    from muexact.planning.primitives import apply_primitives
+    from muexact.planning.sceneio import builtin_scene, dump_scene
+
+    scene = builtin_scene("BL")
+    path = [list(scene.start)]
+    for _ in range(6):
+        path.append(apply_primitives(path[-1], scene)[0].tolist())
+    poses = tmp_path / "p.json"
+    poses.write_text(json.dumps({"format": "muexact-poses/1", "poses": path}))
+    src = tmp_path / "bl.json"
+    dump_scene(scene, src)
+    bare, drawn = tmp_path / "bare.svg", tmp_path / "drawn.svg"
+    assert main(["render", str(src), "-o", str(bare)]) == 0
+    assert main(["render", "BL", "--poses", str(poses), "-o", str(drawn)]) == 0
+    # the path adds one footprint outline per pose (matplotlib paths in the SVG)
+    assert drawn.read_text().count("<path") >= bare.read_text().count("<path") + len(path)
+
+
+def test_render_a_reduced_scene_as_the_reduction_draws_it(tmp_path: Path) -> None:
+    import re
+
+    from muexact.cli import main
+    from muexact.planning.sceneio import dump_scene
+    from reductions.sat_to_scene import reduce_cnf_to_scene
+
+    reduced = reduce_cnf_to_scene(PAPER)
+    src, plain = tmp_path / "r.json", tmp_path / "plain.json"
+    src.write_text(json.dumps(reduced.document()))
+    dump_scene(reduced.scene, plain)  # the same scene without its reduction record
+    wide, narrow = tmp_path / "r.svg", tmp_path / "plain.svg"
+    assert main(["render", str(src), "-o", str(wide)]) == 0
+    assert main(["render", str(plain), "-o", str(narrow)]) == 0
+
+    def width(svg: Path) -> float:
+        return float(re.search(r'width="([0-9.]+)pt"', svg.read_text()).group(1))
+
+    # the reduction's picture: a corridor-wide figure with the doors' literals, not Fig. 1-3's
+    assert width(wide) > 2 * width(narrow)
+
+
+@pytest.mark.parametrize("extra, flag", [(["--solution", "s.json"], "--solution"),
+                                         (["--panels", "2"], "--panels")])
+def test_render_a_scene_refuses_grid_options(extra: list[str], flag: str, tmp_path: Path,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    from muexact.cli import main
+
+    assert main(["render", "MG-SU", *extra, "-o", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and flag in err
+
+
+def test_render_a_grid_refuses_poses(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from muexact.cli import main
+
+    grid = tmp_path / "g.json"
+    dump_grid(demo_grid(), grid)
+    assert main(["render", str(grid), "--poses", "p.json", "-o", str(tmp_path / "x.svg")]) == 2
+    assert "--poses" in capsys.readouterr().err
