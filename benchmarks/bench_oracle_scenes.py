@@ -14,7 +14,8 @@ with :func:`muexact.oracle.check_planner` (``--runs`` runs per instance, confide
 - ``risk-blind``: a reduced scene's first door of every wall, risk ignored;
 - ``never``: no path, ever;
 - with ``--with-labels N``: ``hybrid-astar-labels`` through ``muexact.plan`` (the certified
-  guarantee; pool 2000, at most 2000 samples per test) on the first ``N`` reduced instances.
+  guarantee; pool 2000, at most 2000 samples per test) on the first ``N`` reduced instances
+  and the paper's (whose paths are judged by Clopper-Pearson bounds).
 
 Prints one markdown table: per planner the verdict, then the verdict with
 ``--min-success-rate 0.5``, runs, returned paths, illegal, violations, misses, undecided and the
@@ -70,8 +71,10 @@ def main(argv: list[str] | None = None) -> int:
         ("never", never_planner, insts),
     ]
     if args.with_labels:
+        on = [i for i in insts if i.kind == "scene-reduced"][:args.with_labels]
+        on += [i for i in insts if i.kind == "scene-paper"]
         planners.append(("hybrid-astar-labels via plan()", SpecPlanner("hybrid-astar-labels"),
-                         [i for i in insts if i.kind == "scene-reduced"][:args.with_labels]))
+                         on))
     print("| planner | verdict | with --min-success-rate 0.5 | runs | paths | illegal | "
           "violations | misses | undecided | s per run (median) |")
     print("|---|---|---|---|---|---|---|---|---|---|")

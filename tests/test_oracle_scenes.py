@@ -150,3 +150,13 @@ def test_hybrid_astar_labels_through_plan_passes(capsys: pytest.CaptureFixture[s
                  "--runs", "1", "--search", "hybrid-astar-labels", "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["paths"] == 2 and report["violations"] == 0 and report["misses"] == 0
+
+
+def test_a_spec_planner_on_a_paper_problem_is_judged_by_bounds() -> None:
+    from muexact.oracle import SpecPlanner
+
+    inst = make_scene_instance(5, "scene-paper")  # MG-SU at 0.25
+    rep = check_planner(SpecPlanner("hybrid-astar"), [inst], runs=1)
+    assert rep.passed and rep.paths == 1 and rep.illegal == rep.violations == 0
+    (risk,) = rep.rows[0].risks  # a certified upper bound, not an exact value
+    assert 0 < risk <= inst.p_max and risk.denominator > 10**6
