@@ -160,3 +160,52 @@ def test_a_spec_planner_on_a_paper_problem_is_judged_by_bounds() -> None:
     assert rep.passed and rep.paths == 1 and rep.illegal == rep.violations == 0
     (risk,) = rep.rows[0].risks  # a certified upper bound, not an exact value
     assert 0 < risk <= inst.p_max and risk.denominator > 10**6
+
+
+def test_satisfying_agrees_with_a_sat_solver() -> None:
+    from muexact.oracle.instances import random_cnf
+    from muexact.oracle.scene_suite import satisfying
+
+    rng = np.random.default_rng(11)
+    seen = set()
+    for _ in range(150):
+        cnf = random_cnf(rng, 3, ratio=float(rng.uniform(1.5, 5.0)))
+        model = satisfying(cnf)
+        with Solver(name="minisat22", bootstrap_with=[list(c) for c in cnf.clauses]) as s:
+            assert (model is not None) == s.solve()
+        if model is not None:
+            assert all(any(lit in model for lit in c) for c in cnf.clauses)
+        seen.add(model is None)
+    assert seen == {True, False}
+
+
+def test_a_command_s_poses_documents(tmp_path: Path, reduced: list[SceneInstance]) -> None:
+    from muexact.oracle import CommandPlanner
+
+    inst = reduced[1]
+    w = json.dumps({"format": "muexact-poses/1", "poses": inst.witness.tolist()})
+    (tmp_path / "w.json").write_text(w)
+    (tmp_path / "bad.json").write_text(json.dumps({"poses": [[0, 0, 0]], "solved": False}))
+    ok = CommandPlanner(f"cp {tmp_path / 'w.json'} {{solution}}").run(inst.scene, inst.p_max, 0)
+    assert ok.outcome == "path" and np.allclose(ok.path, inst.witness)
+    bad = CommandPlanner(f"cp {tmp_path / 'bad.json'} {{solution}}").run(inst.scene,
+                                                                          inst.p_max, 0)
+    assert bad.outcome == "failed" and "solved" in bad.reason
+    # the instance the command reads is the scene itself, as a muexact-scene/1 file
+    seen = CommandPlanner(f"cp {{instance}} {tmp_path / 'seen.json'}; cp {tmp_path / 'w.json'} "
+                          "{solution}").run(inst.scene, inst.p_max, 0)
+    assert seen.outcome == "path"
+    from muexact.planning.sceneio import load_scene, scene_to_json
+    assert scene_to_json(load_scene(tmp_path / "seen.json")) == scene_to_json(inst.scene)
+
+
+def test_wrong_answers_are_contradicted(reduced: list[SceneInstance]) -> None:
+    import dataclasses
+
+    inst = reduced[1]
+    plan = WitnessPlanner.of([inst])
+    for wrong in (dataclasses.replace(inst, feasible=False),
+                  dataclasses.replace(inst, min_risk=inst.min_risk + Fraction(1, 1000))):
+        rep = check_planner(plan, [wrong], runs=1)
+        assert not rep.passed and "contradict" in rep.reasons[0]
+    assert check_planner(plan, [inst], runs=1).passed
