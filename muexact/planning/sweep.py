@@ -124,11 +124,17 @@ def _choices(values: Iterable[str], allowed: Iterable[str], flag: str) -> tuple[
 
 def _planner_specs(planners: Iterable[str]) -> None:
     """``--planners``: sweep planners, or any planner spec (``MODULE:FUNC``, ``FILE.py:FUNC``,
-    ``ompl:NAME``, an entry point), each resolved now so a bad one is refused before any run."""
-    from muexact.planning.planner_spec import resolve_planner
+    ``ompl:NAME``, an entry point), each resolved now so a bad one is refused before any run;
+    a built-in that is not a sweep planner (``greedy``) stays refused."""
+    from muexact.planning.planner_spec import resolve_planner, spec_kind
 
     values = _choices(planners, planners, "--planners")
     for v in values:
+        if v not in SWEEP_PLANNERS and spec_kind(v) == "name":  # greedy: not a sweep's
+            raise ParameterError("--planners", f"unknown value {v!r}; choose from "
+                                               f"{', '.join(SWEEP_PLANNERS)} or a planner spec "
+                                               "(ompl:NAME, MODULE:FUNC, FILE.py:FUNC, an entry "
+                                               "point)")
         if v not in SWEEP_PLANNERS:
             try:
                 resolve_planner(v)
