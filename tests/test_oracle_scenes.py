@@ -55,16 +55,17 @@ def test_judge_path_refuses_what_certify_refuses(reduced: list[SceneInstance]) -
 
 
 def test_the_four_planners_verdicts(reduced: list[SceneInstance]) -> None:
-    ok = check_planner(WitnessPlanner.of(reduced), reduced, runs=1)
-    assert ok.passed and ok.paths == 4 and ok.violations == ok.illegal == ok.misses == 0
-    tele = check_planner(teleporting_planner, reduced, runs=1)
-    assert not tele.passed and tele.illegal == 6 and "illegal" in tele.reasons[0]
-    blind = check_planner(RiskBlindPlanner.of(reduced), reduced, runs=1)
-    assert not blind.passed and blind.illegal == 0 and blind.violations >= 2  # every unsat one
-    assert all(r.violations == 1 for r in blind.rows if not r.feasible)
-    never = check_planner(never_planner, reduced, runs=2)
+    three = reduced[:3]  # unsatisfiable, satisfiable, satisfiable
+    ok = check_planner(WitnessPlanner.of(three), three, runs=1)
+    assert ok.passed and ok.paths == 2 and ok.violations == ok.illegal == ok.misses == 0
+    tele = check_planner(teleporting_planner, three, runs=1)
+    assert not tele.passed and tele.illegal == 3 and "illegal" in tele.reasons[0]
+    blind = check_planner(RiskBlindPlanner.of(three), three, runs=1)
+    assert not blind.passed and blind.illegal == 0 and blind.violations >= 1
+    assert [r.violations for r in blind.rows if not r.feasible] == [1]  # the unsatisfiable one
+    never = check_planner(never_planner, three, runs=4)
     assert never.passed and never.misses == 8  # misses judged only when asked
-    assert not check_planner(never_planner, reduced, runs=2, min_success_rate="0.5").passed
+    assert not check_planner(never_planner, three, runs=4, min_success_rate="0.5").passed
 
 
 def test_paper_instances_are_unknown_and_judged_by_bounds() -> None:

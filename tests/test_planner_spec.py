@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import functools
 import sys
 import types
 from pathlib import Path
@@ -35,6 +36,7 @@ def search(checker, rng, max_iterations):
 FAST = {"p_max": "0.25", "mode": "endpoints", "pool": 200, "seed": 3, "max_iterations": 3000}
 
 
+@functools.cache
 def _reference() -> tuple[tuple[float, float, float], ...]:
     """The built-in greedy's path (the oracle: the same search through its built-in name)."""
     r = plan("MG-SU", planner="greedy", **FAST)
