@@ -141,8 +141,10 @@ def test_plan_command_runs_a_file_planner(tmp_path: Path,
                  "endpoints", "--pool", "200", "--seed", "3"]) == 0
     assert "solved" in capsys.readouterr().out
     # -o never overwrites the planner's own file
-    assert main(["plan", "MG-SU", "--planner", f"{file}:search", "-o", str(file)]) == 2
-    assert file.read_text() == before
+    capsys.readouterr()
+    assert main(["plan", "MG-SU", "--planner", f"{file}:search", "--p-max", "0.25", "--mode",
+                 "endpoints", "--pool", "200", "-o", str(file)]) == 2
+    assert "input" in capsys.readouterr().err and file.read_text() == before
 
 
 def test_bench_takes_specs(tmp_path: Path) -> None:
