@@ -128,6 +128,11 @@ def test_suite_and_oracle_commands(tmp_path: Path, capsys: pytest.CaptureFixture
                  f"{mine}:plan"]) == 1
     report = json.loads(capsys.readouterr().out)
     assert report["illegal"] == 3 and report["verdict"] == "fail"
+    witness = out / "0001-scene-reduced.witness.json"
+    before = witness.read_text()
+    assert main(["oracle", "--suite", str(out), "--runs", "1", "--planner", f"{mine}:plan",
+                 "-o", str(witness)]) == 2  # never replaces a file the oracle reads
+    assert witness.read_text() == before
 
 
 @pytest.mark.parametrize("argv, flag", [
