@@ -122,6 +122,26 @@ def _choices(values: Iterable[str], allowed: Iterable[str], flag: str) -> tuple[
     return values
 
 
+def _planner_specs(planners: Iterable[str]) -> None:
+    """``--planners``: sweep planners, or any planner spec (``MODULE:FUNC``, ``FILE.py:FUNC``,
+    ``ompl:NAME``, an entry point), each resolved now so a bad one is refused before any run;
+    a built-in that is not a sweep planner (``greedy``) stays refused."""
+    from muexact.planning.planner_spec import resolve_planner, spec_kind
+
+    values = _choices(planners, planners, "--planners")
+    for v in values:
+        if v not in SWEEP_PLANNERS and spec_kind(v) == "name":  # greedy: not a sweep's
+            raise ParameterError("--planners", f"unknown value {v!r}; choose from "
+                                               f"{', '.join(SWEEP_PLANNERS)} or a planner spec "
+                                               "(ompl:NAME, MODULE:FUNC, FILE.py:FUNC, an entry "
+                                               "point)")
+        if v not in SWEEP_PLANNERS:
+            try:
+                resolve_planner(v)
+            except ParameterError as exc:
+                raise ParameterError("--planners", exc.problem) from None
+
+
 @dataclass(frozen=True)
 class SweepSpec:
     """What a sweep plans: the cells (cross product of the lists, or the ``paper`` preset's
@@ -157,7 +177,7 @@ class SweepSpec:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ParameterError("--seed", f"must be a non-negative integer, got {self.seed!r}")
         _choices(self.problems, BUILTIN_PROBLEMS, "--problems")
-        _choices(self.planners, SWEEP_PLANNERS, "--planners")
+        _planner_specs(self.planners)
         _choices(self.tests, SWEEP_TESTS, "--tests")
         _choices(self.guarantees, GUARANTEES, "--guarantee")
         _choices((self.preset,), SWEEP_PRESETS, "--preset")
