@@ -10,8 +10,7 @@ __all__ = [
     "OBJECTIVES", "STATUSES", "METHODS", "BNB_SHAPES", "SAT_SOLVERS", "CERTIFICATE_CLAIMS",
     "SEQUENTIAL_TESTS", "BASELINE_TESTS", "PLAN_TESTS", "MODES", "ENGINES", "BUILTIN_PROBLEMS",
     "SPRT_OPTIONS", "ZTEST_OPTIONS", "DESIGNED_OPTIONS", "CONSERVATIVE", "REGIONS",
-    "CERTIFICATE_FORMAT", "GUARANTEES", "SWEEP_PLANNERS", "SWEEP_TESTS", "SWEEP_PRESETS",
-    "EXECUTORS", "RRT_EXPANSIONS",
+    "CERTIFICATE_FORMAT", "GUARANTEES", "RRT_EXPANSIONS",
     "SUITE_KINDS", "RUN_OUTCOMES", "VERDICTS",
 ]
 
@@ -56,13 +55,6 @@ REGIONS = ("around", "below")
 #: what a returned path promises: ``certified`` (its p_coll certified <= p_max on fresh samples,
 #: at the stated confidence, repeated certification counted) or ``none`` (the paper's protocol)
 GUARANTEES = ("certified", "none")
-#: ``muexact bench table1``: the paper's planners, its tests and ours, the cell presets and the
-#: executors the plans run on
-#: (``hybrid-astar-labels``: muexact's own, not in the paper's table; default sweeps leave it out)
-SWEEP_PLANNERS = ("rrt", "hybrid-astar", "hybrid-astar-labels")
-SWEEP_TESTS = SEQUENTIAL_TESTS
-SWEEP_PRESETS = ("none", "paper")
-EXECUTORS = ("local", "dask")
 #: how the built-in RRT grows its tree per iteration: ``one`` primitive of the nearest node (the
 #: default), or ``all`` of them tested at once, the passing child nearest the target joining the
 #: tree (the paper's published code)

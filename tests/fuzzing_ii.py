@@ -76,7 +76,7 @@ def make_case(kind: str, rnd: random.Random) -> fuzzing.Case:
         return _sizes(c, rnd)
     if kind == "concurrent":  # the folder of a sweep begun with the same arguments, held
         from muexact import jsonio
-        from muexact.planning.sweep import SweepSpec
+        from muexact.experiments.table1.sweep import SweepSpec
 
         seed = rnd.randint(0, 9)
         spec = SweepSpec(instances=1, problems=("BL",), planners=("rrt",), tests=("sprt",),

@@ -18,9 +18,9 @@ from datapaths import ANCHORS
 
 from muexact import interrupt
 from muexact.cli import main
+from muexact.experiments.table1.sweep import RUN_COLUMNS, RunsFile, SweepSpec
+from muexact.experiments.table1.tables import aggregate, anchors, table_markdown
 from muexact.planning.planner_api import plan
-from muexact.planning.sweep import RUN_COLUMNS, RunsFile, SweepSpec
-from muexact.planning.table1 import aggregate, anchors, table_markdown
 
 ROOT = Path(__file__).parents[1]
 #: two cells of three instances each (BL runs only at 0.25)

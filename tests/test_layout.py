@@ -75,19 +75,26 @@ def test_no_import_cycles_between_files() -> None:
             visit(m, [])
 
 
+#: the experiments (``muexact bench``'s protocols) sit above the library: no layer imports them
+EXPERIMENTS = "muexact.experiments"
 #: what each layer may not import (the layers above it)
 FORBIDDEN = {
     "muexact.exact": ("muexact.sequential", "muexact.planning", "muexact.commands",
-                      "muexact.cli", "muexact.pyro_model", "reductions", "muexact.oracle"),
+                      "muexact.cli", "muexact.pyro_model", "reductions", "muexact.oracle",
+                      EXPERIMENTS),
     "muexact.sequential": ("muexact.planning", "muexact.commands", "muexact.cli",
-                           "muexact.exact", "reductions", "muexact.oracle"),
+                           "muexact.exact", "reductions", "muexact.oracle", EXPERIMENTS),
     # a reduction builds on the models it reduces to (grids; scenes and primitives), never on
     # the samplers or the command line
     "reductions": ("muexact.sequential", "muexact.commands", "muexact.cli",
-                   "muexact.planning.checker", "muexact.planning.planner_api", "muexact.oracle"),
-    "muexact.planning": ("muexact.commands", "muexact.cli", "reductions", "muexact.oracle"),
+                   "muexact.planning.checker", "muexact.planning.planner_api", "muexact.oracle",
+                   EXPERIMENTS),
+    "muexact.planning": ("muexact.commands", "muexact.cli", "reductions", "muexact.oracle",
+                         EXPERIMENTS),
     # the oracle sits on top of the library (which never imports it) and under the command line
-    "muexact.oracle": ("muexact.commands", "muexact.cli"),
+    "muexact.oracle": ("muexact.commands", "muexact.cli", EXPERIMENTS),
+    # an experiment plans with the library and is run by the command line (never the reverse)
+    EXPERIMENTS: ("muexact.commands", "muexact.cli", "muexact.oracle", "reductions"),
 }
 #: the shared top-level modules sit below every package (docs/architecture.md)
 SHARED = ("muexact.errors", "muexact.rationals", "muexact.files", "muexact.jsonio",
@@ -95,8 +102,11 @@ SHARED = ("muexact.errors", "muexact.rationals", "muexact.files", "muexact.jsoni
           "muexact.probability", "muexact.interval", "muexact.loader", "muexact.cachedir",
           "muexact._lazy")
 FORBIDDEN.update({m: ("muexact.exact", "muexact.sequential", "muexact.planning",
-                      "muexact.commands", "muexact.cli", "muexact.pyro_model", "reductions")
+                      "muexact.commands", "muexact.cli", "muexact.pyro_model", "reductions",
+                      EXPERIMENTS)
                   for m in SHARED})
+#: the one library file outside the experiments that may import them: the command that runs them
+EXPERIMENT_RUNNERS = ("muexact.commands.bench",)
 
 
 def test_layers_import_downwards_only() -> None:
@@ -109,10 +119,22 @@ def test_layers_import_downwards_only() -> None:
     assert not bad, bad
 
 
+def test_only_the_bench_command_imports_the_experiments() -> None:
+    # every module in muexact/ and reductions/ (top-level ones and the CLI included) but the
+    # experiments themselves and the command that runs them
+    users = sorted(m for m, deps in _graph().items()
+                   if not (m == EXPERIMENTS or m.startswith(EXPERIMENTS + "."))
+                   and m not in EXPERIMENT_RUNNERS
+                   and any(d == EXPERIMENTS or d.startswith(EXPERIMENTS + ".") for d in deps))
+    assert not users, users
+    assert any(d.startswith(EXPERIMENTS + ".") for d in _graph()["muexact.commands.bench"])
+
+
 def test_top_level_reads_as_the_architecture() -> None:
     subpackages = {p.name for p in (ROOT / "muexact").iterdir()
                    if p.is_dir() and (p / "__init__.py").exists()}
-    assert subpackages == {"exact", "sequential", "planning", "commands", "schemas", "oracle"}
+    assert subpackages == {"exact", "sequential", "planning", "commands", "schemas", "oracle",
+                           "experiments"}
 
 
 def test_no_file_over_500_lines() -> None:
@@ -178,7 +200,8 @@ def test_architecture_page_names_every_module() -> None:
     # docs/architecture.md is where a newcomer looks for a module: a new one must be listed there
     page = (ROOT / "docs" / "architecture.md").read_text()
     missing = sorted(
-        str(p.relative_to(ROOT)) for pkg in ("exact", "sequential", "planning", "oracle")
+        str(p.relative_to(ROOT))
+        for pkg in ("exact", "sequential", "planning", "oracle", "experiments")
         for p in (ROOT / "muexact" / pkg).rglob("*.py")
         if p.stem != "__init__" and f"`{p.stem}`" not in page
     ) + sorted(str(p.relative_to(ROOT)) for p in (ROOT / "reductions").glob("*.py")

@@ -9,7 +9,7 @@ from pathlib import Path
 import matplotlib
 import pytest
 
-from muexact.planning.table1_plots import write_table1_plot
+from muexact.experiments.table1.plots import write_table1_plot
 
 ROOT = Path(__file__).resolve().parent.parent
 

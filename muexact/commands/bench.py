@@ -18,7 +18,8 @@ def _list(text: str) -> tuple[str, ...]:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    from muexact.names import EXECUTORS, HASTAR_RULES, MODES, RRT_EXPANSIONS
+    from muexact.experiments.table1.names import EXECUTORS
+    from muexact.names import HASTAR_RULES, MODES, RRT_EXPANSIONS
 
     sub = p.add_subparsers(dest="benchmark", metavar="BENCHMARK")
     t = sub.add_parser("table1", help=TABLE1_HELP, description=TABLE1_HELP)
@@ -87,10 +88,10 @@ def _table1(args: argparse.Namespace) -> int:
     import contextlib
     import os
 
+    from muexact.experiments.table1.sweep import SweepSpec
+    from muexact.experiments.table1.sweep_exec import run_sweep, runs_path
+    from muexact.experiments.table1.tables import write_tables
     from muexact.planning import jitcache
-    from muexact.planning.sweep import SweepSpec
-    from muexact.planning.sweep_exec import run_sweep, runs_path
-    from muexact.planning.table1 import write_tables
 
     preset = args.preset or "none"
     tests = args.tests or ("sprt,ztest,designed" if preset == "paper" else "sprt,ztest")
@@ -108,7 +109,7 @@ def _table1(args: argparse.Namespace) -> int:
     with contextlib.ExitStack() as hold:  # the folder stays held until the tables are written
         outcome = run_sweep(spec, args.out, workers=args.workers, executor=args.executor,
                             scheduler=args.scheduler, hold=hold)
-        from muexact.planning.sweep import RunsFile
+        from muexact.experiments.table1.sweep import RunsFile
 
         runs = RunsFile(runs_path(args.out))
         rows = runs.rows
@@ -117,7 +118,7 @@ def _table1(args: argparse.Namespace) -> int:
                              "plans; each is counted once (its first row)\n")
         cells = write_tables(args.out, rows)
         if cells and not args.no_plots:
-            from muexact.planning.table1_plots import write_table1_plot
+            from muexact.experiments.table1.plots import write_table1_plot
 
             write_table1_plot(os.path.join(args.out, "table1.png"), cells)
     rate = outcome.ran / outcome.wall_s if outcome.wall_s > 0 and outcome.ran else 0.0

@@ -10,7 +10,7 @@ sweep, whichever executor runs it and however many workers there are: only the t
 :func:`run_sweep` writes into its folder only: ``manifest.json`` (the arguments; a rerun with
 others is refused) and ``runs.csv``, one row appended and flushed per finished plan, so a kill
 loses only the plans in flight and a rerun does just what is missing. The executors (local
-processes, ``dask.distributed``) live in :mod:`muexact.planning.sweep_exec`.
+processes, ``dask.distributed``) live in :mod:`muexact.experiments.table1.sweep_exec`.
 
 Example::
 
@@ -34,16 +34,8 @@ from typing import Any
 
 from muexact import files, jsonio
 from muexact.errors import FormatError, InputError, ParameterError
-from muexact.names import (
-    BUILTIN_PROBLEMS,
-    GUARANTEES,
-    HASTAR_RULES,
-    MODES,
-    RRT_EXPANSIONS,
-    SWEEP_PLANNERS,
-    SWEEP_PRESETS,
-    SWEEP_TESTS,
-)
+from muexact.experiments.table1.names import SWEEP_PLANNERS, SWEEP_PRESETS, SWEEP_TESTS
+from muexact.names import BUILTIN_PROBLEMS, GUARANTEES, HASTAR_RULES, MODES, RRT_EXPANSIONS
 from muexact.rationals import fraction_to_str, parse_rational
 
 __all__ = ["SweepSpec", "PlanSpec", "RUN_COLUMNS", "KEY_COLUMNS", "TIMING_COLUMNS",

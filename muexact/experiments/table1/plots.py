@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from muexact import files
-from muexact.planning.table1 import Z_1PCT, anchors
+from muexact.experiments.table1.tables import Z_1PCT, anchors
 
 __all__ = ["write_table1_plot"]
 

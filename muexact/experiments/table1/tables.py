@@ -25,8 +25,9 @@ from importlib import resources
 from typing import Any
 
 from muexact import jsonio
-from muexact.names import BUILTIN_PROBLEMS, GUARANTEES, SWEEP_PLANNERS, SWEEP_TESTS
-from muexact.planning.sweep import protocol
+from muexact.experiments.table1.names import SWEEP_PLANNERS, SWEEP_TESTS
+from muexact.experiments.table1.sweep import protocol
+from muexact.names import BUILTIN_PROBLEMS, GUARANTEES
 from muexact.rationals import parse_rational
 
 __all__ = ["ANCHOR_COLUMNS", "TABLE_COLUMNS", "PLANNER_SPELLING", "TEST_SPELLING",
@@ -50,8 +51,8 @@ Z_1PCT = 2.5758293035489
 
 def anchors() -> list[dict[str, str]]:
     """Table I as published (the shipped copy of ``benchmarks/data/anchors/table1_paper.csv``)."""
-    text = resources.files("muexact.planning").joinpath("data/table1_paper.csv").read_text(
-        encoding="utf-8")
+    data = resources.files("muexact.experiments.table1").joinpath("data/table1_paper.csv")
+    text = data.read_text(encoding="utf-8")
     return list(csv.DictReader(io.StringIO(text)))
 
 

@@ -5,7 +5,7 @@
 time left. Ctrl-C (inside :func:`muexact.interrupt.deferred`, as the command runs it) stops
 submitting, lets the plans in flight finish or drops them, and returns with ``interrupted`` set;
 the files hold whole rows only. Workers ignore SIGINT (the parent decides) and load the compiled
-kernels once each before their first plan (:func:`~muexact.planning.sweep.warm_up`).
+kernels once each before their first plan (:func:`~muexact.experiments.table1.sweep.warm_up`).
 """
 
 from __future__ import annotations
@@ -21,7 +21,14 @@ from typing import Any
 
 from muexact import errors, files, interrupt
 from muexact.errors import InputError, ParameterError
-from muexact.planning.sweep import PlanSpec, SweepSpec, prepare, prepare_folder, run_plan, warm_up
+from muexact.experiments.table1.sweep import (
+    PlanSpec,
+    SweepSpec,
+    prepare,
+    prepare_folder,
+    run_plan,
+    warm_up,
+)
 
 __all__ = ["SweepOutcome", "run_sweep", "runs_path"]
 
