@@ -257,8 +257,25 @@ def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: floa
                  resolution: float = SWEPT_RESOLUTION) -> CertifiedPCollision:
     """Certified collision probability of the path through ``poses`` (see the module docstring).
 
-    ``rng`` (seed, SeedSequence or Generator; default seed 0) feeds two independent streams,
-    the per-obstacle samples and the Monte Carlo worlds.
+    Parameters
+    ----------
+    scene
+        The scene whose obstacles the path is certified against.
+    poses
+        The path, an ``(n, 3)`` array-like of ``(x, y, heading)``.
+    mode
+        ``swept`` (the poses between the given ones checked too) or ``endpoints``.
+    confidence
+        The level at which ``[lower, upper]`` holds, strictly between 0 and 1.
+    rng
+        A seed, ``SeedSequence`` or ``Generator`` (default seed 0), split into two independent
+        streams: the per-obstacle samples and the Monte Carlo worlds.
+    mc_samples
+        Fresh worlds of the Monte Carlo estimate ``mc``.
+    samples
+        Pose samples drawn per uncertain obstacle for its interval.
+    resolution
+        The swept mode's largest distance (m) a footprint point moves between checked poses.
 
     >>> from muexact.planning.sceneio import builtin_scene
     >>> s = builtin_scene("BL")

@@ -129,6 +129,13 @@ def scene_geometry(scene: Scene) -> SceneGeometry:
 def footprint_in_region(scene: Scene, poses: Any) -> np.ndarray:
     """Per pose (m, 3): the footprint lies in the region and touches no static polygon.
 
+    Parameters
+    ----------
+    scene
+        Its region, footprint and static polygons.
+    poses
+        An ``(m, 3)`` array-like of ``(x, y, heading)``.
+
     >>> from muexact.planning.sceneio import builtin_scene
     >>> footprint_in_region(builtin_scene("BL"), [[5.0, 0.2, 1.57], [9.9, 5.0, 0.0]]).tolist()
     [True, False]

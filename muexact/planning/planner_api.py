@@ -185,41 +185,136 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
          *, guarantee: str = "certified", certify: bool = True, confidence: float = 0.99,
          mc_samples: int = 10000, engine: str = "compiled", margin: Any = 0,
          planner_options: Mapping[str, Any] | None = None, **test_options: Any) -> PlanResult:
-    """Plan on ``problem`` (a Scene, a built-in name or a scene file) and certify the path.
+    """Plan on ``problem`` and certify the path: validate, set up, search, certify.
 
-    ``guarantee`` is ``"certified"`` (default: the path is admitted only by a certification on
-    fresh samples at ``confidence``) or ``"none"`` (the paper's protocol; ``certify=False``
-    then skips the certification after the search; in the certified mode it is the search's).
-    ``margin`` (default 0) runs the search's tests at ``p_max (1 - margin)`` (their settings the
-    defaults for that bound), so that fewer goal candidates fail the gate at ``p_max``.
+    Parameters
+    ----------
+    problem
+        A :class:`~muexact.planning.scene.Scene`, a built-in problem's name (``MG-HU``,
+        ``MG-SU``, ``HG-HU``, ``BL``) or the path of a ``muexact-scene/1`` file.
+    planner
+        A name of :func:`muexact.planning.registry.planner_names`: the built-ins ``rrt``,
+        ``hybrid-astar``, ``hybrid-astar-labels``, ``greedy``, or one added by
+        ``register_planner``.
+    test
+        The search's sequential test: ``sprt``, ``ztest``, ``designed``, or a baseline
+        (``all-real``, ``most-likely``: the SPRT on a collapsed scene, see
+        :mod:`muexact.planning.baselines`).
+    p_max
+        The collision bound, an exact number (``"0.1"``, a ``Fraction``; a float is taken
+        exactly); default the scene's own ``p_max``.
+    seed
+        A non-negative integer that fixes everything (split into the pool's, the checker's, the
+        planner's and the certification's streams).
+    pool
+        How many worlds the pool pre-draws (at most ``worlds.MAX_DRAWS``).
+    max_iterations
+        The planner's iteration cap (positive).
+    mode
+        ``swept`` (every primitive's sweep checked) or ``endpoints`` (its end poses only).
+    guarantee
+        ``certified`` (default: a goal candidate is admitted only by a certification on fresh
+        samples at ``confidence``) or ``none`` (the paper's protocol).
+    certify
+        With ``guarantee="none"``, whether the returned path is certified after the search
+        (``False`` skips it); in the certified mode the admitting certification is the search's.
+    confidence
+        The certifications' confidence, strictly between 0 and 1.
+    mc_samples
+        Monte Carlo samples of each certification's estimate.
+    engine
+        ``compiled`` (the kernels) or ``python`` (the checker's plain-Python reference).
+    margin
+        In ``[0, 1)``: the search's tests run at ``p_max (1 - margin)`` (their settings the
+        defaults for that bound), so that fewer goal candidates fail the gate at ``p_max``.
+    planner_options
+        Keywords for the search, for example ``{"expand": "all"}`` for the built-in RRT (the
+        paper's expansion, see :mod:`muexact.planning.rrt`); a key the planner does not take is
+        refused.
+    **test_options
+        The test's settings (``alpha``, ``beta``, ``half_width``, ``max_samples``, ...),
+        default the paper's for ``p_max``.
 
-    ``planner`` is a name of :func:`muexact.planning.registry.planner_names` (the built-ins
-    ``rrt``, ``hybrid-astar``, ``greedy``, or one added by ``register_planner``);
-    ``test`` is ``sprt``, ``ztest``, ``designed`` or a baseline (``all-real``, ``most-likely``,
-    which run the SPRT on a collapsed scene, see ``muexact.planning.baselines``);
-    ``test_options`` (``alpha``, ``beta``, ``half_width``, ``max_samples``, ...) default to the
-    paper's settings for ``p_max`` (default: the scene's own ``p_max``).
-    ``planner_options`` go to the search as keywords, for example ``{"expand": "all"}`` for the
-    built-in RRT (the paper's expansion, see :mod:`muexact.planning.rrt`); a key the planner
-    does not take is refused.
+    Returns
+    -------
+    PlanResult
+        The path (if solved), the search's counts and times, and the certified ``p_coll``.
+
+    Raises
+    ------
+    ParameterError
+        A parameter out of its range or not a choice, naming it.
+    InputError
+        A scene file that cannot be read or planned on, naming the file and the field.
 
     Example::
 
         r = plan("BL", planner="rrt", test="sprt", p_max="0.25", seed=3, mode="endpoints")
         print(r.solved, r.iterations, r.checks, r.time_s)
     """
-    from muexact.planning import checker as checker_mod
-    from muexact.planning import jitcache
-    from muexact.planning.baselines import BASELINES, baseline_scene
-    from muexact.planning.contract import STOP_REASONS, SearchResult
-    from muexact.planning.gate import CertificationGate
+    t0 = time.perf_counter()
+    settings = _validate(problem, planner, test, p_max, seed, pool, max_iterations, mode,
+                         guarantee, confidence, margin, planner_options)
+    run = _set_up(settings, engine=engine, mc_samples=mc_samples, test_options=test_options)
+    setup_s = time.perf_counter() - t0
+
+    t1 = time.perf_counter()
+    found = _search(settings, run)
+    time_s = time.perf_counter() - t1
+
+    t2 = time.perf_counter()
+    poses, cost, p_coll = _certify(settings, run, found, certify=certify,
+                                   mc_samples=mc_samples)
+    certify_s = time.perf_counter() - t2
+    return _result(settings, run, found, poses, cost, p_coll,
+                   times=(time_s, setup_s, certify_s))
+
+
+@dataclass(frozen=True)
+class _Settings:
+    """``plan()``'s arguments once validated: the names as given, the numbers exact."""
+
+    problem: Any
+    planner: str
+    search: Any  # the registry's record of the planner (its search, options, warm-up)
+    planner_options: dict[str, Any]
+    test: str
+    mode: str
+    seed: int
+    pool: int
+    max_iterations: int
+    scene: Any  # the Scene planned on (before a baseline collapses it)
+    p_max: Fraction
+    margin: Fraction
+    guarantee: str
+    confidence: Fraction
+    confidence_given: Any  # as the caller gave it: certify_path reads it itself
+
+
+@dataclass(frozen=True)
+class _Run:
+    """What the set-up made for one search: the checker (over its pool and table), the gate in
+    the certified mode, and the random streams still to use."""
+
+    checker: Any
+    worlds: Any
+    gate: Any
+    baseline: bool
+    s_plan: np.random.SeedSequence
+    s_cert: np.random.SeedSequence
+
+
+def _validate(problem: Any, planner: str, test: str, p_max: Any, seed: Any, pool: Any,
+              max_iterations: Any, mode: str, guarantee: str, confidence: Any, margin: Any,
+              planner_options: Any) -> _Settings:
+    """Every argument checked, in the order of the signature's meaning (the first bad one is
+    the one named); loads the scene, since a missing ``p_max`` is the scene's."""
+    from muexact.planning.checker import MODES
     from muexact.planning.scene import Scene
-    from muexact.planning.sceneio import BUILTIN, load_scene
-    from muexact.planning.worlds import MAX_DRAWS, WorldPool
-    from muexact.sequential import decision_table
+    from muexact.planning.sceneio import load_scene
+    from muexact.planning.worlds import MAX_DRAWS
     from muexact.sequential.params import as_fraction
 
-    t0 = time.perf_counter()
     if guarantee not in GUARANTEES:
         raise ParameterError("guarantee", f"unknown guarantee {guarantee!r}; choose one of "
                                           f"{', '.join(GUARANTEES)}")
@@ -231,15 +326,14 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     popts = _planner_options(planner_options, search.options, planner)
     if test not in TESTS:
         raise ParameterError("test", f"unknown test {test!r}; choose one of {', '.join(TESTS)}")
-    if mode not in checker_mod.MODES:
-        raise ParameterError("mode", f"expected one of {', '.join(checker_mod.MODES)}, "
-                                     f"got {mode!r}")
+    if mode not in MODES:
+        raise ParameterError("mode", f"expected one of {', '.join(MODES)}, got {mode!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ParameterError("seed", f"must be a non-negative integer, got {seed!r}")
     pool_size = _positive_int(pool, "pool")
     if pool_size > MAX_DRAWS:
         raise ParameterError("pool", f"{pool_size} worlds exceed the limit of {MAX_DRAWS}")
-    _positive_int(max_iterations, "max_iterations")  # 0 would report "not solved" for nothing
+    iterations = _positive_int(max_iterations, "max_iterations")  # 0 would solve nothing
     scene = problem if isinstance(problem, Scene) else load_scene(problem)
     if p_max is None:
         if scene.p_max is None:
@@ -252,92 +346,134 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     mg = as_fraction(margin, "margin")
     if not 0 <= mg < 1:
         raise ParameterError("margin", f"must lie in [0, 1), got {brief(mg)}")
-    kind = "sprt" if test in BASELINES else test
+    return _Settings(problem=problem, planner=planner, search=search, planner_options=popts,
+                     test=test, mode=mode, seed=int(seed), pool=pool_size,
+                     max_iterations=iterations, scene=scene, p_max=pm, margin=mg,
+                     guarantee=guarantee, confidence=conf, confidence_given=confidence)
+
+
+def _set_up(s: _Settings, *, engine: str, mc_samples: int,
+            test_options: dict[str, Any]) -> _Run:
+    """The decision table, the world pool, the gate and the checker, and the kernels loaded
+    (all timed as ``setup_s``)."""
+    from muexact.planning import checker as checker_mod
+    from muexact.planning import jitcache
+    from muexact.planning.baselines import BASELINES, baseline_scene
+    from muexact.planning.gate import CertificationGate
+    from muexact.planning.sceneio import BUILTIN
+    from muexact.planning.worlds import WorldPool
+    from muexact.sequential import decision_table
+
+    baseline = s.test in BASELINES
+    kind = "sprt" if baseline else s.test
     # the designed test is designed for the pool it runs on (effective type-I error <= alpha)
-    for_pool = {"pool": pool_size} if kind == "designed" else {}
-    table = decision_table(kind, pm * (1 - mg), **for_pool, **test_options)
-    plan_scene = baseline_scene(scene, test) if test in BASELINES else scene
-    s_pool, s_check, s_plan, s_cert = np.random.SeedSequence(int(seed)).spawn(4)
-    worlds = WorldPool(plan_scene, pool_size, np.random.default_rng(s_pool))
+    for_pool = {"pool": s.pool} if kind == "designed" else {}
+    table = decision_table(kind, s.p_max * (1 - s.margin), **for_pool, **test_options)
+    plan_scene = baseline_scene(s.scene, s.test) if baseline else s.scene
+    s_pool, s_check, s_plan, s_cert = np.random.SeedSequence(s.seed).spawn(4)
+    worlds = WorldPool(plan_scene, s.pool, np.random.default_rng(s_pool))
     gate = None
-    if guarantee == "certified":  # about the original scene, also for a baseline
-        gate = CertificationGate(scene, pm, conf, s_cert, mode=mode, mc_samples=mc_samples)
+    if s.guarantee == "certified":  # about the original scene, also for a baseline
+        gate = CertificationGate(s.scene, s.p_max, s.confidence, s_cert, mode=s.mode,
+                                 mc_samples=mc_samples)
     try:
         checker = checker_mod.ChanceConstraintChecker(plan_scene, worlds, table,
                                                       rng=np.random.default_rng(s_check),
-                                                      mode=mode, engine=engine, goal_gate=gate)
+                                                      mode=s.mode, engine=engine, goal_gate=gate)
     except InputError as exc:  # e.g. a primitive sweeping too many poses: name the scene file
+        problem = s.problem
         if isinstance(problem, (str, os.PathLike)) and str(problem).upper() not in BUILTIN:
             raise type(exc)(f"{problem}: /{exc.where}", exc.problem) from None
         raise
     if engine == "compiled":
-        jitcache.notice_if_cold(jitcache.search_kernels(planner))
+        jitcache.notice_if_cold(jitcache.search_kernels(s.planner))
     checker.warm_up()
-    if search.warm_up is not None:
-        search.warm_up()
-    setup_s = time.perf_counter() - t0
+    if s.search.warm_up is not None:
+        s.search.warm_up()
+    return _Run(checker=checker, worlds=worlds, gate=gate, baseline=baseline, s_plan=s_plan,
+                s_cert=s_cert)
 
-    t1 = time.perf_counter()
+
+def _search(s: _Settings, run: _Run) -> Any:
+    """The planner's search (timed as ``time_s``); a goal the planner stopped on is put to the
+    gate if the planner did not, and a stop reason outside the contract is refused."""
+    from muexact.planning.contract import STOP_REASONS, SearchResult
+
     if interrupt.requested():  # Ctrl-C during set-up (a first compilation, say)
         found = SearchResult(False, None, 0, interrupted=True, stop_reason="interrupted")
     else:
-        # no cycle collection during the search (3-4 % of it): reference counts free its garbage
+        # no cycle collection during the search: reference counts free its garbage
         collecting = gc.isenabled()
         gc.disable()
         try:
-            found = search.search(checker, np.random.default_rng(s_plan), int(max_iterations),
-                                  **popts)
+            found = s.search.search(run.checker, np.random.default_rng(run.s_plan),
+                                    s.max_iterations, **s.planner_options)
         finally:
             if collecting:
                 gc.enable()
-        if gate is not None and found.solved and found.goal is not None \
-                and not checker.goal_reached(found.goal):  # a planner that stopped on in_goal
+        if run.gate is not None and found.solved and found.goal is not None \
+                and not run.checker.goal_reached(found.goal):  # it stopped on in_goal
             found = SearchResult(False, None, found.iterations, found.interrupted,
                                  stop_reason="goal-refused")
     if found.stop_reason is not None and found.stop_reason not in STOP_REASONS:
-        raise ParameterError("stop_reason", f"planner {planner!r} returned "
+        raise ParameterError("stop_reason", f"planner {s.planner!r} returned "
                                             f"{brief(found.stop_reason)}; expected one of "
                                             f"{', '.join(STOP_REASONS)}")
-    time_s = time.perf_counter() - t1
+    return found
 
+
+def _certify(s: _Settings, run: _Run, found: Any, *, certify: bool, mc_samples: int
+             ) -> tuple[tuple[tuple[float, float, float], ...], float | None, Any]:
+    """The found path's poses, cost and certified ``p_coll``: the gate's admitting
+    certification, or (mode ``none``) one made now on the original scene, unless skipped or
+    interrupted (timed as ``certify_s``)."""
     poses: tuple[tuple[float, float, float], ...] = ()
     cost = None
     p_coll = None
-    t2 = time.perf_counter()
     if found.solved and found.goal is not None:
-        poses = tuple(checker.path(found.goal))
+        poses = tuple(run.checker.path(found.goal))
         cost = float(found.goal.cost)
-        if gate is not None:
-            p_coll = gate.admitted
+        if run.gate is not None:
+            p_coll = run.gate.admitted
         elif certify and not interrupt.requested():
             from muexact.planning.certify import certify_path
 
             try:
-                p_coll = certify_path(scene, np.asarray(poses), mode=mode,
-                                      confidence=confidence, rng=np.random.default_rng(s_cert),
+                p_coll = certify_path(s.scene, np.asarray(poses), mode=s.mode,
+                                      confidence=s.confidence_given,
+                                      rng=np.random.default_rng(run.s_cert),
                                       mc_samples=mc_samples)
             except KeyboardInterrupt:  # raised by certify_path between kernels on a request
                 if not interrupt.requested():
                     raise
-    certify_s = time.perf_counter() - t2
+    return poses, cost, p_coll
+
+
+def _result(s: _Settings, run: _Run, found: Any,
+            poses: tuple[tuple[float, float, float], ...], cost: float | None, p_coll: Any,
+            *, times: tuple[float, float, float]) -> PlanResult:
+    """The :class:`PlanResult` of a run: its counts read from the checker, its tree kept."""
+    time_s, setup_s, certify_s = times
+    checker, gate = run.checker, run.gate
     nodes = checker.nodes
     tree = Tree(np.asarray([n.pose for n in nodes], dtype=float).reshape(-1, 3),
                 np.asarray([n.parent for n in nodes], dtype=np.int64),
                 np.asarray([n.primitive for n in nodes], dtype=np.int64))
+    problem = s.problem
     return PlanResult(
-        problem=scene.name or (problem if isinstance(problem, str) else "scene"),
-        planner=planner, test=test, p_max=pm, seed=int(seed), mode=mode, pool=pool_size,
-        max_iterations=int(max_iterations), solved=bool(found.solved), poses=poses, cost=cost,
+        problem=s.scene.name or (problem if isinstance(problem, str) else "scene"),
+        planner=s.planner, test=s.test, p_max=s.p_max, seed=s.seed, mode=s.mode, pool=s.pool,
+        max_iterations=s.max_iterations, solved=bool(found.solved), poses=poses, cost=cost,
         iterations=int(found.iterations), checks=int(checker.checks),
         memo_misses=int(checker.memo_misses), tests=int(checker.tests),
         samples=int(checker.samples), nodes=len(nodes), time_s=time_s, setup_s=setup_s,
         certify_s=certify_s, p_coll=p_coll,
-        interrupted=bool(found.interrupted or interrupt.requested()), tree=tree, scene=scene,
-        world_pool=None if test in BASELINES else worlds, guarantee=guarantee,
-        confidence=float(conf), gate_tries=0 if gate is None else gate.tries,
-        gate_s=0.0 if gate is None else gate.seconds, margin=mg,
-        stop_reason=found.stop_reason or inferred_stop_reason(found, int(max_iterations)),
-        planner_options=popts)
+        interrupted=bool(found.interrupted or interrupt.requested()), tree=tree, scene=s.scene,
+        world_pool=None if run.baseline else run.worlds, guarantee=s.guarantee,
+        confidence=float(s.confidence), gate_tries=0 if gate is None else gate.tries,
+        gate_s=0.0 if gate is None else gate.seconds, margin=s.margin,
+        stop_reason=found.stop_reason or inferred_stop_reason(found, s.max_iterations),
+        planner_options=s.planner_options)
 
 
 def inferred_stop_reason(found: Any, max_iterations: int) -> str:

@@ -84,6 +84,11 @@ def _optional(doc: dict[str, Any], key: str, kinds: tuple[type, ...], what: str)
 def parse_poses(data: Any) -> PosesFile:
     """Check a parsed ``muexact-poses/1`` document and return its fields.
 
+    Parameters
+    ----------
+    data
+        The document as ``json`` reads it; errors name the JSON pointer of the field.
+
     >>> parse_poses({"format": FORMAT, "poses": [[1, 2, 0]], "mode": "endpoints"}).mode
     'endpoints'
     >>> parse_poses({"poses": [[1, 2]]})
@@ -131,7 +136,13 @@ def parse_poses(data: Any) -> PosesFile:
 
 
 def read_poses(path: str | os.PathLike[str]) -> PosesFile:
-    """Read a poses file; errors name the file and the JSON pointer (``poses.json: /poses/3``)."""
+    """Read a poses file; errors name the file and the JSON pointer (``poses.json: /poses/3``).
+
+    Parameters
+    ----------
+    path
+        A ``muexact-poses/1`` file (as ``muexact plan -o`` writes it).
+    """
     data = jsonio.read_json(path)
     try:
         return parse_poses(data)

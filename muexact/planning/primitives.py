@@ -56,6 +56,13 @@ def unicycle(poses: Any, v: float, omega: Any, t: Any) -> np.ndarray:
 def apply_primitives(pose: Any, scene: Scene) -> np.ndarray:
     """End poses of every primitive (one per ``scene.angular_speeds``, in order) from one pose.
 
+    Parameters
+    ----------
+    pose
+        ``(x, y, heading)``, the heading in radians.
+    scene
+        Its kinematics (speed, angular speeds, duration) give the primitives.
+
     >>> from muexact.planning.sceneio import builtin_scene
     >>> apply_primitives((0.0, 0.0, 0.0), builtin_scene("BL"))[0].round(3).tolist()
     [0.48, 0.0, 0.0]
@@ -148,6 +155,17 @@ def _sweep_bound(omega: float, scene: Scene, resolution: float, speed: float | N
 def swept_poses(pose: Any, omega: float, scene: Scene,
                 resolution: float = SWEPT_RESOLUTION) -> np.ndarray:
     """Intermediate poses of one primitive at ``resolution``, the end pose last, start excluded.
+
+    Parameters
+    ----------
+    pose
+        The start ``(x, y, heading)``.
+    omega
+        The primitive's angular speed (rad/s).
+    scene
+        Its speed and duration drive the primitive.
+    resolution
+        The largest distance (m) any footprint point moves between consecutive poses.
 
     >>> from muexact.planning.sceneio import builtin_scene
     >>> s = swept_poses((0.0, 0.0, 0.0), 0.0, builtin_scene("BL"))

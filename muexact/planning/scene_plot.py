@@ -39,7 +39,22 @@ def plot_scene(scene: Scene, pool: WorldPool | None = None, poses: Any = None, a
                samples: int = 60, title: str | None = None) -> Any:
     """Draw ``scene`` with its pool's obstacle samples and a path's footprints on ``ax``.
 
-    A pool of 200 worlds (seed 0) is drawn when none is given. Returns the axes.
+    Returns the axes.
+
+    Parameters
+    ----------
+    scene
+        The scene to draw.
+    pool
+        Whose world samples to draw; a pool of 200 worlds (seed 0) is drawn when none is given.
+    poses
+        A path's ``(n, 3)`` poses, its footprints drawn; ``None`` draws no path.
+    ax
+        The matplotlib axes to draw on; ``None`` makes a new figure.
+    samples
+        How many of the pool's worlds to draw.
+    title
+        The axes' title (default the scene's name).
 
     >>> from muexact.planning.sceneio import builtin_scene
     >>> ax = plot_scene(builtin_scene("BL"), samples=5)

@@ -95,6 +95,11 @@ def parse_scene(data: Any) -> Scene:
 
     Errors name the JSON pointer of the offending field, e.g. ``/maps/0/scenarios/1/p``.
 
+    Parameters
+    ----------
+    data
+        The document as ``json`` (or :func:`muexact.jsonio.loads`, exact numbers kept) reads it.
+
     >>> s = parse_scene(scene_to_json(builtin_scene("MG-SU")))
     >>> s == builtin_scene("MG-SU")
     True
@@ -174,6 +179,11 @@ def _obstacle_to_json(o: Obstacle) -> dict[str, Any]:
 def scene_to_json(scene: Scene) -> dict[str, Any]:
     """The ``muexact-scene/1`` document of a scene (floats written so they read back exactly).
 
+    Parameters
+    ----------
+    scene
+        The scene to write (its ``p_max``, if it has one, written exactly).
+
     >>> scene_to_json(builtin_scene("BL"))["goal_box"]
     {'x': [4.5, 5.5], 'y': [8, 9]}
     """
@@ -203,7 +213,16 @@ def scene_to_json(scene: Scene) -> dict[str, Any]:
 
 
 def dump_scene(scene: Scene, path: str | os.PathLike[str] | None = None) -> str:
-    """Serialise a scene to ``muexact-scene/1`` text; write it to ``path`` if given."""
+    """Serialise a scene to ``muexact-scene/1`` text; write it to ``path`` if given.
+
+    Parameters
+    ----------
+    scene
+        The scene to write.
+    path
+        Where to write the text (atomically, :func:`muexact.jsonio.write_text`); ``None``
+        only returns it.
+    """
     text = json.dumps(scene_to_json(scene), indent=1) + "\n"
     if path is not None:
         jsonio.write_text(path, text)
@@ -259,7 +278,12 @@ def _builtin(name: str) -> Scene:
 def builtin_scene(name: str, p_max: Fraction | int | str | None = None) -> Scene:
     """One of the paper's problems by name (``MG-HU``, ``MG-SU``, ``HG-HU``, ``BL``).
 
-    ``p_max`` (exact; e.g. ``Fraction(1, 10)`` or ``"0.1"``) is attached if given.
+    Parameters
+    ----------
+    name
+        The problem's name, in any case.
+    p_max
+        An exact collision bound (``Fraction(1, 10)``, ``"0.1"``) attached to the scene if given.
 
     >>> s = builtin_scene("MG-HU")
     >>> s.start, len(s.maps), [str(sc.p) for sc in s.maps[1].scenarios]
@@ -280,6 +304,12 @@ def builtin_scene(name: str, p_max: Fraction | int | str | None = None) -> Scene
 
 def load_scene(path_or_name: str | os.PathLike[str]) -> Scene:
     """A built-in problem by name, or a ``muexact-scene/1`` file (errors name file and field).
+
+    Parameters
+    ----------
+    path_or_name
+        A built-in problem's name (``MG-HU``, ``MG-SU``, ``HG-HU``, ``BL``, any case) or the path
+        of a scene file.
 
     >>> load_scene("HG-HU").name
     'HG-HU'
