@@ -15,7 +15,11 @@ import os
 import signal
 import sys
 from collections.abc import Sequence
-from typing import IO
+from types import ModuleType
+from typing import TYPE_CHECKING, NoReturn
+
+if TYPE_CHECKING:
+    from _typeshed import SupportsWrite
 
 from muexact import __version__, interrupt
 from muexact.errors import MuexactError
@@ -43,21 +47,21 @@ SUBCOMMANDS: dict[str, str] = {
 class _Parser(argparse.ArgumentParser):
     """Argument parser whose usage errors are one line and exit code 2."""
 
-    def error(self, message: str) -> None:  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         sys.stderr.write(f"muexact: error: {message}\n")
         raise SystemExit(2)
 
-    def _print_message(self, message: str, file: IO[str] | None = None) -> None:
+    def _print_message(self, message: str, file: SupportsWrite[str] | None = None) -> None:
         # argparse ignores a failed write of --help or --version; let main report it
         if message:
             (file or sys.stderr).write(message)
 
 
-def _available(only: str | None = None) -> dict[str, object]:
+def _available(only: str | None = None) -> dict[str, ModuleType]:
     """The command modules (all, or just ``only`` when it names one): each is small, its heavy
     imports live in its ``run``."""
     names = [only] if only in SUBCOMMANDS else list(SUBCOMMANDS)
-    mods = {}
+    mods: dict[str, ModuleType] = {}
     for name in names:
         modname = SUBCOMMANDS[name]
         try:
@@ -105,9 +109,9 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
             if only is not None:  # another command: a name argparse knows, nothing more
                 sub.add_parser(name)
             continue
-        p = sub.add_parser(name, help=mod.HELP, description=mod.HELP)  # type: ignore[attr-defined]
-        mod.add_arguments(p)  # type: ignore[attr-defined]
-        p.set_defaults(_run=mod.run)  # type: ignore[attr-defined]
+        p = sub.add_parser(name, help=mod.HELP, description=mod.HELP)
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
     return parser
 
 
@@ -135,7 +139,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         aot.make_build_later()
     if (argv is None and command[0].removeprefix("muexact ") in FAST_EXIT
-            and sys.stdout is sys.__stdout__ and sys.stderr is sys.__stderr__):
+            and sys.stdout is sys.__stdout__ and sys.stderr is sys.__stderr__
+            and sys.stdout is not None and sys.stderr is not None):
         try:
             sys.stdout.flush()
             sys.stderr.flush()
@@ -231,8 +236,8 @@ def _stdout_failed(exc: OSError) -> bool:
 def _discard_stdout() -> None:
     """Point the real stdout at the null device, so the flush at interpreter exit succeeds
     instead of printing "Exception ignored" and changing the exit code."""
-    if sys.stdout is not sys.__stdout__:  # a replaced stream (tests): leave descriptors alone
-        return
+    if sys.stdout is not sys.__stdout__ or sys.stdout is None:  # a replaced stream (tests), or
+        return  # none at all (pythonw): leave descriptors alone
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())

@@ -263,7 +263,7 @@ def open_output(path: PathLike, protect: Iterable[PathLike] = ()) -> Iterator[Bi
             fd = _open_direct(t.path, t.st)
         try:
             with os.fdopen(fd, "wb") as f:
-                yield f  # type: ignore[misc]
+                yield f
         except OSError as exc:
             raise InputError(name, _reason(exc)) from None
         return
@@ -275,7 +275,7 @@ def open_output(path: PathLike, protect: Iterable[PathLike] = ()) -> Iterator[Bi
         with os.fdopen(fd, "wb") as f:
             if t.st is not None:
                 os.fchmod(f.fileno(), stat.S_IMODE(t.st.st_mode))
-            yield f  # type: ignore[misc]
+            yield f
         os.replace(tmp, t.path)
     except BaseException as exc:
         with contextlib.suppress(OSError):

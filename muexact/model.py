@@ -115,9 +115,8 @@ def check_polygon(points: Any, where: str) -> tuple[Point, ...]:
     points = _seq(points)
     if not isinstance(points, (tuple, list)) or len(points) < 3:
         raise InputError(where, "a polygon needs at least 3 vertices")
-    poly = tuple(
-        tuple(check_numbers(p, 2, f"{where}/{k}")) for k, p in enumerate(points)  # type: ignore[misc]
-    )
+    xys = [check_numbers(p, 2, f"{where}/{k}") for k, p in enumerate(points)]
+    poly = tuple((x, y) for x, y in xys)  # each checked to be 2 numbers
     shape = Polygon(poly)
     if not shape.is_valid:
         raise InputError(where, "polygon is self-intersecting or otherwise not simple")
@@ -128,7 +127,7 @@ def check_polygon(points: Any, where: str) -> tuple[Point, ...]:
     if shape.area < MIN_THINNESS * extent * extent:
         raise InputError(where, f"polygon is degenerate (a sliver: area {shape.area:.3g} for an "
                                 f"extent of {extent:.3g})")
-    return poly  # type: ignore[return-value]
+    return poly
 
 
 
@@ -216,7 +215,7 @@ class Obstacle:
             check_number(v, f"cov_diag/{a}", MAX_VARIANCE)
             if v < 0:
                 raise InputError(f"cov_diag/{a}", f"a variance cannot be negative ({v})")
-        cov = tuple(tuple(d[a] if a == b else 0.0 for b in range(3)) for a in range(3))
+        cov = ((d[0], 0.0, 0.0), (0.0, d[1], 0.0), (0.0, 0.0, d[2]))
         return Obstacle(tuple(polygon), mean, cov)
 
 

@@ -118,7 +118,7 @@ def _grid_problems(
         for p in probs:
             obstacles = []
             for _ in range(draw(st.integers(0, max_obstacles))):
-                if pool and draw(st.booleans()) and draw(st.booleans()):
+                if pool and bool(draw(st.booleans())) and bool(draw(st.booleans())):
                     ob = draw(st.sampled_from(pool))
                 else:
                     ob = frozenset(draw(st.lists(st.sampled_from(cells), min_size=1, max_size=3)))

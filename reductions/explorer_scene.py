@@ -77,6 +77,13 @@ def _hits(scene: Scene, pts: np.ndarray, near: float,
     return frozenset(out)
 
 
+def _scenario_name(name: str) -> str:
+    """A reduced scene's scenario (``x3``, ``nx3``, ``neither``) as the page names it."""
+    if name == "neither":
+        return "none"
+    return literal_name(int(name[1:]) if name.startswith("x") else -int(name[2:]))
+
+
 def scene_explorer(cnf: CNF, progress: Callable[[int], None] | None = None
                    ) -> tuple[Explorer, ReducedScene, tuple[np.ndarray, ...]]:
     """The explorer data of ``reduce_cnf_to_scene(cnf)``, the reduced scene, and each segment's
@@ -91,10 +98,7 @@ def scene_explorer(cnf: CNF, progress: Callable[[int], None] | None = None
     reduced = reduce_cnf_to_scene(cnf)
     assert len(reduced.strips) == walls
     scene = reduced.scene
-    names = tuple(tuple("none" if (s.name or "") == "neither" else
-                        literal_name(int(s.name[1:]) if s.name.startswith("x")
-                                     else -int(s.name[2:]))
-                        for s in m.scenarios) for m in scene.maps)
+    names = tuple(tuple(_scenario_name(s.name or "") for s in m.scenarios) for m in scene.maps)
     probs = tuple(tuple(s.p for s in m.scenarios) for m in scene.maps)
     terms = eq2_terms(names, probs)
     assert scene.p_max is not None

@@ -239,8 +239,8 @@ def reduce_cnf_to_scene(cnf: CNF, name: str | None = None) -> ReducedScene:
         a, b = s.x0, s.x0 + WALL
         y = 0.0
         for lane, lit in sorted(s.doors):
-            c = lanes[lane] + 0.15
-            lo, hi = c - DOOR / 2, c + DOOR / 2
+            mid = lanes[lane] + 0.15
+            lo, hi = mid - DOOR / 2, mid + DOOR / 2
             static.append(((a, y), (b, y), (b, lo), (a, lo)))
             doors[abs(lit) - 1][0 if lit > 0 else 1].append(((a, lo), (b, lo), (b, hi), (a, hi)))
             y = hi

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 HELP = "run the built-in examples: exact risk, checked paths, pictures written to --out"
@@ -28,7 +29,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="write into a non-empty folder (its other files are left alone)")
 
 
-def grid_section(out: Path, write) -> int:  # type: ignore[no-untyped-def]
+def grid_section(out: Path, write: Callable[[str], object]) -> int:
     """The MUFPP-S example: a known path, checked, its exact p_coll, a picture."""
     from muexact import jsonio
     from muexact.exact.check import check_solution
@@ -62,7 +63,7 @@ def grid_section(out: Path, write) -> int:  # type: ignore[no-untyped-def]
     return 0 if report.valid else 1
 
 
-def scene_reduction_section(out: Path, write) -> int:  # type: ignore[no-untyped-def]
+def scene_reduction_section(out: Path, write: Callable[[str], object]) -> int:
     """Reduce ``(¬x1 ∨ x2) ∧ (x1 ∨ ¬x2)`` to a scene, let Hybrid A* (z-test) find a safe path
     (the witness map's path if it finds none), decode it back to a model and draw it; 0 when the
     path is exactly within ``p_max`` and decodes to a model.
@@ -100,7 +101,8 @@ def scene_reduction_section(out: Path, write) -> int:  # type: ignore[no-untyped
     render_scene(reduced, out / "reduction-scene.png", poses=poses, title=f"{title}: {who}")
     write(f"   wrote {out / 'reduction-scene.json'}, {out / 'reduction-scene.png'}\n")
     ok = d.ok and d.assignment is not None and cnf.first_falsified(d.assignment.values) is None
-    return 0 if ok and r.exact_upper is not None and r.exact_upper <= scene.p_max else 1
+    return 0 if (ok and r.exact_upper is not None and scene.p_max is not None
+                 and r.exact_upper <= scene.p_max) else 1
 
 
 def run(args: argparse.Namespace) -> int:

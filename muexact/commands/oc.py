@@ -90,9 +90,9 @@ def run(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     from muexact import jsonio
     from muexact.sequential.build import decision_table
-    from muexact.sequential.oc import operating_characteristic
+    from muexact.sequential.oc import OperatingCharacteristic, operating_characteristic
     from muexact.sequential.params import as_fraction, check_exact_size
-    from muexact.sequential.pool import check_pool, design_for_pool, pool_oc
+    from muexact.sequential.pool import PoolOC, check_pool, design_for_pool, pool_oc
 
     options = _options(args)
     true_p = check_exact_size(as_fraction(args.true_p, "true_p"), "true_p")  # before any work
@@ -123,10 +123,10 @@ def _run(args: argparse.Namespace) -> int:
         }
     else:
         table = decision_table(args.test, args.p_max, **options)
-    oc = operating_characteristic(table, true_p)
-    nominal = oc
+    nominal = operating_characteristic(table, true_p)
+    oc: OperatingCharacteristic | PoolOC = nominal
     if pool is not None:
-        oc = pool_oc(table, true_p, pool)  # type: ignore[assignment]
+        oc = pool_oc(table, true_p, pool)
         extra["nominal"] = {"p_safe": float(nominal.p_safe), "p_safe_exact": nominal.p_safe,
                             "expected_samples": float(nominal.expected_samples),
                             "expected_samples_exact": nominal.expected_samples}

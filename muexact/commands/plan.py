@@ -216,15 +216,16 @@ def _run(args: argparse.Namespace) -> int:
                 sys.stdout.write(f"   {result.gate_tries} goal candidates refused by the gate "
                                  f"(certified p_coll not <= p_max on fresh samples)\n")
     sys.stdout.flush()
-    if result.solved and result.certified_unsafe:  # only possible with --guarantee none
+    pc = result.p_coll  # both verdicts below need one
+    if result.solved and pc is not None and result.certified_unsafe:  # only --guarantee none
         sys.stderr.write(f"muexact plan: the returned path is certified UNSAFE: p_coll >= "
-                         f"{result.p_coll.lower:.4g} > p_max = {result.p_max} at confidence "
-                         f"{result.p_coll.confidence:g} (--guarantee none)\n")
-    elif result.solved and result.certification == "undecided":  # only with --guarantee none
+                         f"{pc.lower:.4g} > p_max = {result.p_max} at confidence "
+                         f"{pc.confidence:g} (--guarantee none)\n")
+    elif result.solved and pc is not None and result.certification == "undecided":
         sys.stderr.write(f"muexact plan: the returned path is NOT certified safe: certified "
-                         f"p_coll in [{result.p_coll.lower:.4g}, {result.p_coll.upper:.4g}], "
+                         f"p_coll in [{pc.lower:.4g}, {pc.upper:.4g}], "
                          f"whose upper bound is above p_max = {result.p_max} at confidence "
-                         f"{result.p_coll.confidence:g} (--guarantee none)\n")
+                         f"{pc.confidence:g} (--guarantee none)\n")  # only --guarantee none
     if result.interrupted or interrupt.requested():
         wrote = [f for f in (args.output, args.plot) if f is not None]
         sys.stderr.write("muexact plan: interrupted" + (f"; wrote {', '.join(wrote)}"

@@ -8,6 +8,10 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # the command imports its heavy modules in run()
+    from reductions.dimacs import CNF
 
 HELP = ("reduce a DIMACS CNF formula to a MUFPP-S grid instance (the paper's Appendix, Fig. 4) "
         "or, with --scene, to a continuous scene for the paper's robot")
@@ -45,12 +49,12 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _grid(args: argparse.Namespace, cnf: object, name: str) -> None:
+def _grid(args: argparse.Namespace, cnf: CNF, name: str) -> None:
     from muexact import jsonio
     from muexact.exact.gridio import grid_to_json
     from reductions import reduce_cnf
 
-    problem = reduce_cnf(cnf, name=f"{name} reduced to MUFPP-S")  # type: ignore[arg-type]
+    problem = reduce_cnf(cnf, name=f"{name} reduced to MUFPP-S")
     jsonio.write_text(args.output, jsonio.dumps(grid_to_json(problem)), protect=[args.formula])
     sys.stdout.write(
         f"wrote {args.output}: {problem.width} x {problem.height} grid, {len(problem.maps)} maps, "
@@ -64,11 +68,11 @@ def _grid(args: argparse.Namespace, cnf: object, name: str) -> None:
         sys.stdout.write(f"wrote {args.render}\n")
 
 
-def _scene(args: argparse.Namespace, cnf: object, name: str) -> None:
+def _scene(args: argparse.Namespace, cnf: CNF, name: str) -> None:
     from muexact import jsonio
     from reductions.sat_to_scene import reduce_cnf_to_scene
 
-    reduced = reduce_cnf_to_scene(cnf, name=f"{name} reduced to a scene")  # type: ignore[arg-type]
+    reduced = reduce_cnf_to_scene(cnf, name=f"{name} reduced to a scene")
     jsonio.write_text(args.output, jsonio.dumps_pretty(reduced.document()),
                       protect=[args.formula])
     x0, y0, x1, y1 = reduced.scene.region

@@ -15,8 +15,19 @@ import weakref
 from collections.abc import Iterable
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Protocol
 
 from muexact.sequential import DecisionTable, operating_characteristic
+
+
+class PoolRecord(Protocol):
+    """One test run on a pool: the pool's exact collision probability and the verdict."""
+
+    @property
+    def pool_probability(self) -> Fraction: ...
+
+    @property
+    def safe(self) -> bool: ...
 
 
 @dataclass(frozen=True)
@@ -56,14 +67,14 @@ def exact_oc(table: DecisionTable, q: Fraction) -> Fraction:
     return v
 
 
-def agreement(records: Iterable[object], table: DecisionTable) -> Agreement:
+def agreement(records: Iterable[PoolRecord], table: DecisionTable) -> Agreement:
     """The agreement of ``records`` (with ``pool_probability`` and ``safe``) under ``table``."""
     n = safe = 0
     e = v = Fraction(0)
     for r in records:
-        oc = exact_oc(table, r.pool_probability)  # type: ignore[attr-defined]
+        oc = exact_oc(table, r.pool_probability)
         n += 1
-        safe += bool(r.safe)  # type: ignore[attr-defined]
+        safe += bool(r.safe)
         e += oc
         v += oc * (1 - oc)
     return Agreement(n, safe, e, v)

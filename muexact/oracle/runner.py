@@ -97,7 +97,7 @@ def call_function(plan: PlanFunction, problem: GridProblem, p_max: Fraction,
 def load_planner(spec: str) -> PlanFunction:
     """``MODULE:FUNC`` or ``FILE.py:FUNC`` -> the function (InputError naming ``--planner``);
     imported as ``python -m`` and pytest do (see :func:`muexact.loader.load_function`)."""
-    return load_function(spec, "--planner")  # type: ignore[no-any-return]
+    return load_function(spec, "--planner")
 
 
 @dataclass(frozen=True)

@@ -299,7 +299,8 @@ def load_suite(folder: str | os.PathLike[str]) -> list[SuiteInstance]:
         mc = None if e["min_cost"] is None else jsonio.integer(e["min_cost"], f"{at}/min_cost")
         mr = None if e["min_risk"] is None else jsonio.probability(e["min_risk"], f"{at}/min_risk")
         prob = load_grid(root / file)
-        name = e.get("name") if isinstance(e.get("name"), str) else Path(file).stem
-        kind = e.get("kind") if isinstance(e.get("kind"), str) else "unknown"
+        given_name, given_kind = e.get("name"), e.get("kind")
+        name = given_name if isinstance(given_name, str) else Path(file).stem
+        kind = given_kind if isinstance(given_kind, str) else "unknown"
         out.append(SuiteInstance(name, kind, prob, Answers(e["feasible"], mc, mr)))
     return out

@@ -34,6 +34,9 @@ def section(out_dir: Path, write: Callable[[str], None]) -> int:
         write(f"   FAIL: not solved in {r.iterations} iterations\n")
         return 1
     pc = r.p_coll
+    if pc is None:  # solved but not certified: only when interrupted
+        write("   FAIL: the path was not certified\n")
+        return 1
     write(f"   solved: {len(r.poses)} poses, cost {r.cost:.2f} m, {r.iterations} iterations, "
           f"{r.tests} tests, {r.checks} collision checks, search {r.time_s:.3f} s "
           f"(set-up {r.setup_s:.3f} s)\n")

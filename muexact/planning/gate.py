@@ -18,12 +18,16 @@ from __future__ import annotations
 import math
 import time
 from fractions import Fraction
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from muexact import interrupt
 from muexact.errors import ParameterError
+
+if TYPE_CHECKING:
+    from muexact.planning.certify import CertifiedPCollision
+    from muexact.planning.scene import Scene
 
 __all__ = ["CertificationGate", "try_confidence"]
 
@@ -52,7 +56,7 @@ class CertificationGate:
     are read by :func:`muexact.planning.plan`.
     """
 
-    def __init__(self, scene: Any, p_max: Fraction, confidence: Fraction,
+    def __init__(self, scene: Scene, p_max: Fraction, confidence: Fraction,
                  seed: np.random.SeedSequence, **certify_options: Any) -> None:
         if not 0 < confidence < 1:
             raise ParameterError("confidence", f"must lie strictly between 0 and 1, got "
@@ -64,9 +68,9 @@ class CertificationGate:
         self._options = certify_options
         self.tries = 0
         self.seconds = 0.0
-        self.admitted: Any = None
+        self.admitted: CertifiedPCollision | None = None
         #: every try's certification, in order
-        self.certifications: list[Any] = []
+        self.certifications: list[CertifiedPCollision] = []
 
     def __call__(self, poses: Any) -> bool:
         """Certify the path through ``poses`` (try ``tries + 1``); True iff upper <= p_max.

@@ -37,7 +37,7 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -47,6 +47,15 @@ from muexact.jsonio import brief
 from muexact.names import GUARANTEES
 from muexact.names import PLAN_TESTS as TESTS
 from muexact.planning.registry import PLANNERS, get_planner
+
+if TYPE_CHECKING:  # imported where used, so that importing plan() stays cheap
+    from muexact.planning.certify import CertifiedPCollision
+    from muexact.planning.checker import ChanceConstraintChecker
+    from muexact.planning.contract import SearchResult
+    from muexact.planning.gate import CertificationGate
+    from muexact.planning.registry import RegisteredPlanner
+    from muexact.planning.scene import Scene
+    from muexact.planning.worlds import WorldPool
 
 __all__ = ["plan", "PlanResult", "Tree", "PLANNERS", "TESTS", "GUARANTEES"]
 
@@ -105,7 +114,7 @@ class PlanResult:
     time_s: float
     setup_s: float
     certify_s: float
-    p_coll: Any = None
+    p_coll: CertifiedPCollision | None = None
     interrupted: bool = False
     guarantee: str = "none"
     confidence: float = 0.99
@@ -115,8 +124,8 @@ class PlanResult:
     stop_reason: str | None = None
     planner_options: dict[str, Any] = field(default_factory=dict)
     tree: Tree | None = field(default=None, repr=False, compare=False)
-    scene: Any = field(default=None, repr=False, compare=False)
-    world_pool: Any = field(default=None, repr=False, compare=False)
+    scene: Scene | None = field(default=None, repr=False, compare=False)
+    world_pool: WorldPool | None = field(default=None, repr=False, compare=False)
 
     @property
     def certified_safe(self) -> bool:
@@ -276,14 +285,14 @@ class _Settings:
 
     problem: Any
     planner: str
-    search: Any  # the registry's record of the planner (its search, options, warm-up)
+    search: RegisteredPlanner  # the planner's search, options and warm-up
     planner_options: dict[str, Any]
     test: str
     mode: str
     seed: int
     pool: int
     max_iterations: int
-    scene: Any  # the Scene planned on (before a baseline collapses it)
+    scene: Scene  # planned on (before a baseline collapses it)
     p_max: Fraction
     margin: Fraction
     guarantee: str
@@ -296,9 +305,9 @@ class _Run:
     """What the set-up made for one search: the checker (over its pool and table), the gate in
     the certified mode, and the random streams still to use."""
 
-    checker: Any
-    worlds: Any
-    gate: Any
+    checker: ChanceConstraintChecker
+    worlds: WorldPool
+    gate: CertificationGate | None
     baseline: bool
     s_plan: np.random.SeedSequence
     s_cert: np.random.SeedSequence
@@ -394,7 +403,7 @@ def _set_up(s: _Settings, *, engine: str, mc_samples: int,
                 s_cert=s_cert)
 
 
-def _search(s: _Settings, run: _Run) -> Any:
+def _search(s: _Settings, run: _Run) -> SearchResult:
     """The planner's search (timed as ``time_s``); a goal the planner stopped on is put to the
     gate if the planner did not, and a stop reason outside the contract is refused."""
     from muexact.planning.contract import STOP_REASONS, SearchResult
@@ -422,8 +431,9 @@ def _search(s: _Settings, run: _Run) -> Any:
     return found
 
 
-def _certify(s: _Settings, run: _Run, found: Any, *, certify: bool, mc_samples: int
-             ) -> tuple[tuple[tuple[float, float, float], ...], float | None, Any]:
+def _certify(s: _Settings, run: _Run, found: SearchResult, *, certify: bool, mc_samples: int
+             ) -> tuple[tuple[tuple[float, float, float], ...], float | None,
+                        CertifiedPCollision | None]:
     """The found path's poses, cost and certified ``p_coll``: the gate's admitting
     certification, or (mode ``none``) one made now on the original scene, unless skipped or
     interrupted (timed as ``certify_s``)."""
@@ -449,8 +459,9 @@ def _certify(s: _Settings, run: _Run, found: Any, *, certify: bool, mc_samples: 
     return poses, cost, p_coll
 
 
-def _result(s: _Settings, run: _Run, found: Any,
-            poses: tuple[tuple[float, float, float], ...], cost: float | None, p_coll: Any,
+def _result(s: _Settings, run: _Run, found: SearchResult,
+            poses: tuple[tuple[float, float, float], ...], cost: float | None,
+            p_coll: CertifiedPCollision | None,
             *, times: tuple[float, float, float]) -> PlanResult:
     """The :class:`PlanResult` of a run: its counts read from the checker, its tree kept."""
     time_s, setup_s, certify_s = times
@@ -476,7 +487,7 @@ def _result(s: _Settings, run: _Run, found: Any,
         planner_options=s.planner_options)
 
 
-def inferred_stop_reason(found: Any, max_iterations: int) -> str:
+def inferred_stop_reason(found: SearchResult, max_iterations: int) -> str:
     """Why a search stopped when its planner did not say: ``interrupted``, ``goal``,
     ``iteration-limit`` (all iterations used), else ``exhausted`` (it gave up before the cap)."""
     if found.interrupted:

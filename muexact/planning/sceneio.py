@@ -65,7 +65,8 @@ def _nums(value: Any, n: int | None, where: str) -> list[float]:
 
 def _polygon(value: Any, where: str) -> list[tuple[float, float]]:
     pts = _list(value, where)
-    return [tuple(_nums(p, 2, f"{where}/{k}")) for k, p in enumerate(pts)]  # type: ignore[misc]
+    xys = [_nums(p, 2, f"{where}/{k}") for k, p in enumerate(pts)]
+    return [(x, y) for x, y in xys]  # each checked to be 2 numbers
 
 
 def _interval(value: Any, where: str) -> tuple[float, float]:
@@ -106,8 +107,9 @@ def parse_scene(data: Any) -> Scene:
     """
     doc = mapsio.header(data, FORMAT)
     reg = _obj(_required(doc, "region", ""), "/region")
-    region = tuple(finite_number(_required(reg, k, "/region"), f"/region/{k}")
-                   for k in ("x_min", "y_min", "x_max", "y_max"))
+    x_min, y_min, x_max, y_max = (finite_number(_required(reg, k, "/region"), f"/region/{k}")
+                                  for k in ("x_min", "y_min", "x_max", "y_max"))
+    region = (x_min, y_min, x_max, y_max)
     robot = _obj(_required(doc, "robot", ""), "/robot")
     footprint = _polygon(_required(robot, "footprint", "/robot"), "/robot/footprint")
     forward_speed = finite_number(_required(robot, "forward_speed", "/robot"),
@@ -136,7 +138,7 @@ def parse_scene(data: Any) -> Scene:
     description = doc.get("description")
     try:
         return Scene(
-            region=region,  # type: ignore[arg-type]
+            region=region,
             footprint=tuple(footprint),
             forward_speed=forward_speed,
             angular_speeds=tuple(omegas),
@@ -297,7 +299,9 @@ def builtin_scene(name: str, p_max: Fraction | int | str | None = None) -> Scene
     if p_max is not None:
         import dataclasses
 
-        exact = p_max if isinstance(p_max, (int, Fraction)) else jsonio.fraction(p_max, "p_max")
+        # an int (or a bool, refused) goes to the Scene as given: it checks the range and type
+        exact: Any = (p_max if isinstance(p_max, (int, Fraction))
+                      else jsonio.fraction(p_max, "p_max"))
         scene = dataclasses.replace(scene, p_max=exact)  # the Scene checks the range
     return scene
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
 
@@ -62,11 +63,12 @@ def pmf_float(m: int, p: float) -> np.ndarray:
     """``P(K = j)`` for ``K ~ Binomial(m, p)`` as floats, normalised to sum 1."""
     j = np.arange(m + 1)
     if p == 0.0:
-        return (j == 0).astype(float)
+        return np.asarray(j == 0, dtype=float)
     if p == 1.0:
-        return (j == m).astype(float)
+        return np.asarray(j == m, dtype=float)
     pmf = np.exp(log_coefficients(m) + j * math.log(p) + (m - j) * math.log1p(-p))
-    return pmf / pmf.sum()  # removes the lgamma rounding (relative 1e-14)
+    normalised: np.ndarray = pmf / pmf.sum()  # removes the lgamma rounding (relative 1e-14)
+    return normalised
 
 
 def over_power(num: int, base: int, exponent: int) -> Fraction:
@@ -102,8 +104,10 @@ def _coprime(num: int, den: int) -> Fraction:
     if make is not None:
         result: Fraction = make(num, den)
         return result
+    old: Any = Fraction  # Python <= 3.11 takes _normalize, which its stubs do not declare
     try:
-        return Fraction(num, den, _normalize=False)  # type: ignore[call-arg]  # Python <= 3.11
+        made: Fraction = old(num, den, _normalize=False)
+        return made
     except TypeError:  # pragma: no cover - neither private constructor: normalise
         return Fraction(num, den)
 

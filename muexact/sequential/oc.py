@@ -41,6 +41,10 @@ class OperatingCharacteristic:
     safe_probability: tuple[Any, ...]
 
 
+#: per checkpoint, the paths stopping there safe and unsafe: {collisions: how many paths}
+StoppingCounts = tuple[tuple[dict[int, int], dict[int, int]], ...]
+
+
 def true_probability(p: Any) -> Fraction | float:
     """A true collision probability: a Fraction in [0, 1] (exact input) or a float (float input).
     """
@@ -111,7 +115,7 @@ def _oc_float(table: DecisionTable, p: float) -> OperatingCharacteristic:
     )
 
 
-def stopping_counts(table: DecisionTable) -> tuple[tuple[dict[int, int], dict[int, int]], ...]:
+def stopping_counts(table: DecisionTable) -> StoppingCounts:
     """Per check point, ``(safe, unsafe)``: collision count ``k`` -> number of sample sequences.
 
     A sequence of ``n = checkpoints[i]`` samples with ``k`` collisions that reaches check point
@@ -158,7 +162,7 @@ def stopping_counts(table: DecisionTable) -> tuple[tuple[dict[int, int], dict[in
 
 
 #: table -> its stopping counts, forgotten with the table
-_COUNTS: weakref.WeakKeyDictionary[DecisionTable, Any] = weakref.WeakKeyDictionary()
+_COUNTS: weakref.WeakKeyDictionary[DecisionTable, StoppingCounts] = weakref.WeakKeyDictionary()
 
 
 def _oc_exact(table: DecisionTable, p: Fraction) -> OperatingCharacteristic:
@@ -214,7 +218,8 @@ def homogeneous(coeffs: dict[int, int], n: int, a: int, c: int) -> int:
     for k in range(hi, lo - 1, -1):
         total = total * a + coeffs.get(k, 0) * c_pow
         c_pow *= c
-    return total * a**lo * c ** (n - hi)
+    result: int = total * a**lo * c ** (n - hi)  # int ** int is typed Any (a negative power)
+    return result
 
 
 def p_safe(table: DecisionTable, p: Any) -> Any:

@@ -234,15 +234,19 @@ def ztest_table(cfg: ZTestConfig) -> DecisionTable:
         with np.errstate(invalid="ignore"):
             slack = cfg.z / n * np.sqrt(clean * (n - clean) / n)
         slack[0] = ln_inv / n  # all n samples clean
-        safe = _decide(clean / n - slack - q, lambda i, n=n: _z_safe_exact(cfg, n - i, n), False)
+        def safe_at(i: int, n: int = n) -> bool:
+            return _z_safe_exact(cfg, n - i, n)
+
+        def unreachable_at(i: int, n: int = n) -> bool:
+            return _z_unreachable_exact(cfg, n - i, n)
+
+        safe = _decide(clean / n - slack - q, safe_at, False)
         row = np.where(safe, SAFE, CONTINUE).astype(np.int8)
         if n == n_max:
             row[~safe] = UNSAFE
         else:
             reach = (n_max - n + clean) / n_max - slack
-            unreach = _decide(
-                q - reach, lambda i, n=n: _z_unreachable_exact(cfg, n - i, n), True
-            )
+            unreach = _decide(q - reach, unreachable_at, True)
             row[~safe & unreach] = UNSAFE
         rows.append(row)
     return DecisionTable(cfg.checkpoints, tuple(rows), "ztest", cfg)
