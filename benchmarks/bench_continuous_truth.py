@@ -24,14 +24,14 @@ from pathlib import Path
 from tqdm import tqdm
 
 
-def random_cnf(n: int, m: int, rng: random.Random):  # noqa: ANN201
+def random_cnf(n: int, m: int, rng: random.Random):
     from reductions import CNF
 
     return CNF(n, tuple(tuple(v if rng.random() < 0.5 else -v
                               for v in rng.sample(range(1, n + 1), 3)) for _ in range(m)))
 
 
-def formulas(count: int, seed: int) -> tuple[list, list]:  # noqa: ANN001
+def formulas(count: int, seed: int) -> tuple[list, list]:
     """``count`` satisfiable and ``count`` unsatisfiable random 3-CNF, 3-8 variables."""
     from pysat.solvers import Solver
 
@@ -160,7 +160,7 @@ def _oc_table(sizes: list[int]) -> None:
               f"{float(pr.nonwitness):.4f} | {bad} |")
 
 
-def _plot(calib: list, stats: dict, path: Path, today: str) -> None:  # noqa: ANN001
+def _plot(calib: list, stats: dict, path: Path, today: str) -> None:
     """Left: certify's interval and Monte Carlo against the exact risk; right: success rates."""
     from matplotlib.figure import Figure
 

@@ -204,7 +204,7 @@ def _variant(token: str, default: float | None) -> tuple[str, float | None]:
     return name, float(dur) if dur else default
 
 
-def plot_paths(path: str, scene, runs: dict[str, list], split: float) -> None:  # noqa: ANN001
+def plot_paths(path: str, scene, runs: dict[str, list], split: float) -> None:
     """One panel per variant: the returned paths (footprint centroids) over the scene."""
     from matplotlib.figure import Figure
 

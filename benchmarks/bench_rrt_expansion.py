@@ -54,7 +54,7 @@ def _closest(poses: np.ndarray, qx: float, qy: float, qt: float) -> int:
     return int(np.argmin(0.5 * d / d.max() + 0.5 * a / a.max()))
 
 
-def retest_rrt(checker, rng: np.random.Generator, max_iterations: int) -> SearchResult:  # noqa: ANN001
+def retest_rrt(checker, rng: np.random.Generator, max_iterations: int) -> SearchResult:
     """The published expansion with each entry's own expansion on fresh draws (docstring)."""
     x0, y0, x1, y1 = checker.region
     gx, gy, gt = checker.goal_centre

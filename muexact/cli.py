@@ -126,10 +126,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     with one line; a closed pipe: exit 1, silently) is reported here and not as a traceback at
     interpreter exit. Run as the process (``argv`` None, the real streams), a command of
     :data:`FAST_EXIT` ends it here with ``os._exit`` once both streams are flushed: its outputs
-    are written and closed by then, and the interpreter's teardown of numba and LLVM took
-    0.13 s of a 0.9 s ``muexact plan``. Run as the process, a command that loaded the kernels
-    with numba's JIT starts their ahead-of-time build in the background, once
-    (:func:`muexact.planning.aot.make_build_later`).
+    are written and closed by then, and the interpreter's teardown of numba and LLVM is skipped
+    (what it cost is measured in docs/planning.md, "Speed"). Run as the process, a command that
+    loaded the kernels with numba's JIT starts their ahead-of-time build in the background,
+    once (:func:`muexact.planning.aot.make_build_later`).
     """
     command = ["muexact"]
     code = _main(argv, command)

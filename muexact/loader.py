@@ -72,7 +72,7 @@ def load_function(spec: str, flag: str = "--planner") -> Any:
             module = importlib.import_module(target)
     except MuexactError:
         raise
-    except Exception as exc:  # noqa: BLE001 - the user's module failed to import: bad input
+    except Exception as exc:  # the user's module failed to import: bad input
         raise InputError(flag, f"cannot import {target}: {type(exc).__name__}: {exc}") from None
     fn = getattr(module, func, None)
     if not callable(fn):

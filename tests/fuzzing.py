@@ -594,14 +594,14 @@ def _child(case: Case, folder: Path, wfd: int) -> None:
             code = main(case.argv)
         except SystemExit as exc:
             code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-        except BaseException:  # noqa: BLE001 - anything escaping main is the finding
+        except BaseException:  # anything escaping main is the finding
             escaped = traceback.format_exc()
         for s in (sys.stdout, sys.stderr):
             try:
                 s.flush()
-            except Exception:  # noqa: BLE001
+            except Exception:
                 pass
-    except BaseException:  # noqa: BLE001 - a failure of the harness itself
+    except BaseException:  # a failure of the harness itself
         escaped = "harness: " + traceback.format_exc()
     result = (code, out_b.getvalue().decode("utf-8", "replace")[-20000:],
               err_b.getvalue().decode("utf-8", "replace")[-20000:], escaped)

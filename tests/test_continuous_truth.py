@@ -22,7 +22,7 @@ def _confirms(cnf: CNF, literals: tuple[int, ...]) -> bool:
     (((-1, 2), (1, -2)), True),
     (((1, 2), (-1, 2), (1, -2), (-1, -2)), False),
 ])
-def test_planned_paths_against_the_exact_risk(clauses, satisfiable) -> None:  # noqa: ANN001
+def test_planned_paths_against_the_exact_risk(clauses, satisfiable) -> None:
     cnf = CNF(2, clauses)
     with Solver(name="glucose4", bootstrap_with=[list(c) for c in cnf.clauses]) as s:
         assert s.solve() == satisfiable

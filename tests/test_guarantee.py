@@ -86,7 +86,7 @@ def test_none_mode_is_the_paper_protocol_unchanged() -> None:
     assert doc["guarantee"] == "none" and doc["certified_safe"] == a.certified_safe
 
 
-def _checker(gate):  # noqa: ANN001, ANN202
+def _checker(gate):
     from muexact.planning.checker import ChanceConstraintChecker
     from muexact.planning.worlds import WorldPool
     from muexact.sequential import decision_table

@@ -58,7 +58,7 @@ def test_hit_sets_change_no_answer_of_the_checker() -> None:
     plain, filled = _checker("compiled"), _checker("compiled")
     many = filled.extend_many
 
-    def extend_and_fill(node, ks):  # noqa: ANN001, ANN202
+    def extend_and_fill(node, ks):
         kids = many(node, ks)
         for kid in kids:
             if kid is not None:

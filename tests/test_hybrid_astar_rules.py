@@ -37,7 +37,7 @@ def _checker(problem: str, seed: int, duration: float | None = None) -> ChanceCo
                                    rng=rng, mode="endpoints")
 
 
-def _same(a, b) -> None:  # noqa: ANN001
+def _same(a, b) -> None:
     assert a.solved == b.solved and a.iterations == b.iterations
 
 
@@ -45,7 +45,7 @@ CASES = [("MG-SU", 1, None), ("HG-HU", 2, 0.5), ("BL", 3, None), ("MG-HU", 4, 0.
 
 
 @pytest.mark.parametrize(("problem", "seed", "duration"), CASES)
-def test_published_rules_match_the_reference(problem: str, seed: int, duration) -> None:  # noqa: ANN001
+def test_published_rules_match_the_reference(problem: str, seed: int, duration) -> None:
     c1, c2 = _checker(problem, seed, duration), _checker(problem, seed, duration)
     mine = hybrid_astar(c1, 400, rules="published")
     ref = bench.variant_hastar(c2, 400, bench.VARIANTS["published"])
@@ -57,7 +57,7 @@ def test_published_rules_match_the_reference(problem: str, seed: int, duration) 
 
 @pytest.mark.parametrize(("problem", "seed", "duration"), CASES[:2])
 def test_reference_with_our_switches_is_the_default_search(problem: str, seed: int,
-                                                           duration) -> None:  # noqa: ANN001
+                                                           duration) -> None:
     c1, c2 = _checker(problem, seed, duration), _checker(problem, seed, duration)
     _same(hybrid_astar(c1, 400), bench.variant_hastar(c2, 400, bench.VARIANTS["ours"]))
     assert c1.memo_misses == c2.memo_misses

@@ -22,7 +22,7 @@ from muexact.sequential.pool import (
 )
 
 
-def _run_table(table, draws: tuple[int, ...]) -> tuple[bool, int]:  # noqa: ANN001
+def _run_table(table, draws: tuple[int, ...]) -> tuple[bool, int]:
     """(safe?, samples used) of ``table`` on one sequence of 0/1 draws, read off the verdicts."""
     for n, row in zip(table.checkpoints, table.verdict, strict=True):
         v = int(row[sum(draws[:n])])
@@ -31,7 +31,7 @@ def _run_table(table, draws: tuple[int, ...]) -> tuple[bool, int]:  # noqa: ANN0
     raise AssertionError("the last row decides")
 
 
-def _brute(table, p: Fraction, n_pool: int) -> tuple[Fraction, Fraction]:  # noqa: ANN001
+def _brute(table, p: Fraction, n_pool: int) -> tuple[Fraction, Fraction]:
     """P(safe) and E[samples]: every pool hit count K, every draw sequence, by enumeration."""
     nmax = table.checkpoints[-1]
     safe = samples = Fraction(0)
@@ -47,7 +47,7 @@ def _brute(table, p: Fraction, n_pool: int) -> tuple[Fraction, Fraction]:  # noq
 
 
 @st.composite
-def small_tables(draw: st.DrawFn):  # noqa: ANN201
+def small_tables(draw: st.DrawFn):
     """Threshold tables on at most 3 check points and 7 draws."""
     cps = sorted(draw(st.sets(st.integers(1, 7), min_size=1, max_size=3)))
     acc, rej = [], []
@@ -62,7 +62,7 @@ def small_tables(draw: st.DrawFn):  # noqa: ANN201
 
 @settings(max_examples=40, deadline=None)
 @given(small_tables(), st.integers(1, 5), st.fractions(0, 1, max_denominator=12))
-def test_pool_oc_is_the_enumerated_mixture(table, n_pool: int, p: Fraction) -> None:  # noqa: ANN001
+def test_pool_oc_is_the_enumerated_mixture(table, n_pool: int, p: Fraction) -> None:
     got = pool_oc(table, p, n_pool)
     safe, samples = _brute(table, p, n_pool)
     assert isinstance(got.p_safe, Fraction) and got.p_safe == safe

@@ -44,7 +44,7 @@ def formulas(draw: st.DrawFn) -> CNF:
     return CNF(n, tuple(tuple(c) for c in clauses))  # unit clauses, repeats, tautologies
 
 
-def _route_risk(reduced, lanes) -> Fraction:  # noqa: ANN001
+def _route_risk(reduced, lanes) -> Fraction:
     """Eqs. (1)-(2) from the literals a route's doors stand for (the combinatorial oracle)."""
     q = reduced.probabilities.q
     chosen = {dict(s.doors)[t] for s, t in zip(reduced.strips, lanes, strict=True)}
@@ -56,7 +56,7 @@ def _route_risk(reduced, lanes) -> Fraction:  # noqa: ANN001
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(formulas(), st.randoms(use_true_random=False))
-def test_routes_decode_exactly_when_consistent(cnf: CNF, rnd) -> None:  # noqa: ANN001
+def test_routes_decode_exactly_when_consistent(cnf: CNF, rnd) -> None:
     reduced = reduce_cnf_to_scene(cnf)
     scene = reduced.scene
     model = _sat(cnf)

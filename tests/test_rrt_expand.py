@@ -102,7 +102,7 @@ angle = st.floats(-4, 4, allow_nan=False)
 @settings(max_examples=200, deadline=None)
 @given(st.lists(st.tuples(coord, coord, angle), min_size=1, max_size=12),
        st.tuples(coord, coord, angle), st.booleans())
-def test_nearest_entry_is_the_published_rule(entries, target, aligned) -> None:  # noqa: ANN001
+def test_nearest_entry_is_the_published_rule(entries, target, aligned) -> None:
     poses = np.array(entries, dtype=float)
     if aligned:  # every heading the target's: the maximum of the heading term is 0 (< 1e-5)
         poses[:, 2] = target[2]
@@ -117,7 +117,7 @@ def test_nearest_entry_is_the_published_rule(entries, target, aligned) -> None: 
         assert got == 0
 
 
-def _same(a, b) -> None:  # noqa: ANN001
+def _same(a, b) -> None:
     assert (a.solved, a.iterations, a.poses) == (b.solved, b.iterations, b.poses)
     assert (a.checks, a.memo_misses, a.tests, a.samples, a.nodes) == \
         (b.checks, b.memo_misses, b.tests, b.samples, b.nodes)
@@ -168,7 +168,7 @@ class _Spy:
         self.asked.append((node.index, (k,)))
         return self._c.extend(node, k)
 
-    def extend_many(self, node: Node, ks) -> list:  # noqa: ANN001
+    def extend_many(self, node: Node, ks) -> list:
         ks = tuple(ks)
         self.asked.append((node.index, ks))
         return self._c.extend_many(node, ks)
@@ -176,7 +176,7 @@ class _Spy:
     def goal_reached(self, node: Node) -> bool:
         return self._c.goal_reached(node)
 
-    def in_goal(self, pose) -> bool:  # noqa: ANN001
+    def in_goal(self, pose) -> bool:
         return self._c.in_goal(pose)
 
 
@@ -229,7 +229,7 @@ def test_bad_options_are_refused() -> None:
     ["plan", "MG-SU", "--rrt-expand", "every"],
     ["bench", "table1", "--out", "never-made", "--rrt-expand", "every"],
 ])
-def test_cli_option_errors_are_one_line_exit_2(argv: list[str], tmp_path) -> None:  # noqa: ANN001
+def test_cli_option_errors_are_one_line_exit_2(argv: list[str], tmp_path) -> None:
     p = subprocess.run([sys.executable, "-m", "muexact", *argv], capture_output=True, text=True,
                        cwd=tmp_path)
     assert p.returncode == 2 and p.stdout == ""
@@ -250,7 +250,7 @@ def test_a_retest_makes_new_children_but_no_second_gate_try() -> None:
                                                 (base.region[1], base.region[3])))
     asked: list[int] = []
 
-    def refuse(path: list) -> bool:  # noqa: ANN001
+    def refuse(path: list) -> bool:
         asked.append(len(path))
         return False
 

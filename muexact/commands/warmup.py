@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
             sys.stderr.write("muexact: building the kernels ahead of time (about 15 s)...\n")
         try:
             where = f"the ahead-of-time build {aot.make_build()}"
-        except Exception as exc:  # noqa: BLE001 - the JIT works; say why the build did not
+        except Exception as exc:  # the JIT works; say why the build did not
             reason = str(exc).strip().splitlines()
             sys.stderr.write("muexact warmup: the ahead-of-time build failed "
                              f"({type(exc).__name__}: {reason[0] if reason else ''}); "

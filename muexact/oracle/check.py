@@ -209,7 +209,7 @@ def _outcomes(plan: Any, insts: Sequence[SuiteInstance], runs: int, seed: int,
         return out
     try:
         pickle.dumps(plan)
-    except Exception:  # noqa: BLE001 - a lambda, a closure, a local function...
+    except Exception:  # a lambda, a closure, a local function...
         raise ParameterError("workers", "the planner cannot be sent to worker processes; pass "
                                         "it as \"MODULE:FUNC\" text") from None
     texts = [dump_grid(x.problem) for x in insts]
@@ -219,7 +219,7 @@ def _outcomes(plan: Any, insts: Sequence[SuiteInstance], runs: int, seed: int,
         for (i, _r), f in zip(tasks, futs, strict=True):
             try:
                 res = f.result()
-            except Exception as exc:  # noqa: BLE001 - a worker that died is a failed run
+            except Exception as exc:  # a worker that died is a failed run
                 res = RunOutcome("failed", None, f"worker failed: {type(exc).__name__}: {exc}")
             out[i].append(res)
             if progress is not None:

@@ -87,7 +87,7 @@ def call_function(plan: PlanFunction, problem: GridProblem, p_max: Fraction,
     t0 = time.perf_counter()
     try:
         value = plan(problem, p_max, seed)
-    except Exception as exc:  # noqa: BLE001 - any fault of the planner is reported, not raised
+    except Exception as exc:  # any fault of the planner is reported, not raised
         return RunOutcome("failed", None, f"raised {type(exc).__name__}: {exc}",
                           time.perf_counter() - t0)
     outcome, path, reason = _of_value(value)

@@ -158,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     try:
         path = make_build()
-    except Exception as exc:  # noqa: BLE001 - one line, whatever failed (numba, the compiler)
+    except Exception as exc:  # one line, whatever failed (numba, the compiler)
         reason = str(exc).strip().splitlines()
         sys.stderr.write(f"muexact: the ahead-of-time build failed ({type(exc).__name__}: "
                          f"{reason[0] if reason else ''})\n")

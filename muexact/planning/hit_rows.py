@@ -27,7 +27,7 @@ __all__ = ["fill_rows", "fill_rows_python", "row_bits"]
 
 
 @njit(cache=True)
-def fill_rows(chain, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: ANN001, ANN201
+def fill_rows(chain, state, parent, seg_off, seg_len, pfw, pbox, ubox,
               fpn, start, verts, nv, aabb):
     """Fill every unknown world of the rows ``chain`` (i8, parents before children; each
     parent complete or earlier in ``chain``): returns (checks, fills)."""

@@ -35,7 +35,7 @@ def cell_of(x: float, y: float, t: float, xy: float, th: float, nth: int) -> tup
 
 
 @njit(cache=True)
-def end_cells(ends, xy, th, nth, up):  # noqa: ANN001, ANN202
+def end_cells(ends, xy, th, nth, up):
     """Cells of end poses (k, 3) as an int array (k, 3), and their (x, y) (k, 2).
 
     ``up`` 0: x, y cells ``floor(x / xy)``, heading ``floor(t / th) mod nth`` (ours); 1: the
@@ -81,7 +81,7 @@ MAX_GRID = 1 << 24
 
 
 @njit(cache=True, inline="always")
-def _before(hk, hi, a, b):  # noqa: ANN001, ANN202
+def _before(hk, hi, a, b):
     """Heap order of entries a, b: by their keys ``hk`` in turn, then insertion counter (the
     Python tuples': ``f, h`` under our rules, ``f, cx, cy, heading`` under the published)."""
     for j in range(hk.shape[1]):
@@ -91,7 +91,7 @@ def _before(hk, hi, a, b):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True, inline="always")
-def _swap(hk, hi, a, b):  # noqa: ANN001, ANN202
+def _swap(hk, hi, a, b):
     for j in range(hk.shape[1]):
         t = hk[a, j]
         hk[a, j] = hk[b, j]
@@ -103,7 +103,7 @@ def _swap(hk, hi, a, b):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,  # noqa: ANN001, ANN201, C901
+def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,
             cv, tpose, tcost, tdepth, tprim, log, lens, local, off, sfp, sfpn, sfpc, region,
             sstart, sverts, snv, saabb, state, parent, seg_off, seg_len, segs, pfw, pbox, ubox,
             lv, chain, mark, draws, cps, verdict, fpv, fpn, fpc, pstart, pverts, pnv, paabb):

@@ -58,7 +58,7 @@ GRID_MIN = 12
 
 
 @njit(cache=True, inline="always")
-def _separates(av, na, bv, nb):  # noqa: ANN001, ANN202
+def _separates(av, na, bv, nb):
     """Whether an edge line of convex ``a`` has all of ``b`` strictly outside (``a`` CCW).
 
     ``(ey, -ex)`` is an edge's outward normal; by the separating-axis theorem two convex polygons
@@ -82,25 +82,25 @@ def _separates(av, na, bv, nb):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True, inline="always")
-def convex_hit(av, na, bv, nb):  # noqa: ANN001, ANN201
+def convex_hit(av, na, bv, nb):
     """Separating-axis test of two convex polygons (closed: touching is a hit)."""
     return not (_separates(av, na, bv, nb) or _separates(bv, nb, av, na))
 
 
 @njit(cache=True)
-def convex_hit_pair(av, bv):  # noqa: ANN001, ANN201
+def convex_hit_pair(av, bv):
     """:func:`convex_hit` of two unpadded counter-clockwise (k, 2) arrays."""
     return convex_hit(av, av.shape[0], bv, bv.shape[0])
 
 
 @njit(cache=True, inline="always")
-def place_point(c, s, tx, ty, lx, ly):  # noqa: ANN001, ANN201
+def place_point(c, s, tx, ty, lx, ly):
     """A local vertex rotated by ``(cos, sin) = (c, s)``, then moved by ``(tx, ty)``."""
     return c * lx - s * ly + tx, s * lx + c * ly + ty
 
 
 @njit(cache=True)
-def place_footprint(poses, fp, fpnv, fpc, fw, fbox):  # noqa: ANN001, ANN201
+def place_footprint(poses, fp, fpnv, fpc, fw, fbox):
     """Footprint pieces at each pose into ``fw`` (m, F, V, 2) and their boxes ``fbox`` (m, F, 4)."""
     for i in range(poses.shape[0]):
         c = np.cos(poses[i, 2])
@@ -126,7 +126,7 @@ def place_footprint(poses, fp, fpnv, fpc, fw, fbox):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def union_box(fbox):  # noqa: ANN001, ANN201
+def union_box(fbox):
     """The bounding box ``[x_min, y_min, x_max, y_max]`` of all placed footprint pieces."""
     u = np.array([np.inf, np.inf, -np.inf, -np.inf])
     for i in range(fbox.shape[0]):
@@ -139,7 +139,7 @@ def union_box(fbox):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True, inline="always")
-def _piece_hits_rows(verts, nv, aabb, p, fw, fbox, fpnv, lo, hi):  # noqa: ANN001, ANN202
+def _piece_hits_rows(verts, nv, aabb, p, fw, fbox, fpnv, lo, hi):
     """Does piece ``p`` touch the footprint placed at any of rows ``lo:hi``?"""
     bx0, by0, bx1, by1 = aabb[p, 0], aabb[p, 1], aabb[p, 2], aabb[p, 3]
     for i in range(lo, hi):
@@ -153,7 +153,7 @@ def _piece_hits_rows(verts, nv, aabb, p, fw, fbox, fpnv, lo, hi):  # noqa: ANN00
 
 
 @njit(cache=True, inline="always")
-def segment_hits_world(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi,  # noqa: ANN001, ANN201
+def segment_hits_world(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi,
                        ux0, uy0, ux1, uy1):
     """Does the footprint placed at rows ``lo:hi`` (union box ``ux0..uy1``) touch world ``w``?"""
     for p in range(start[w], start[w + 1]):
@@ -165,14 +165,14 @@ def segment_hits_world(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi,  # noq
 
 
 @njit(cache=True, _nrt=False)
-def _segment_hits(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi,  # noqa: ANN001, ANN202
+def _segment_hits(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi,
                   ux0, uy0, ux1, uy1):
     """:func:`segment_hits_world` as a call compiled without reference counts (narrow phase)."""
     return segment_hits_world(w, start, verts, nv, aabb, fw, fbox, fpnv, lo, hi, ux0, uy0, ux1, uy1)
 
 
 @njit(cache=True)
-def _pose_grid(fbox, u):  # noqa: ANN001, ANN202
+def _pose_grid(fbox, u):
     """Bucket the placed pieces (items ``i * nf + f``) into a uniform grid over box ``u``.
 
     The cell side is the pieces' mean box side (so an item spans a few cells) but at most 128
@@ -213,7 +213,7 @@ def _pose_grid(fbox, u):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True, inline="always")
-def _piece_hits(verts, nv, aabb, p, fw, fbox, fpnv, u, grid, cell, nx, ny,  # noqa: ANN001, ANN202
+def _piece_hits(verts, nv, aabb, p, fw, fbox, fpnv, u, grid, cell, nx, ny,
                 gstart, gitems):
     """Does piece ``p`` touch the footprint at any placed pose (through the grid if ``grid``)?"""
     bx0, by0, bx1, by1 = aabb[p, 0], aabb[p, 1], aabb[p, 2], aabb[p, 3]
@@ -242,7 +242,7 @@ def _piece_hits(verts, nv, aabb, p, fw, fbox, fpnv, u, grid, cell, nx, ny,  # no
 
 
 @njit(cache=True)
-def _placed(poses, fp, fpnv, fpc):  # noqa: ANN001, ANN202
+def _placed(poses, fp, fpnv, fpc):
     """The footprint placed at ``poses``: fresh ``fw`` and ``fbox`` arrays."""
     m = poses.shape[0]
     fw = np.empty((m, fp.shape[0], fp.shape[1], 2))
@@ -252,7 +252,7 @@ def _placed(poses, fp, fpnv, fpc):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def collide_worlds(poses, worlds, fp, fpnv, fpc, start, verts, nv, aabb):  # noqa: ANN001, ANN201
+def collide_worlds(poses, worlds, fp, fpnv, fpc, start, verts, nv, aabb):
     """For each requested world: does the footprint at any pose hit any of the world's pieces?
 
     Returns an int8 array (1 hit, 0 free); a world index out of range raises IndexError. Many
@@ -282,7 +282,7 @@ def collide_worlds(poses, worlds, fp, fpnv, fpc, start, verts, nv, aabb):  # noq
 
 
 @njit(cache=True)
-def sample_hits(poses, fp, fpnv, fpc, samples, ov, onv, oc):  # noqa: ANN001, ANN201
+def sample_hits(poses, fp, fpnv, fpc, samples, ov, onv, oc):
     """How many obstacle poses ``samples`` (n, 3) make the obstacle touch the placed footprint.
 
     ``ov`` (P, V, 2) are the obstacle's convex pieces relative to its centroid ``oc``; each
@@ -326,7 +326,7 @@ def sample_hits(poses, fp, fpnv, fpc, samples, ov, onv, oc):  # noqa: ANN001, AN
 
 
 @njit(cache=True)
-def in_region(poses, fp, fpnv, fpc, region, start, verts, nv, aabb):  # noqa: ANN001, ANN201
+def in_region(poses, fp, fpnv, fpc, region, start, verts, nv, aabb):
     """Per pose: all footprint vertices in the closed region box and no static piece touched."""
     fw, fbox = _placed(poses, fp, fpnv, fpc)
     out = np.zeros(poses.shape[0], dtype=np.bool_)
@@ -357,7 +357,7 @@ def in_region(poses, fp, fpnv, fpc, region, start, verts, nv, aabb):  # noqa: AN
 
 
 @njit(cache=True)
-def successors(x, y, t, local, off, fpv, fpn, fpc, region, start, verts,  # noqa: ANN001, ANN201
+def successors(x, y, t, local, off, fpv, fpn, fpc, region, start, verts,
                nv, aabb):
     """Checked poses of every primitive from pose (x, y, t) and whether each stays inside.
 
@@ -384,7 +384,7 @@ def successors(x, y, t, local, off, fpv, fpn, fpc, region, start, verts,  # noqa
 
 
 @njit(cache=True, inline="always")
-def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: ANN001, ANN202
+def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,
               draws, dpos, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes, mark):
     """One sequential test of the path ending at row ``idx``: (outcome, drawn, checks, fills).
 
@@ -460,7 +460,7 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
 
 
 @njit(cache=True)
-def test_batch(first, par, cand, cat, off, dpos, state, parent,  # noqa: ANN001, ANN201
+def test_batch(first, par, cand, cat, off, dpos, state, parent,
                seg_off, seg_len, segs, pfw, pbox, ubox, lv, nodes, mark, draws, cps, verdict,
                fpv, fpn, fpc, start, verts, nv, aabb):
     """Test the candidates (children of row ``par`` by primitives ``cand``) one after another.

@@ -30,7 +30,7 @@ from muexact.planning.kernels import successors, test_batch
 
 
 @njit(cache=True)
-def nearest_kernel(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):  # noqa: ANN001, ANN202
+def nearest_kernel(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):
     """The metric's argmin over the first ``n`` nodes still ``alive`` (-1 if none)."""
     cq = np.cos(qt)
     sq = np.sin(qt)
@@ -63,7 +63,7 @@ def nearest_kernel(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):  # noqa: ANN0
 
 
 @njit(cache=True)
-def pick_primitive(ends, mask, qx, qy, qt, metric):  # noqa: ANN001, ANN201
+def pick_primitive(ends, mask, qx, qy, qt, metric):
     """The primitive whose end pose is nearest to the target, among bits not set in ``mask``.
 
     ``metric`` False: squared distance in the plane; True: the nearest-node metric, normalised
@@ -101,7 +101,7 @@ def pick_primitive(ends, mask, qx, qy, qt, metric):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def closest_kernel(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):  # noqa: ANN001, ANN202
+def closest_kernel(xs, ys, cs, sn, alive, n, qx, qy, qt, scratch):
     """The published code's nearest rule over the first ``n`` entries still ``alive``.
 
     The metric of :func:`nearest_kernel`, except that when either maximum is below ``1e-5``
@@ -155,7 +155,7 @@ TARGET_BLOCK = 4096
 
 
 @njit(cache=True)
-def _rrt_search(iv, fv, rt, xs, ys, cs, sn, alive, scratch, tried, entry,  # noqa: ANN001, ANN201, C901
+def _rrt_search(iv, fv, rt, xs, ys, cs, sn, alive, scratch, tried, entry,
                 have, sc_ends, sc_inside, sc_cat, cv, tpose, tcost, tdepth, tprim, log, lens,
                 local, off, sfp, sfpn, sfpc, region, sstart, sverts, snv, saabb, state, parent,
                 seg_off, seg_len, segs, pfw, pbox, ubox, lv, chain, mark, draws, cps, verdict,

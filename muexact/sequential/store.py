@@ -95,7 +95,7 @@ def _load(path: Path, kind: str, key: dict[str, Any], decode: Callable[[Any], T]
                 or doc.get("checksum") != _checksum(doc.get("payload"))):
             return None
         return decode(doc["payload"])
-    except Exception:  # noqa: BLE001 - unreadable, corrupt or foreign: recompute, silently
+    except Exception:  # unreadable, corrupt or foreign: recompute, silently
         return None
 
 
@@ -177,6 +177,6 @@ def _lock(path: Path) -> Any:
 
         lock = FileLock(str(path) + ".lock", timeout=600)
         lock.acquire()
-    except Exception:  # noqa: BLE001 - read-only folder, no locking, a long wait: only
+    except Exception:  # read-only folder, no locking, a long wait: only
         return None  # duplicated work
     return lock
