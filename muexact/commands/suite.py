@@ -50,7 +50,6 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from muexact import jsonio
-    from muexact.names import SCENE_KINDS
     from muexact.oracle import suite
 
     p_max = parse_budget(args.p_max)
@@ -71,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
                  "p_max": args.p_max}
     jsonio.write_text(folder / suite.ANSWERS,
                       jsonio.dumps_pretty(suite.answers_document(instances, generator)))
-    known = [getattr(i, "feasible", None) if i.kind in SCENE_KINDS else i.answers.feasible
+    known = [i.answers.feasible if isinstance(i, suite.SuiteInstance) else i.feasible
              for i in instances]
     feasible, infeasible = known.count(True), known.count(False)
     unknown = f", {len(known) - feasible - infeasible} unknown" if None in known else ""

@@ -190,8 +190,8 @@ def _pct(c: Fraction) -> str:
     return f"{float(c) * 100:g}%"
 
 
-def _as_instances(instances: Iterable[Any]) -> list[SuiteInstance]:
-    out = []
+def _as_instances(instances: Iterable[Any]) -> list[SuiteInstance | SceneInstance]:
+    out: list[SuiteInstance | SceneInstance] = []
     for k, item in enumerate(instances):
         if isinstance(item, (SuiteInstance, SceneInstance)):
             out.append(item)
@@ -220,7 +220,15 @@ def _worker(spec: Any, text: str, p_max: Fraction, seed: int, scene: bool = Fals
     return invoke(plan, loads_scene(text) if scene else loads_grid(text), p_max, seed)
 
 
-def _outcomes(plan: Any, insts: Sequence[SuiteInstance], runs: int, seed: int,
+def _budget(inst: SuiteInstance | SceneInstance) -> Fraction:
+    """The instance's ``p_max`` (a scene instance without one is refused when it is read)."""
+    p_max = inst.problem.p_max
+    if p_max is None:
+        raise ParameterError("instances", f"{inst.name}: the scene has no p_max")
+    return p_max
+
+
+def _outcomes(plan: Any, insts: Sequence[SuiteInstance | SceneInstance], runs: int, seed: int,
               workers: int, progress: Any) -> list[list[RunOutcome]]:
     tasks = [(i, r) for i in range(len(insts)) for r in range(runs)]
     out: list[list[RunOutcome]] = [[] for _ in insts]
@@ -228,24 +236,24 @@ def _outcomes(plan: Any, insts: Sequence[SuiteInstance], runs: int, seed: int,
         fn = load_planner(plan) if isinstance(plan, str) else plan
         for i, r in tasks:
             p = insts[i].problem
-            out[i].append(invoke(fn, p, p.p_max, run_seed(seed, i, r)))
+            out[i].append(invoke(fn, p, _budget(insts[i]), run_seed(seed, i, r)))
             if progress is not None:
                 progress()
         return out
     try:
         pickle.dumps(plan)
-    except Exception:  # noqa: BLE001 - a lambda, a closure, a local function...
+    except Exception:  # a lambda, a closure, a local function...
         raise ParameterError("workers", "the planner cannot be sent to worker processes; pass "
                                         "it as \"MODULE:FUNC\" text") from None
     texts = [_dump(x.problem) for x in insts]
     with ProcessPoolExecutor(max_workers=workers) as ex:
-        futs = [ex.submit(_worker, plan, texts[i], insts[i].problem.p_max, run_seed(seed, i, r),
+        futs = [ex.submit(_worker, plan, texts[i], _budget(insts[i]), run_seed(seed, i, r),
                           isinstance(insts[i], SceneInstance))
                 for i, r in tasks]
         for (i, _r), f in zip(tasks, futs, strict=True):
             try:
                 res = f.result()
-            except Exception as exc:  # noqa: BLE001 - a worker that died is a failed run
+            except Exception as exc:  # a worker that died is a failed run
                 res = RunOutcome("failed", None, f"worker failed: {type(exc).__name__}: {exc}")
             out[i].append(res)
             if progress is not None:

@@ -35,7 +35,7 @@ from muexact.rationals import fraction_to_str
 
 #: the planner function's signature: ``plan(problem, p_max, seed) -> path or None`` (a
 #: problem is a ``GridProblem``, or a ``Scene`` whose path is a list of ``[x, y, theta]``)
-PlanFunction = Callable[[GridProblem, Fraction, int], Any]
+PlanFunction = Callable[[Any, Fraction, int], Any]
 #: default seconds of one command run
 DEFAULT_TIMEOUT = 60.0
 #: the placeholders of a ``--command`` template
@@ -94,13 +94,13 @@ def _normalised(path: Any) -> Any:
     return path
 
 
-def call_function(plan: PlanFunction, problem: GridProblem, p_max: Fraction,
+def call_function(plan: PlanFunction, problem: GridProblem | Scene, p_max: Fraction,
                   seed: int) -> RunOutcome:
     """Run ``plan(problem, p_max, seed)``; an exception is a failed run with its message."""
     t0 = time.perf_counter()
     try:
         value = plan(problem, p_max, seed)
-    except Exception as exc:  # noqa: BLE001 - any fault of the planner is reported, not raised
+    except Exception as exc:  # any fault of the planner is reported, not raised
         return RunOutcome("failed", None, f"raised {type(exc).__name__}: {exc}",
                           time.perf_counter() - t0)
     outcome, path, reason = _of_value(value)
@@ -110,7 +110,7 @@ def call_function(plan: PlanFunction, problem: GridProblem, p_max: Fraction,
 def load_planner(spec: str) -> PlanFunction:
     """``MODULE:FUNC`` or ``FILE.py:FUNC`` -> the function (InputError naming ``--planner``);
     imported as ``python -m`` and pytest do (see :func:`muexact.loader.load_function`)."""
-    return load_function(spec, "--planner")  # type: ignore[no-any-return]
+    return load_function(spec, "--planner")
 
 
 @dataclass(frozen=True)
@@ -134,7 +134,7 @@ class CommandPlanner:
         if not self.timeout > 0:
             raise ParameterError("--timeout", f"must be positive seconds, got {self.timeout}")
 
-    def run(self, problem: GridProblem, p_max: Fraction, seed: int) -> RunOutcome:
+    def run(self, problem: GridProblem | Scene, p_max: Fraction, seed: int) -> RunOutcome:
         """One run in the caller's working directory, so relative paths in the command line
         work; the instance and solution files (absolute paths) live in a fresh temporary folder
         (removed afterwards)."""
@@ -142,7 +142,7 @@ class CommandPlanner:
             inst = Path(tmp).resolve() / "instance.json"
             sol = Path(tmp).resolve() / "solution.json"
             scene = isinstance(problem, Scene)
-            if scene:  # a continuous instance: a muexact-scene/1 file, answered by poses
+            if isinstance(problem, Scene):  # continuous: muexact-scene/1, answered by poses
                 dump_scene(problem, inst)
             else:
                 dump_grid(problem, inst)
@@ -197,7 +197,7 @@ def _kill(proc: subprocess.Popen[bytes]) -> bytes:
     return proc.communicate()[1] or b""
 
 
-def invoke(plan: Any, problem: GridProblem, p_max: Fraction, seed: int) -> RunOutcome:
+def invoke(plan: Any, problem: GridProblem | Scene, p_max: Fraction, seed: int) -> RunOutcome:
     """One run of a function or a :class:`CommandPlanner`."""
     if isinstance(plan, CommandPlanner):
         return plan.run(problem, p_max, seed)

@@ -164,5 +164,6 @@ def load_scene_entry(root: Path, entry: dict[str, Any], at: str) -> SceneInstanc
         if not isinstance(wfile, str) or Path(wfile).is_absolute() or ".." in Path(wfile).parts:
             raise InputError(f"{at}/witness", "must be a path inside the suite folder")
         witness = np.asarray(read_poses(root / wfile).poses, dtype=np.float64)
-    name = entry.get("name") if isinstance(entry.get("name"), str) else Path(entry["file"]).stem
+    given = entry.get("name")
+    name = given if isinstance(given, str) else Path(entry["file"]).stem
     return SceneInstance(name, str(entry["kind"]), scene, feasible, min_risk, witness)

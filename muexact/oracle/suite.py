@@ -126,7 +126,7 @@ def _rng(seed: int, index: int, attempt: int) -> np.random.Generator:
 
 def make_instance(index: int, kind: str, *, seed: int = 0, max_side: int = 8,
                   max_scenarios: int = 12, p_max: Fraction | None = None,
-                  certify: bool = False, check: bool = False) -> SuiteInstance:
+                  certify: bool = False, check: bool = False) -> SuiteInstance | SceneInstance:
     """Instance ``index`` of the suite of ``seed`` (a pure function of its arguments).
 
     Without ``p_max`` the instance aims at ``TARGETS[index % 3]``; an attempt that cannot meet it
@@ -135,7 +135,7 @@ def make_instance(index: int, kind: str, *, seed: int = 0, max_side: int = 8,
     ``p_max``): its formula is redrawn until it is satisfiable or not as the target asks.
     """
     if kind in SCENE_KINDS:  # a continuous instance (muexact.oracle.scene_suite)
-        return make_scene_instance(index, kind, seed=seed)  # type: ignore[return-value]
+        return make_scene_instance(index, kind, seed=seed)
     if kind not in SUITE_KINDS:
         raise ParameterError("kinds", f"unknown kind {kind!r}; choose from "
                                       f"{', '.join(SUITE_KINDS + SCENE_KINDS)}")
@@ -176,11 +176,11 @@ def kind_of(index: int, kinds: Sequence[str]) -> str:
 def generate(count: int, *, seed: int = 0, kinds: Sequence[str] = SUITE_KINDS,
              max_side: int = 8, max_scenarios: int = 12, p_max: Fraction | None = None,
              certify: bool = False, check: bool = False,
-             progress: Callable[[], None] | None = None) -> list[SuiteInstance]:
+             progress: Callable[[], None] | None = None) -> list[SuiteInstance | SceneInstance]:
     """``count`` instances; instance ``k`` has kind ``kinds[(k // 3) % len(kinds)]`` and target
     ``TARGETS[k % 3]`` (so each kind gets every target, and a third or more are infeasible)."""
     check_settings(count, seed, kinds, max_side, max_scenarios, p_max)
-    out = []
+    out: list[SuiteInstance | SceneInstance] = []
     for k in range(count):
         out.append(make_instance(k, kind_of(k, kinds), seed=seed, max_side=max_side,
                                  max_scenarios=max_scenarios, p_max=p_max, certify=certify,
@@ -236,7 +236,7 @@ def _frac(x: Fraction | None) -> str | None:
     return None if x is None else fraction_to_str(x)
 
 
-def entry(inst: SuiteInstance) -> dict[str, Any]:
+def entry(inst: SuiteInstance | SceneInstance) -> dict[str, Any]:
     """The ``answers.json`` entry of an instance (see docs/oracle.md)."""
     if isinstance(inst, SceneInstance):
         return scene_entry(inst)
@@ -258,7 +258,7 @@ def prepare_folder(out: str | os.PathLike[str], force: bool) -> Path:
     return Path(files.output_folder(out, "suite", force=force))
 
 
-def write_instance(folder: Path, inst: SuiteInstance) -> None:
+def write_instance(folder: Path, inst: SuiteInstance | SceneInstance) -> None:
     """Write an instance file and its solution files into ``folder``."""
     if isinstance(inst, SceneInstance):
         write_scene_instance(folder, inst)
@@ -269,7 +269,7 @@ def write_instance(folder: Path, inst: SuiteInstance) -> None:
                           jsonio.dumps(sol.to_json()))
 
 
-def answers_document(instances: Sequence[SuiteInstance],
+def answers_document(instances: Sequence[SuiteInstance | SceneInstance],
                      generator: dict[str, Any] | None = None) -> dict[str, Any]:
     """The ``muexact-suite/1`` document."""
     doc: dict[str, Any] = {"format": FORMAT}
@@ -298,7 +298,7 @@ def suite_files(folder: str | os.PathLike[str]) -> list[Path]:
     return out
 
 
-def load_suite(folder: str | os.PathLike[str]) -> list[SuiteInstance]:
+def load_suite(folder: str | os.PathLike[str]) -> list[SuiteInstance | SceneInstance]:
     """Read a suite folder: every instance with the answers ``answers.json`` states."""
     root = Path(files.input_folder(folder))
     doc = jsonio.read_json(root / ANSWERS)
@@ -307,7 +307,7 @@ def load_suite(folder: str | os.PathLike[str]) -> list[SuiteInstance]:
     if obj.get("format") != FORMAT:
         raise FormatError(f"{where}: /format", f"expected \"{FORMAT}\", got "
                                                f"{jsonio.show(obj.get('format'))}")
-    out = []
+    out: list[SuiteInstance | SceneInstance] = []
     for k, e in enumerate(jsonio.expect_array(obj.get("instances"), f"{where}: /instances")):
         at = f"{where}: /instances/{k}"
         e = jsonio.expect_object(e, at)
@@ -318,13 +318,14 @@ def load_suite(folder: str | os.PathLike[str]) -> list[SuiteInstance]:
         if not isinstance(file, str) or Path(file).is_absolute() or ".." in Path(file).parts:
             raise InputError(f"{at}/file", "must be a path inside the suite folder")
         if isinstance(e.get("kind"), str) and e["kind"] in SCENE_KINDS:
-            out.append(load_scene_entry(root, e, at))  # type: ignore[arg-type]
+            out.append(load_scene_entry(root, e, at))
             continue
         jsonio.boolean(e["feasible"], f"{at}/feasible")
         mc = None if e["min_cost"] is None else jsonio.integer(e["min_cost"], f"{at}/min_cost")
         mr = None if e["min_risk"] is None else jsonio.probability(e["min_risk"], f"{at}/min_risk")
         prob = load_grid(root / file)
-        name = e.get("name") if isinstance(e.get("name"), str) else Path(file).stem
-        kind = e.get("kind") if isinstance(e.get("kind"), str) else "unknown"
+        given_name, given_kind = e.get("name"), e.get("kind")
+        name = given_name if isinstance(given_name, str) else Path(file).stem
+        kind = given_kind if isinstance(given_kind, str) else "unknown"
         out.append(SuiteInstance(name, kind, prob, Answers(e["feasible"], mc, mr)))
     return out

@@ -100,7 +100,7 @@ def _ompl(spec: str) -> RegisteredPlanner:
     try:
         found = ompl.planner(name)
     except MuexactError as exc:
-        raise ParameterError("planner", f"{spec!r}: {exc.problem}") from None
+        raise ParameterError("planner", f"{spec!r}: {getattr(exc, 'problem', exc)}") from None
     return _entry(spec, found, f"muexact.ompl.planner({name!r})")
 
 

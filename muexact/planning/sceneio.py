@@ -65,7 +65,8 @@ def _nums(value: Any, n: int | None, where: str) -> list[float]:
 
 def _polygon(value: Any, where: str) -> list[tuple[float, float]]:
     pts = _list(value, where)
-    return [tuple(_nums(p, 2, f"{where}/{k}")) for k, p in enumerate(pts)]  # type: ignore[misc]
+    xys = [_nums(p, 2, f"{where}/{k}") for k, p in enumerate(pts)]
+    return [(x, y) for x, y in xys]  # each checked to be 2 numbers
 
 
 def _interval(value: Any, where: str) -> tuple[float, float]:
@@ -95,14 +96,20 @@ def parse_scene(data: Any) -> Scene:
 
     Errors name the JSON pointer of the offending field, e.g. ``/maps/0/scenarios/1/p``.
 
+    Parameters
+    ----------
+    data
+        The document as ``json`` (or :func:`muexact.jsonio.loads`, exact numbers kept) reads it.
+
     >>> s = parse_scene(scene_to_json(builtin_scene("MG-SU")))
     >>> s == builtin_scene("MG-SU")
     True
     """
     doc = mapsio.header(data, FORMAT)
     reg = _obj(_required(doc, "region", ""), "/region")
-    region = tuple(finite_number(_required(reg, k, "/region"), f"/region/{k}")
-                   for k in ("x_min", "y_min", "x_max", "y_max"))
+    x_min, y_min, x_max, y_max = (finite_number(_required(reg, k, "/region"), f"/region/{k}")
+                                  for k in ("x_min", "y_min", "x_max", "y_max"))
+    region = (x_min, y_min, x_max, y_max)
     robot = _obj(_required(doc, "robot", ""), "/robot")
     footprint = _polygon(_required(robot, "footprint", "/robot"), "/robot/footprint")
     forward_speed = finite_number(_required(robot, "forward_speed", "/robot"),
@@ -131,7 +138,7 @@ def parse_scene(data: Any) -> Scene:
     description = doc.get("description")
     try:
         return Scene(
-            region=region,  # type: ignore[arg-type]
+            region=region,
             footprint=tuple(footprint),
             forward_speed=forward_speed,
             angular_speeds=tuple(omegas),
@@ -174,6 +181,11 @@ def _obstacle_to_json(o: Obstacle) -> dict[str, Any]:
 def scene_to_json(scene: Scene) -> dict[str, Any]:
     """The ``muexact-scene/1`` document of a scene (floats written so they read back exactly).
 
+    Parameters
+    ----------
+    scene
+        The scene to write (its ``p_max``, if it has one, written exactly).
+
     >>> scene_to_json(builtin_scene("BL"))["goal_box"]
     {'x': [4.5, 5.5], 'y': [8, 9]}
     """
@@ -203,7 +215,16 @@ def scene_to_json(scene: Scene) -> dict[str, Any]:
 
 
 def dump_scene(scene: Scene, path: str | os.PathLike[str] | None = None) -> str:
-    """Serialise a scene to ``muexact-scene/1`` text; write it to ``path`` if given."""
+    """Serialise a scene to ``muexact-scene/1`` text; write it to ``path`` if given.
+
+    Parameters
+    ----------
+    scene
+        The scene to write.
+    path
+        Where to write the text (atomically, :func:`muexact.jsonio.write_text`); ``None``
+        only returns it.
+    """
     text = json.dumps(scene_to_json(scene), indent=1) + "\n"
     if path is not None:
         jsonio.write_text(path, text)
@@ -259,7 +280,12 @@ def _builtin(name: str) -> Scene:
 def builtin_scene(name: str, p_max: Fraction | int | str | None = None) -> Scene:
     """One of the paper's problems by name (``MG-HU``, ``MG-SU``, ``HG-HU``, ``BL``).
 
-    ``p_max`` (exact; e.g. ``Fraction(1, 10)`` or ``"0.1"``) is attached if given.
+    Parameters
+    ----------
+    name
+        The problem's name, in any case.
+    p_max
+        An exact collision bound (``Fraction(1, 10)``, ``"0.1"``) attached to the scene if given.
 
     >>> s = builtin_scene("MG-HU")
     >>> s.start, len(s.maps), [str(sc.p) for sc in s.maps[1].scenarios]
@@ -273,13 +299,21 @@ def builtin_scene(name: str, p_max: Fraction | int | str | None = None) -> Scene
     if p_max is not None:
         import dataclasses
 
-        exact = p_max if isinstance(p_max, (int, Fraction)) else jsonio.fraction(p_max, "p_max")
+        # an int (or a bool, refused) goes to the Scene as given: it checks the range and type
+        exact: Any = (p_max if isinstance(p_max, (int, Fraction))
+                      else jsonio.fraction(p_max, "p_max"))
         scene = dataclasses.replace(scene, p_max=exact)  # the Scene checks the range
     return scene
 
 
 def load_scene(path_or_name: str | os.PathLike[str]) -> Scene:
     """A built-in problem by name, or a ``muexact-scene/1`` file (errors name file and field).
+
+    Parameters
+    ----------
+    path_or_name
+        A built-in problem's name (``MG-HU``, ``MG-SU``, ``HG-HU``, ``BL``, any case) or the path
+        of a scene file.
 
     >>> load_scene("HG-HU").name
     'HG-HU'
