@@ -9,10 +9,10 @@ import types
 from pathlib import Path
 
 import pytest
-from muexact.planning.sweep import SweepSpec
 
 from muexact.cli import main
 from muexact.errors import ParameterError
+from muexact.experiments.table1.sweep import SweepSpec
 from muexact.planning import plan
 from muexact.planning.examples_greedy import search as greedy_search
 from muexact.planning.planner_spec import ENTRY_POINT_GROUP, resolve_planner, spec_kind

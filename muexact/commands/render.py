@@ -39,7 +39,7 @@ def _scene_document(instance: str) -> Any:
         return True
     try:
         doc = jsonio.read_json(instance)
-    except Exception:  # noqa: BLE001 - not JSON: the grid reader reports it
+    except Exception:  # not JSON: the grid reader reports it
         return None
     return doc if isinstance(doc, dict) and doc.get("format") == FORMAT else None
 

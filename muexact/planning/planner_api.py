@@ -202,11 +202,9 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         A :class:`~muexact.planning.scene.Scene`, a built-in problem's name (``MG-HU``,
         ``MG-SU``, ``HG-HU``, ``BL``) or the path of a ``muexact-scene/1`` file.
     planner
-        A name of :func:`muexact.planning.registry.planner_names` (the built-ins ``rrt``,
-        ``hybrid-astar``, ``hybrid-astar-labels``, ``greedy``, or one added by
-        ``register_planner``) or any spec of :mod:`muexact.planning.planner_spec`
-        (``MODULE:FUNC``, ``FILE.py:FUNC``, ``ompl:NAME``, an entry point of group
-        ``muexact.planners``).
+        A built-in name (``rrt``, ``hybrid-astar``, ``hybrid-astar-labels``, ``greedy``), one
+        added by ``register_planner``, or any spec of :mod:`muexact.planning.planner_spec`
+        (``MODULE:FUNC``, ``FILE.py:FUNC``, ``ompl:NAME``, an entry point ``muexact.planners``).
     test
         The search's sequential test: ``sprt``, ``ztest``, ``designed``, or a baseline
         (``all-real``, ``most-likely``: the SPRT on a collapsed scene, see

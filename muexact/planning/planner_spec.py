@@ -115,7 +115,7 @@ def _entry_point(spec: str) -> RegisteredPlanner:
                              f"FILE.py:FUNC or a {ENTRY_POINT_GROUP} entry point{more}")
     try:
         obj = eps[0].load()
-    except Exception as exc:  # noqa: BLE001 - the distribution's module failed: bad input
+    except Exception as exc:  # the distribution's module failed: bad input
         raise ParameterError("planner", f"{spec!r}: entry point {eps[0].value} does not load: "
                                         f"{type(exc).__name__}: {exc}") from None
     return _entry(spec, obj, f"entry point {eps[0].value}")
