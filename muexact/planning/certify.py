@@ -3,7 +3,8 @@
 Interface (stable)::
 
     certify_path(scene, poses (n, 3), mode="swept" | "endpoints", confidence=0.99, rng=None,
-                 mc_samples=10000, samples=SAMPLES, resolution=SWEPT_RESOLUTION)
+                 mc_samples=10000, samples=SAMPLES, resolution=SWEPT_RESOLUTION,
+                 motion="unicycle")
         -> CertifiedPCollision(estimate, lower, upper, confidence, mc, mode, ...)
 
 Method. For every uncertain obstacle ``k`` (of scenario ``j`` of map ``i``) its hit
@@ -108,8 +109,13 @@ class CertifiedPCollision:
 
 
 def checked_poses(scene: Scene, poses: Any, mode: str = "swept",
-                  resolution: float = SWEPT_RESOLUTION, legal: bool = True) -> np.ndarray:
+                  resolution: float = SWEPT_RESOLUTION, legal: bool = True,
+                  motion: str = "unicycle") -> np.ndarray:
     """The poses a mode checks along a path: the given ones, or also the sweep between them.
+
+    In the swept mode ``motion`` says how consecutive poses are joined (one of
+    :data:`muexact.planning.motions.MOTIONS`; default ``unicycle``, the robot's own arcs within
+    1e-6 m); anything else is refused in one line naming the step.
 
     With ``legal`` (default), every checked pose must keep the footprint in the region and off
     the static polygons (the trusted map), else :class:`InputError` names the path step.
@@ -139,9 +145,20 @@ def checked_poses(scene: Scene, poses: Any, mode: str = "swept",
         k = int(np.flatnonzero(~np.all(np.abs(p) <= MAX_COORDINATE, axis=1))[0])
         raise InputError(f"poses/{k}", f"a pose component is beyond the supported magnitude of "
                                        f"{MAX_COORDINATE:.0f}")
+    from muexact.planning.motions import MOTIONS, path_poses
+
+    if motion not in MOTIONS:
+        raise ParameterError("motion", f"motion must be one of {', '.join(MOTIONS)}, got "
+                                       f"{motion!r}")
     if mode == "endpoints" or len(p) == 1:
         out = np.ascontiguousarray(p)
         step = np.arange(len(p))
+    elif motion != "unicycle":
+        out, step = path_poses(scene, p, motion, resolution)
+        if len(out) > MAX_CHECKED_POSES:
+            raise InputError("poses", f"the sweep checks {len(out)} poses, above the limit of "
+                                      f"{MAX_CHECKED_POSES}; use the endpoints mode or a "
+                                      "shorter path")
     else:
         parts = [p[:1]]
         steps = [np.zeros(1, dtype=np.int64)]
@@ -254,8 +271,11 @@ def _up(x: Fraction) -> float:
 
 def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: float = 0.99,
                  rng: Any = 0, mc_samples: int = 10000, samples: int = SAMPLES,
-                 resolution: float = SWEPT_RESOLUTION) -> CertifiedPCollision:
+                 resolution: float = SWEPT_RESOLUTION,
+                 motion: str = "unicycle") -> CertifiedPCollision:
     """Certified collision probability of the path through ``poses`` (see the module docstring).
+
+    ``motion`` (swept mode): how consecutive poses are joined, see :func:`checked_poses`.
 
     ``rng`` (seed, SeedSequence or Generator; default seed 0) feeds two independent streams,
     the per-obstacle samples and the Monte Carlo worlds.
@@ -275,7 +295,7 @@ def certify_path(scene: Scene, poses: Any, mode: str = "swept", confidence: floa
         if v > MAX_DRAWS:
             raise ParameterError(name, f"{v} exceeds the limit of {MAX_DRAWS}")
     gen = as_generator(rng)
-    pts = checked_poses(scene, poses, mode, resolution)
+    pts = checked_poses(scene, poses, mode, resolution, motion=motion)
     jitcache.notice_if_cold(jitcache.certify_kernels(scene))
     g_obst, g_mc = gen.spawn(2)
     prepared = [(i, j, k, PreparedObstacle.of(o)) for i, j, k, o in scene.obstacles()]

@@ -49,7 +49,10 @@ class CertificationGate:
     ``numpy.random.SeedSequence`` whose children feed the tries (one per try);
     ``certify_options`` go to ``certify_path`` (``mode``, ``mc_samples``, ...).
     ``tries``, ``seconds`` and ``admitted`` (the certification of the admitted path, or ``None``)
-    are read by :func:`muexact.planning.plan`.
+    are read by :func:`muexact.planning.plan`. ``motion`` (default ``None``: the robot's
+    unicycle arcs) is how the swept mode joins a candidate's poses
+    (:data:`muexact.planning.motions.MOTIONS`): a planner whose paths do not drive the robot's
+    primitives (``muexact.ompl``'s) sets it to the model of the poses it hands back.
     """
 
     def __init__(self, scene: Any, p_max: Fraction, confidence: Fraction,
@@ -67,6 +70,8 @@ class CertificationGate:
         self.admitted: Any = None
         #: every try's certification, in order
         self.certifications: list[Any] = []
+        #: the motion model of the candidates' poses (None: certify_path's default, unicycle)
+        self.motion: str | None = None
 
     def __call__(self, poses: Any) -> bool:
         """Certify the path through ``poses`` (try ``tries + 1``); True iff upper <= p_max.
@@ -80,10 +85,13 @@ class CertificationGate:
         self.tries += 1
         (child,) = self._seed.spawn(1)
         cert = None
+        options = dict(self._options)
+        if self.motion is not None:
+            options["motion"] = self.motion
         try:
             cert = certify_path(self.scene, np.asarray(poses, dtype=float),
                                 confidence=try_confidence(self.confidence, self.tries),
-                                rng=np.random.default_rng(child), **self._options)
+                                rng=np.random.default_rng(child), **options)
         except KeyboardInterrupt:  # a Ctrl-C inside a deferred region: refuse, the search stops
             if not interrupt.requested():
                 raise
