@@ -159,13 +159,14 @@ class OmplPlanner:
         table = _path_table(gate.p_max)
         self.attempts = []
         while True:
+            used_before = budget["used"]
             result = self._solve(ob, og, scene, pool, threshold, budget, deadline)
             if result is None:
                 stop = ("interrupted" if interrupt.requested()
                         else "time-limit" if time.perf_counter() >= deadline
                         else "iteration-limit" if budget["left"] <= 0 else "exhausted")
                 self.attempts.append({"threshold": threshold, "outcome": "no path"})
-                if stop != "exhausted":
+                if stop != "exhausted" or budget["used"] == used_before:
                     return SearchResult(False, None, budget["used"], stop == "interrupted",
                                         stop_reason=stop)
             else:
@@ -195,10 +196,9 @@ class OmplPlanner:
         spacing = self.spacing
 
         def state_ok(s: Any) -> bool:
-            p = np.array([[s.getX(), s.getY(), s.getYaw()]])
-            if not footprint_in_region(scene, p)[0]:
-                return False
-            return bool(np.count_nonzero(pool.collides_all(p)) <= threshold * pool.size)
+            return _pose_ok(scene, pool, (s.getX(), s.getY(), s.getYaw()), threshold)
+
+        cap = budget["used"] + (budget["left"] if budget["left"] < 100 else budget["left"] // 2)
 
         def motion_ok(a: Any, b: Any) -> bool:
             budget["left"] -= 1
@@ -218,23 +218,26 @@ class OmplPlanner:
         start = space.allocState()
         start.setX(float(scene.start[0]))
         start.setY(float(scene.start[1]))
-        start.setYaw(float(scene.start[2]))
+        start.setYaw((float(scene.start[2]) + math.pi) % (2 * math.pi) - math.pi)  # [-pi, pi)
         setup.setStartState(start)
-        (gx0, gx1), (gy0, gy1) = scene.goal_box
+        found = _goal_pose(scene, lambda p: _pose_ok(scene, pool, p, threshold))
+        if found is None:
+            return None
+        (gx, gy, gth), room = found
         goal_state = space.allocState()
-        goal_state.setX(0.5 * (gx0 + gx1))
-        goal_state.setY(0.5 * (gy0 + gy1))
-        goal_state.setYaw(math.pi / 2)
+        goal_state.setX(gx)
+        goal_state.setY(gy)
+        goal_state.setYaw(gth)
         goal = ob.GoalState(si)
         goal.setState(goal_state)
         goal.setThreshold(self.goal_threshold if self.goal_threshold is not None
-                          else 0.45 * min(gx1 - gx0, gy1 - gy0))
+                          else 0.9 * room)
         setup.setGoal(goal)
         setup.setPlanner(getattr(og, self.name)(si))
 
         def stop() -> bool:
-            return bool(budget["left"] <= 0 or time.perf_counter() >= deadline
-                        or interrupt.requested())
+            return bool(budget["left"] <= 0 or budget["used"] >= cap
+                        or time.perf_counter() >= deadline or interrupt.requested())
 
         setup.solve(ob.PlannerTerminationCondition(stop))
         if not setup.haveExactSolutionPath():
@@ -271,6 +274,34 @@ class OmplPlanner:
         if checker.goal_reached(node):
             return "certified", node
         return "gate refused", None
+
+
+def _pose_ok(scene: Any, pool: Any, pose: Any, threshold: float) -> bool:
+    """The state-validity rule: legal footprint, at most ``threshold`` of the pool's worlds hit."""
+    from muexact.planning.geometry import footprint_in_region
+
+    p = np.array([[float(pose[0]), float(pose[1]), float(pose[2])]])
+    if not footprint_in_region(scene, p)[0]:
+        return False
+    return bool(np.count_nonzero(pool.collides_all(p)) <= threshold * pool.size)
+
+
+def _goal_pose(scene: Any, ok: Any) -> tuple[tuple[float, float, float], float] | None:
+    """A valid goal state in the goal box, nearest its centre on a 5 x 5 grid (heading up, then
+    the other 7 of 8 headings), and its room: the distance to the box's nearest side."""
+    (gx0, gx1), (gy0, gy1) = scene.goal_box
+    cx, cy = 0.5 * (gx0 + gx1), 0.5 * (gy0 + gy1)
+    cells = [(gx0 + (gx1 - gx0) * (i + 0.5) / 5, gy0 + (gy1 - gy0) * (j + 0.5) / 5)
+             for i in range(5) for j in range(5)]
+    cells.sort(key=lambda c: (math.hypot(c[0] - cx, c[1] - cy), c))
+    headings = [math.pi / 2 + k * math.pi / 4 for k in range(8)]
+    for x, y in cells:
+        for th in headings:
+            th = (th + math.pi) % (2 * math.pi) - math.pi  # OMPL's SO2 range [-pi, pi)
+            if ok((x, y, th)):
+                room = min(x - gx0, gx1 - x, y - gy0, gy1 - y)
+                return (x, y, th), room
+    return None
 
 
 def _path_table(p_max: Any) -> Any:
