@@ -20,7 +20,7 @@ The guarantee. No per-state or per-motion rule bounds a path's risk. A path OMPL
 resampled (poses at most 0.05 m apart along OMPL's
 own interpolation), checked legal, tested by the paper's path-level test on the pool, and then
 offered to the run's certification gate (``checker.goal_reached``: fresh samples, see
-:mod:`muexact.planning.gate`). Refused, the planner re-plans from scratch with half the
+:mod:`muexact.planning.gate`). Refused, the planner re-plans from scratch with 0.7 times the
 threshold, until the iteration budget (motion checks) or ``time_limit`` is spent. So every
 returned path is certified ``p_coll <= p_max`` at the gate's confidence, as ours are.
 
@@ -83,17 +83,20 @@ def _modules() -> tuple[Any, Any, Any]:
 
 
 def planner(name: str, *, space: str = "se2", time_limit: float = 30.0,
-            spacing: float = 0.05, goal_threshold: float | None = None) -> OmplPlanner:
+            spacing: float = 0.05, goal_threshold: float | None = None,
+            threshold: float | None = None) -> OmplPlanner:
     """OMPL's geometric planner ``name`` as a muexact planner (see the module docstring).
 
     ``space``: one of :data:`SPACES`; ``time_limit``: seconds for the whole search (all
     re-plans); ``spacing``: the largest footprint move (m) between the checked poses of a
     motion and between the returned poses; ``goal_threshold``: the goal state's OMPL distance
-    threshold (default 0.45 of the goal box's shorter side, so a satisfied state lies in it).
+    threshold (default 0.9 of the chosen goal state's distance to the box's nearest side, so a
+    satisfied state lies in it); ``threshold``: the risk rule's first fraction of pool worlds
+    a state or motion may hit (default ``p_max``; times 0.7 at each re-plan).
 
-    >>> planner("NoSuchPlanner")
+    >>> planner("NoSuchPlanner")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
-    muexact.errors.ParameterError: planner: unknown OMPL planner 'NoSuchPlanner'; try RRTConnect, RRTstar, PRMstar, PRM, BITstar, KPIECE1, RRT, ...
+    muexact.errors.ParameterError: planner: unknown OMPL planner 'NoSuchPlanner'; try RRTConnect...
     """
     if not isinstance(name, str) or not name:
         raise ParameterError("planner", f"an OMPL planner's name is a non-empty string, got "
@@ -117,7 +120,11 @@ def planner(name: str, *, space: str = "se2", time_limit: float = 30.0,
                                            and goal_threshold > 0):
         raise ParameterError("goal_threshold", f"must be a positive number, got "
                                                f"{goal_threshold!r}")
-    return OmplPlanner(name, space, float(time_limit), float(spacing), goal_threshold)
+    if threshold is not None and not (isinstance(threshold, (int, float))
+                                      and 0 <= threshold <= 1):
+        raise ParameterError("threshold", f"must be a fraction in [0, 1], got {threshold!r}")
+    return OmplPlanner(name, space, float(time_limit), float(spacing), goal_threshold,
+                       threshold)
 
 
 class OmplPlanner:
@@ -128,12 +135,13 @@ class OmplPlanner:
     """
 
     def __init__(self, name: str, space: str, time_limit: float, spacing: float,
-                 goal_threshold: float | None) -> None:
+                 goal_threshold: float | None, threshold: float | None = None) -> None:
         self.name = name
         self.space = space
         self.time_limit = time_limit
         self.spacing = spacing
         self.goal_threshold = goal_threshold
+        self.threshold = threshold
         self.attempts: list[dict[str, Any]] = []
 
     def __repr__(self) -> str:
@@ -155,7 +163,7 @@ class OmplPlanner:
         _seed(ou, rng)
         deadline = time.perf_counter() + self.time_limit
         budget = {"left": int(max_iterations), "used": 0}
-        threshold = float(gate.p_max)
+        threshold = float(gate.p_max) if self.threshold is None else float(self.threshold)
         table = _path_table(gate.p_max)
         self.attempts = []
         while True:
@@ -179,7 +187,7 @@ class OmplPlanner:
                                     stop_reason="time-limit" if budget["left"] > 0
                                     else "iteration-limit")
             # refused (or nothing found): re-plan from scratch with a stricter rule
-            threshold = threshold / 2 if threshold * pool.size >= 1 else 0.0
+            threshold = threshold * 0.7 if threshold * pool.size >= 1 else 0.0
 
     # ------------------------------------------------------------------ one OMPL solve
     def _solve(self, ob: Any, og: Any, scene: Any, pool: Any, threshold: float,

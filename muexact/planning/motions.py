@@ -5,7 +5,7 @@ Interface (stable)::
     MOTIONS                                       # "unicycle", "se2", "dubins", "poses"
     turning_radius(scene) -> float                # forward_speed / max |angular speed|
     footprint_reach(scene) -> float               # centroid-to-vertex reach r of the footprint
-    travel(p0, p1, reach) -> float                # d_xy + r |wrap(dtheta)|: bound on any point's move
+    travel(p0, p1, reach) -> float                # d_xy + r |wrap(dtheta)|: any point's move
     dubins_path(p0, p1, radius) -> DubinsPath      # the shortest Dubins curve (closed forms)
     motion_poses(scene, p0, p1, motion, resolution) -> (m, 3)   # the poses checked, p1 last
     path_poses(scene, poses, motion, resolution) -> (checked (M, 3), step (M,))
@@ -146,7 +146,8 @@ def _words(d: float, a: float, b: float) -> list[tuple[str, float, float, float]
     the chord): ``(word, t, p, q)`` in units of the radius, those that exist."""
     sa, ca, sb, cb = math.sin(a), math.cos(a), math.sin(b), math.cos(b)
     cab = math.cos(a - b)
-    out = []
+    # one arc alone (LSL / RSR with no straight part, whose direction is then ill-defined)
+    out = [("LSL", _mod(b - a), 0.0, 0.0), ("RSR", _mod(a - b), 0.0, 0.0)]
     sq = 2 + d * d - 2 * cab + 2 * d * (sa - sb)  # LSL
     if sq >= 0:
         phi = math.atan2(cb - ca, d + sa - sb)
