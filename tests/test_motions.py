@@ -161,3 +161,36 @@ def test_path_test_decides_as_the_pool_says() -> None:
     assert not outside.legal and not outside.accepted and outside.drawn == 0
     legal, risk = motions.state_risk(scene, pool, through[0])
     assert legal and 0 <= risk <= 1
+
+
+def test_certify_command_reads_the_motion_of_a_poses_file(tmp_path, capsys) -> None:
+    import json
+
+    from muexact.cli import main
+    from muexact.planning import posesio
+
+    assert posesio.MOTIONS == motions.MOTIONS
+    way = [[5.0, 0.2, math.pi / 2], [5.0, 2.0, 1.2], [4.0, 3.0, 2.0]]  # no robot arc joins these
+    f = tmp_path / "poses.json"
+    f.write_text(json.dumps({"poses": way, "motion": "se2"}))
+    args = ["certify", "MG-SU", str(f), "--json", "--samples", "500", "--mc-samples", "200"]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    reach = motions.footprint_reach(builtin_scene("MG-SU"))
+    want = 1 + sum(math.ceil(motions.travel(a, b, reach) / 0.05 - 1e-9)
+                   for a, b in zip(way[:-1], way[1:], strict=True))
+    assert out["checked_poses"] == want and out["mode"] == "swept"
+    assert main([*args, "--motion", "dubins"]) == 2  # contradicts the file
+    assert "--motion" in capsys.readouterr().err
+    f.write_text(json.dumps({"poses": way}))
+    assert main(args) == 2  # the robot's arcs: refused in one line naming the step
+    err = capsys.readouterr().err
+    assert "poses.json: /poses/1" in err and len(err.strip().splitlines()) == 1
+    assert main([*args, "--motion", "dubins"]) == 0
+    assert json.loads(capsys.readouterr().out)["checked_poses"] > want  # Dubins curves: longer
+    f.write_text(json.dumps({"poses": way, "motion": "poses"}))  # 1.8 m apart: not a pose list
+    assert main(args) == 2
+    assert "spacing" in capsys.readouterr().err
+    f.write_text(json.dumps({"poses": way, "motion": "bezier"}))
+    assert main(args) == 2
+    assert "/motion" in capsys.readouterr().err

@@ -18,6 +18,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mode", choices=("swept", "endpoints"), default=None,
                    help="check the sweep between poses or the given poses only (default: the "
                         "mode the poses file records, else swept)")
+    p.add_argument("--motion", choices=("unicycle", "se2", "dubins", "poses"), default=None,
+                   help="how the swept mode joins consecutive poses: the robot's arcs, straight "
+                        "SE2 segments, Dubins curves, or poses at most 0.05 m apart (default: "
+                        "the poses file's motion, else unicycle)")
     p.add_argument("--confidence", type=float_arg, default=0.99,
                    help="joint confidence of [lower, upper] (default 0.99)")
     p.add_argument("--samples", type=int_arg, default=None,
@@ -33,7 +37,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 #: library parameter -> the flag a user types
 FLAGS = {"confidence": "--confidence", "samples": "--samples", "mc_samples": "--mc-samples",
-         "seed": "--seed", "mode": "--mode"}
+         "seed": "--seed", "mode": "--mode", "motion": "--motion"}
+
+
+def choose_motion(given: str | None, recorded: str | None) -> str:
+    """The motion model: ``--motion`` if given, else the poses file's, else ``unicycle``;
+    a ``--motion`` contradicting the file's is refused in one line.
+
+    >>> choose_motion(None, "se2"), choose_motion("dubins", None), choose_motion(None, None)
+    ('se2', 'dubins', 'unicycle')
+    """
+    from muexact.errors import InputError
+
+    if given is not None and recorded is not None and given != recorded:
+        raise InputError("--motion", f"{given} contradicts the poses file, whose poses are "
+                                     f"joined by {recorded} motions (its \"motion\")")
+    return given or recorded or "unicycle"
 
 
 def choose_mode(given: str | None, recorded: str | None) -> str:
@@ -113,7 +132,9 @@ def _run(args: argparse.Namespace) -> int:
                else "expected a non-empty array of [x, y, theta]")
         raise InputError(f"{args.poses}: /poses", why)
     mode = choose_mode(args.mode, doc.mode)
-    notes = check_path(scene, doc.poses, args.poses, args.any_steps)  # written if all is well
+    motion = choose_motion(args.motion, doc.motion)
+    # another motion model than the robot's arcs defines its own legal steps (certify_path)
+    notes = check_path(scene, doc.poses, args.poses, args.any_steps or motion != "unicycle")
     named = doc.scene
     # a note only when the file names another built-in problem (a scene file's path never
     # matches a scene's name, so comparing it would be a false alarm)
@@ -126,7 +147,8 @@ def _run(args: argparse.Namespace) -> int:
         with named_flags(FLAGS):
             result = certify_path(scene, list(doc.poses), mode=mode, confidence=args.confidence,
                                   rng=args.seed, mc_samples=args.mc_samples,
-                                  samples=SAMPLES if args.samples is None else args.samples)
+                                  samples=SAMPLES if args.samples is None else args.samples,
+                                  motion=motion)
     except InputError as exc:
         if exc.where.startswith("poses"):
             raise InputError(f"{args.poses}: /{exc.where}", exc.problem) from None

@@ -29,6 +29,11 @@ FORMAT = "muexact-poses/1"
 #: the modes a path can be checked in (as ``muexact.planning.checker.MODES``)
 MODES = ("swept", "endpoints")
 
+#: how consecutive poses are joined (as ``muexact.planning.motions.MOTIONS``): the robot's
+#: unicycle arcs (the default, as before the field), straight SE2 segments, Dubins curves at the
+#: robot's turning radius, or poses at most 0.05 m apart (footprint travel) checked as given
+MOTIONS = ("unicycle", "se2", "dubins", "poses")
+
 Pose = tuple[float, float, float]
 
 
@@ -49,6 +54,7 @@ class PosesFile:
     p_max: Fraction | None = None
     seed: int | None = None
     cost: float | None = None
+    motion: str | None = None
 
 
 def poses_document(result: Any, scene: str) -> dict[str, Any]:
@@ -110,6 +116,10 @@ def parse_poses(data: Any) -> PosesFile:
     mode = _optional(data, "mode", (str,), "a string")
     if mode is not None and mode not in MODES:
         raise InputError("/mode", f"expected one of {', '.join(MODES)}, got {jsonio.show(mode)}")
+    motion = _optional(data, "motion", (str,), "a string")
+    if motion is not None and motion not in MOTIONS:
+        raise InputError("/motion", f"expected one of {', '.join(MOTIONS)}, got "
+                                    f"{jsonio.show(motion)}")
     p_max = None
     if data.get("p_max") is not None:
         p_max = jsonio.probability(_optional(data, "p_max", (str,), 'a string such as "1/10"'),
@@ -127,7 +137,7 @@ def parse_poses(data: Any) -> PosesFile:
         interrupted=bool(_optional(data, "interrupted", (bool,), "true or false")),
         planner=_optional(data, "planner", (str,), "a string"),
         test=_optional(data, "test", (str,), "a string"),
-        p_max=p_max, seed=seed, cost=cost)
+        p_max=p_max, seed=seed, cost=cost, motion=motion)
 
 
 def read_poses(path: str | os.PathLike[str]) -> PosesFile:
