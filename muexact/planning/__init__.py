@@ -47,6 +47,13 @@ _EXPORTS: dict[str, str] = {
     "Planner": "muexact.planning.contract:Planner",
     "Node": "muexact.planning.contract:Node",
     "SearchResult": "muexact.planning.contract:SearchResult",
+    "most_likely_world": "muexact.planning.baselines:most_likely_world",
+    "free_in_most_likely_world": "muexact.planning.baselines:free_in_most_likely_world",
+    "per_state_risk": "muexact.planning.baselines:per_state_risk",
+    "per_state_rule": "muexact.planning.baselines:per_state_rule",
+    "motion_poses": "muexact.planning.motions:motion_poses",
+    "resample": "muexact.planning.motions:resample",
+    "path_test": "muexact.planning.motions:path_test",
 }
 
 __all__ = list(_EXPORTS)

@@ -16,16 +16,31 @@ Example::
     from muexact.planning.sceneio import builtin_scene
     naive = baseline_scene(builtin_scene("BL"), "most-likely")
     len(naive.maps[0].scenarios)   # 1
+
+The paper's two naive checks, as functions a user's own planner might use (docs/ompl.md shows
+why they fail: no per-state rule bounds a whole path's risk):
+
+- :func:`most_likely_world`: the one world a planner trusting its perception sees (each map's
+  most probable scenario, every obstacle at its mean pose); :func:`free_in_most_likely_world`
+  checks poses against it.
+- :func:`per_state_risk` / :func:`per_state_rule`: each pose's own share of pool worlds hit, and
+  the rule "every pose at most ``p_max``".
 """
 
 from __future__ import annotations
 
 import dataclasses
 from fractions import Fraction
+from typing import Any
+
+import numpy as np
 
 from muexact.errors import ParameterError
-from muexact.model import Map, Scenario
+from muexact.model import Map, Obstacle, Scenario
 from muexact.planning.scene import Scene
+
+__all__ = ["BASELINES", "baseline_scene", "most_likely_world", "free_in_most_likely_world",
+           "per_state_risk", "per_state_rule"]
 
 #: baseline name -> one-line description
 BASELINES = {
@@ -56,3 +71,45 @@ def baseline_scene(scene: Scene, kind: str) -> Scene:
             name = m.scenarios[best].name or f"scenario {best}"
         maps.append(Map((Scenario(Fraction(1), obstacles, name),), m.name))
     return dataclasses.replace(scene, maps=tuple(maps))
+
+
+def most_likely_world(scene: Scene) -> Scene:
+    """The most likely world: each map's most probable scenario, every obstacle fixed at its
+    mean pose (zero covariance): one deterministic scene.
+
+    >>> from muexact.planning.sceneio import builtin_scene
+    >>> w = most_likely_world(builtin_scene("MG-SU"))
+    >>> [float(m.scenarios[0].obstacles[0].cov[0][0]) for m in w.maps]
+    [0.0]
+    """
+    naive = baseline_scene(scene, "most-likely")
+    zero = [0.0, 0.0, 0.0]
+    maps = tuple(Map((Scenario(Fraction(1), tuple(Obstacle.with_diagonal(o.polygon, o.mean, zero)
+                                                  for o in m.scenarios[0].obstacles),
+                               m.scenarios[0].name),), m.name) for m in naive.maps)
+    return dataclasses.replace(naive, maps=maps)
+
+
+def free_in_most_likely_world(scene: Scene, poses: Any) -> bool:
+    """Whether the footprint at every one of ``poses`` (checked poses, (n, 3)) stays legal and
+    off every obstacle of :func:`most_likely_world` (the naive validity check)."""
+    from muexact.planning.geometry import footprint_in_region
+    from muexact.planning.worlds import WorldPool
+
+    p = np.ascontiguousarray(np.asarray(poses, dtype=np.float64).reshape(-1, 3))
+    if not bool(np.all(footprint_in_region(scene, p))):
+        return False
+    return not bool(WorldPool(most_likely_world(scene), 1, 0).collides_all(p)[0])
+
+
+def per_state_risk(pool: Any, poses: Any) -> np.ndarray:
+    """Per pose of ``poses`` (n, 3): the share of the pool's worlds its footprint collides in."""
+    p = np.ascontiguousarray(np.asarray(poses, dtype=np.float64).reshape(-1, 3))
+    return np.array([np.count_nonzero(pool.collides_all(p[k:k + 1])) / pool.size
+                     for k in range(len(p))])
+
+
+def per_state_rule(pool: Any, poses: Any, p_max: Any) -> bool:
+    """The per-state rule: every pose's own risk (:func:`per_state_risk`) is at most ``p_max``.
+    It says nothing of the path: the union of many poses' worlds can exceed ``p_max``."""
+    return bool(np.all(per_state_risk(pool, poses) <= float(p_max)))

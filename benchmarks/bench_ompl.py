@@ -1,0 +1,140 @@
+"""Benchmark: OMPL planners under muexact's guarantee, beside Hybrid A* and RRT, judged by a truth.
+
+Run: ``python benchmarks/bench_ompl.py [--seeds 2] [--worlds 20000] [--iterations 1500]
+[--time-limit 10] [--out DIR]``. Per cell of the calibration benchmark's protocol (MG-HU, MG-SU,
+HG-HU at ``p_max`` 0.01, 0.1, 0.25; BL at 0.25), one plan per seed and planner: ``muexact.ompl``
+RRTConnect, RRTstar and PRMstar on the SE2 and Dubins spaces (``--iterations`` motion checks,
+``--time-limit`` seconds), and our ``hybrid-astar`` and ``rrt`` (swept mode, 5000 iterations),
+all with the certified guarantee on a pool of 1000 worlds. Every returned path is judged by the
+calibration benchmark's independent truth (``tests/shapely_truth.py``: ``--worlds`` fresh worlds,
+numpy + shapely, none of muexact's kernels; OMPL paths at their 0.05 m poses, ours at their
+swept poses): *above* when the truth's Clopper-Pearson lower bound (99.9 %) exceeds ``p_max``.
+
+Then the validity check's cost: the mean time of one OMPL state-validity call (footprint legal
+and its pool worlds, ``muexact.ompl``'s rule) over random poses of each problem, against our
+checker's cost per check (a Hybrid A* search's time over its checks) measured in the same run.
+Writes ``ompl_runs.csv`` and ``ompl.md`` (the tables docs/ompl.md quotes) into ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import statistics
+import sys
+import time
+from collections import defaultdict
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from shapely_truth import true_p_coll  # noqa: E402
+
+import muexact.ompl as mo  # noqa: E402
+from muexact.planning.certify import checked_poses  # noqa: E402
+from muexact.planning.planner_api import plan  # noqa: E402
+from muexact.planning.registry import register_planner  # noqa: E402
+from muexact.planning.sceneio import builtin_scene  # noqa: E402
+from muexact.planning.worlds import WorldPool  # noqa: E402
+from muexact.sequential.binomial import clopper_pearson  # noqa: E402
+
+PROBLEMS = {"0.01": ("MG-HU", "MG-SU", "HG-HU"), "0.1": ("MG-HU", "MG-SU", "HG-HU"),
+            "0.25": ("MG-HU", "MG-SU", "HG-HU", "BL")}
+OMPL = [(n, s) for n in ("RRTConnect", "RRTstar", "PRMstar") for s in ("se2", "dubins")]
+OURS = ("hybrid-astar", "rrt")
+
+
+def run_cell(label: str, problem: str, p_max: str, seed: int, args: argparse.Namespace
+             ) -> dict[str, object]:
+    """One plan and its truth."""
+    if label in OURS:
+        r = plan(problem, planner=label, p_max=p_max, seed=seed, mode="swept")
+        poses = checked_poses(builtin_scene(problem), r.poses, "swept") if r.solved else None
+    else:
+        r = plan(problem, planner=label, p_max=p_max, seed=seed, mode="swept",
+                 max_iterations=args.iterations)
+        poses = np.asarray(r.poses) if r.solved else None
+    row: dict[str, object] = {"planner": label, "problem": problem, "p_max": p_max,
+                              "seed": seed, "solved": r.solved, "time_s": r.time_s,
+                              "gate_tries": r.gate_tries, "stop_reason": r.stop_reason,
+                              "truth": "", "truth_lower": "", "above": ""}
+    if poses is not None:
+        t = true_p_coll(builtin_scene(problem), poses, worlds=args.worlds, seed=1000 + seed)
+        lo, _ = clopper_pearson(t.hits, t.worlds, 0.001)
+        row.update(truth=t.estimate, truth_lower=lo, above=Fraction(lo) > Fraction(p_max))
+    return row
+
+
+def validity_cost(problem: str, calls: int = 2000) -> tuple[float, float]:
+    """(µs per OMPL validity call, µs per check of our checker) on ``problem``, same run."""
+    from muexact.ompl import _pose_ok  # the rule muexact.ompl's validity checker runs
+
+    scene = builtin_scene(problem)
+    pool = WorldPool(scene, 1000, 0)
+    rng = np.random.default_rng(0)
+    x0, y0, x1, y1 = scene.region
+    poses = np.column_stack([rng.uniform(x0 + 0.5, x1 - 0.5, calls),
+                             rng.uniform(y0 + 0.5, y1 - 0.5, calls),
+                             rng.uniform(-np.pi, np.pi, calls)])
+    _pose_ok(scene, pool, poses[0], 0.1)
+    t0 = time.perf_counter()
+    for p in poses:
+        _pose_ok(scene, pool, p, 0.1)
+    per_call = (time.perf_counter() - t0) / calls * 1e6
+    r = plan(problem, planner="hybrid-astar", p_max="0.1", seed=0, mode="swept")
+    return per_call, r.time_s / max(1, r.checks) * 1e6
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--worlds", type=int, default=20000)
+    ap.add_argument("--iterations", type=int, default=1500)
+    ap.add_argument("--time-limit", type=float, default=10.0)
+    ap.add_argument("--out", default="ompl-out")
+    args = ap.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    labels = list(OURS)
+    for name, space in OMPL:
+        label = f"ompl:{name}/{space}"
+        register_planner(label, mo.planner(name, space=space, time_limit=args.time_limit),
+                         replace=True)
+        labels.append(label)
+    rows = []
+    cells = [(p, q) for p, qs in PROBLEMS.items() for q in qs]
+    for p_max, problem in cells:
+        for label in labels:
+            for seed in range(args.seeds):
+                row = run_cell(label, problem, p_max, seed, args)
+                rows.append(row)
+                print(row, flush=True)
+    with open(out / "ompl_runs.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    by = defaultdict(list)
+    for r in rows:
+        by[r["planner"]].append(r)
+    lines = ["| planner | runs | solved | above budget (truth) | median time per plan (s) |",
+             "| --- | --- | --- | --- | --- |"]
+    for label in labels:
+        rs = by[label]
+        solved = [r for r in rs if r["solved"]]
+        above = sum(1 for r in solved if r["above"] is True)
+        med = statistics.median(float(r["time_s"]) for r in rs)
+        lines.append(f"| {label} | {len(rs)} | {len(solved)} | {above} of {len(solved)} | "
+                     f"{med:.2f} |")
+    lines += ["", "| problem | OMPL validity call (µs) | our checker per check (µs) | ratio |",
+              "| --- | --- | --- | --- |"]
+    for problem in ("MG-HU", "MG-SU", "HG-HU", "BL"):
+        a, b = validity_cost(problem)
+        lines.append(f"| {problem} | {a:.1f} | {b:.2f} | {a / b:.0f}x |")
+    (out / "ompl.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
