@@ -111,5 +111,12 @@ def per_state_risk(pool: Any, poses: Any) -> np.ndarray:
 
 def per_state_rule(pool: Any, poses: Any, p_max: Any) -> bool:
     """The per-state rule: every pose's own risk (:func:`per_state_risk`) is at most ``p_max``.
-    It says nothing of the path: the union of many poses' worlds can exceed ``p_max``."""
-    return bool(np.all(per_state_risk(pool, poses) <= float(p_max)))
+    It says nothing of the path: the union of many poses' worlds can exceed ``p_max``.
+    ``p_max`` is exact (a Fraction, or text such as ``"1/10"``); the counts are compared exactly.
+    """
+    from muexact.sequential.params import as_fraction
+
+    bound = as_fraction(p_max, "p_max")
+    p = np.ascontiguousarray(np.asarray(poses, dtype=np.float64).reshape(-1, 3))
+    return all(Fraction(int(np.count_nonzero(pool.collides_all(p[k:k + 1]))), pool.size) <= bound
+               for k in range(len(p)))
