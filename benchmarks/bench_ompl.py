@@ -69,7 +69,7 @@ def run_cell(label: str, problem: str, p_max: str, seed: int, args: argparse.Nam
 
 def validity_cost(problem: str, calls: int = 2000) -> tuple[float, float]:
     """(µs per OMPL validity call, µs per check of our checker) on ``problem``, same run."""
-    from muexact.ompl import _pose_ok  # the rule muexact.ompl's validity checker runs
+    from muexact.ompl import state_valid  # the rule of muexact.ompl's validity checker
 
     scene = builtin_scene(problem)
     pool = WorldPool(scene, 1000, 0)
@@ -78,10 +78,10 @@ def validity_cost(problem: str, calls: int = 2000) -> tuple[float, float]:
     poses = np.column_stack([rng.uniform(x0 + 0.5, x1 - 0.5, calls),
                              rng.uniform(y0 + 0.5, y1 - 0.5, calls),
                              rng.uniform(-np.pi, np.pi, calls)])
-    _pose_ok(scene, pool, poses[0], 0.1)
+    state_valid(scene, pool, poses[0], 0.1)
     t0 = time.perf_counter()
     for p in poses:
-        _pose_ok(scene, pool, p, 0.1)
+        state_valid(scene, pool, p, 0.1)
     per_call = (time.perf_counter() - t0) / calls * 1e6
     r = plan(problem, planner="hybrid-astar", p_max="0.1", seed=0, mode="swept")
     return per_call, r.time_s / max(1, r.checks) * 1e6
@@ -105,16 +105,19 @@ def main() -> None:
         labels.append(label)
     rows = []
     cells = [(p, q) for p, qs in PROBLEMS.items() for q in qs]
-    for p_max, problem in cells:
-        for label in labels:
-            for seed in range(args.seeds):
-                row = run_cell(label, problem, p_max, seed, args)
-                rows.append(row)
-                print(row, flush=True)
-    with open(out / "ompl_runs.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    with open(out / "ompl_runs.csv", "w", newline="") as f:  # row by row: a partial run counts
+        w = None
+        for seed in range(args.seeds):
+            for p_max, problem in cells:
+                for label in labels:
+                    row = run_cell(label, problem, p_max, seed, args)
+                    rows.append(row)
+                    if w is None:
+                        w = csv.DictWriter(f, fieldnames=list(row))
+                        w.writeheader()
+                    w.writerow(row)
+                    f.flush()
+                    print(row, flush=True)
     by = defaultdict(list)
     for r in rows:
         by[r["planner"]].append(r)

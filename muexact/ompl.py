@@ -45,7 +45,8 @@ from muexact import interrupt
 from muexact.errors import ParameterError
 from muexact.planning.contract import Node, SearchResult
 
-__all__ = ["available", "planner", "SPACES", "KNOWN_PLANNERS", "OmplPlanner", "OMPL_VERSION"]
+__all__ = ["available", "planner", "SPACES", "KNOWN_PLANNERS", "OmplPlanner", "OMPL_VERSION",
+           "state_valid"]
 
 #: the state spaces a planner may run on
 SPACES = ("se2", "dubins", "reeds-shepp")
@@ -204,7 +205,7 @@ class OmplPlanner:
         spacing = self.spacing
 
         def state_ok(s: Any) -> bool:
-            return _pose_ok(scene, pool, (s.getX(), s.getY(), s.getYaw()), threshold)
+            return state_valid(scene, pool, (s.getX(), s.getY(), s.getYaw()), threshold)
 
         cap = budget["used"] + (budget["left"] if budget["left"] < 100 else budget["left"] // 2)
 
@@ -228,7 +229,7 @@ class OmplPlanner:
         start.setY(float(scene.start[1]))
         start.setYaw((float(scene.start[2]) + math.pi) % (2 * math.pi) - math.pi)  # [-pi, pi)
         setup.setStartState(start)
-        found = _goal_pose(scene, lambda p: _pose_ok(scene, pool, p, threshold))
+        found = _goal_pose(scene, lambda p: state_valid(scene, pool, p, threshold))
         if found is None:
             return None
         (gx, gy, gth), room = found
@@ -284,7 +285,7 @@ class OmplPlanner:
         return "gate refused", None
 
 
-def _pose_ok(scene: Any, pool: Any, pose: Any, threshold: float) -> bool:
+def state_valid(scene: Any, pool: Any, pose: Any, threshold: float) -> bool:
     """The state-validity rule: legal footprint, at most ``threshold`` of the pool's worlds hit."""
     from muexact.planning.geometry import footprint_in_region
 

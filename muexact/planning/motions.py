@@ -69,8 +69,8 @@ def turning_radius(scene: Scene) -> float:
     """The robot's tightest turning radius: ``forward_speed / max |angular speed|``.
 
     >>> from muexact.planning.sceneio import builtin_scene
-    >>> round(turning_radius(builtin_scene("BL")), 4)
-    0.4
+    >>> round(turning_radius(builtin_scene("BL")), 4)   # 0.8 m/s at 90 deg/s
+    0.5093
     """
     w = max(abs(float(o)) for o in scene.angular_speeds)
     if w == 0:
