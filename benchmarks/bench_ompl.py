@@ -130,11 +130,13 @@ def main() -> None:
         med = statistics.median(float(r["time_s"]) for r in rs)
         lines.append(f"| {label} | {len(rs)} | {len(solved)} | {above} of {len(solved)} | "
                      f"{med:.2f} |")
-    lines += ["", "| problem | OMPL validity call (µs) | our checker per check (µs) | ratio |",
-              "| --- | --- | --- | --- |"]
+    lines += ["", "| problem | OMPL validity call (µs) | per pose and pool world (µs) | our checker "
+                  "per check (µs) | ratio per call | ratio per world |",
+              "| --- | --- | --- | --- | --- | --- |"]
     for problem in ("MG-HU", "MG-SU", "HG-HU", "BL"):
         a, b = validity_cost(problem)
-        lines.append(f"| {problem} | {a:.1f} | {b:.2f} | {a / b:.0f}x |")
+        lines.append(f"| {problem} | {a:.1f} | {a / 1000:.3f} | {b:.2f} | {a / b:.0f}x | "
+                     f"{a / 1000 / b:.2f}x |")
     (out / "ompl.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
