@@ -130,8 +130,8 @@ def main() -> None:
         med = statistics.median(float(r["time_s"]) for r in rs)
         lines.append(f"| {label} | {len(rs)} | {len(solved)} | {above} of {len(solved)} | "
                      f"{med:.2f} |")
-    lines += ["", "| problem | OMPL validity call (µs) | per pose and pool world (µs) | our checker "
-                  "per check (µs) | ratio per call | ratio per world |",
+    lines += ["", "| problem | OMPL validity call (µs) | per pose and pool world (µs) | "
+                  "our checker per check (µs) | ratio per call | ratio per world |",
               "| --- | --- | --- | --- | --- | --- |"]
     for problem in ("MG-HU", "MG-SU", "HG-HU", "BL"):
         a, b = validity_cost(problem)
