@@ -123,3 +123,19 @@ def test_our_dubins_curves_are_ompls() -> None:
         b.setX(p1[0]), b.setY(p1[1]), b.setYaw(p1[2])
         assert motions.dubins_path(p0, p1, 0.7).length == pytest.approx(space.distance(a, b),
                                                                           abs=1e-9)
+
+
+def test_the_poses_document_of_an_ompl_plan_certifies_as_poses(tmp_path) -> None:
+    import json
+
+    from muexact.cli import main
+    from muexact.planning.posesio import poses_document
+
+    r = _run("RRTConnect", "MG-SU", "1/10", 3)
+    doc = poses_document(r, "MG-SU")
+    assert doc["motion"] == "poses"
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps(doc))
+    assert main(["certify", "MG-SU", str(f), "--samples", "2000", "--mc-samples", "500"]) == 0
+    ours = plan("MG-SU", planner="hybrid-astar", p_max="1/10", seed=0, mode="endpoints")
+    assert "motion" not in poses_document(ours, "MG-SU")  # the robot's own steps: as before

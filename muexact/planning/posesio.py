@@ -61,11 +61,34 @@ def poses_document(result: Any, scene: str) -> dict[str, Any]:
     """The ``muexact-poses/1`` document of a :class:`~muexact.planning.planner_api.PlanResult`.
 
     ``scene`` is what the run was asked to plan on (a built-in name or the scene file's path).
+    A path whose steps are not the robot's primitives but poses at most 0.05 m apart (an OMPL
+    planner's, :mod:`muexact.ompl`) gets ``"motion": "poses"``, so ``certify`` reads it as such.
     """
-    return {"format": FORMAT, "scene": scene, "poses": [list(p) for p in result.poses],
-            "solved": bool(result.solved), "interrupted": bool(result.interrupted),
-            "planner": result.planner, "test": result.test, "p_max": str(result.p_max),
-            "seed": int(result.seed), "mode": result.mode, "cost": result.cost}
+    doc = {"format": FORMAT, "scene": scene, "poses": [list(p) for p in result.poses],
+           "solved": bool(result.solved), "interrupted": bool(result.interrupted),
+           "planner": result.planner, "test": result.test, "p_max": str(result.p_max),
+           "seed": int(result.seed), "mode": result.mode, "cost": result.cost}
+    motion = _motion_of(result)
+    if motion is not None:
+        doc["motion"] = motion
+    return doc
+
+
+def _motion_of(result: Any) -> str | None:
+    """``"poses"`` for a path of non-primitive steps at most 0.05 m apart, else None."""
+    scene = getattr(result, "scene", None)
+    if scene is None or len(result.poses) < 2:
+        return None
+    from muexact.planning import motions
+    from muexact.planning.primitives import primitive_steps
+
+    if bool((primitive_steps(scene, result.poses) >= 0).all()):
+        return None
+    reach = motions.footprint_reach(scene)
+    gaps = (motions.travel(a, b, reach) for a, b in zip(result.poses, result.poses[1:],
+                                                         strict=False))
+    limit = motions.RESAMPLE_SPACING + motions.SPACING_TOLERANCE
+    return "poses" if all(g <= limit for g in gaps) else None
 
 
 def _coordinate(value: Any, where: str) -> float:
