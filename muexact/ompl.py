@@ -61,6 +61,9 @@ KNOWN_PLANNERS = ("RRTConnect", "RRTstar", "PRMstar", "PRM", "BITstar", "KPIECE1
 
 _SEEDED = False
 
+#: seconds of one OMPL solve call (the search runs in such slices until a path or its budget)
+SLICE_S = 0.25
+
 
 def available() -> bool:
     """Whether OMPL's Python bindings import (``pip install 'muexact[ompl]'``)."""
@@ -210,6 +213,8 @@ class OmplPlanner:
         cap = budget["used"] + (budget["left"] if budget["left"] < 100 else budget["left"] // 2)
 
         def motion_ok(a: Any, b: Any) -> bool:
+            if budget["left"] <= 0 or budget["used"] >= cap:
+                return False  # the budget is spent: nothing more grows until the slice ends
             budget["left"] -= 1
             budget["used"] += 1
             pts = _interpolate(space, a, b, reach, rho, spacing, self.space)[1:]
@@ -244,11 +249,18 @@ class OmplPlanner:
         setup.setGoal(goal)
         setup.setPlanner(getattr(og, self.name)(si))
 
-        def stop() -> bool:
+        def spent() -> bool:
             return bool(budget["left"] <= 0 or budget["used"] >= cap
                         or time.perf_counter() >= deadline or interrupt.requested())
 
-        setup.solve(ob.PlannerTerminationCondition(stop))
+        # OMPL's own timed termination, in slices: a termination condition written in Python is
+        # also evaluated on PRM's second thread, which then waits for the GIL forever (a hang)
+        while not spent():
+            t0 = time.perf_counter()
+            setup.solve(max(0.01, min(SLICE_S, deadline - t0)))
+            early = time.perf_counter() - t0 < 0.9 * SLICE_S  # a planner that stops at a path
+            if setup.haveExactSolutionPath() and early:
+                break
         if not setup.haveExactSolutionPath():
             return None
         path = setup.getSolutionPath()
