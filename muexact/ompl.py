@@ -28,7 +28,9 @@ OMPL 2.0.1's defects (found in our tries, docs/ompl.md): PRM, PRM*, BIT* and FMT
 goal is a ``GoalSpace``, a ``GoalStates`` or a Python subclass of a goal, so the goal is OMPL's
 own ``GoalState``; PRM on a Dubins space joins roadmap edges in both directions though a
 Dubins curve is one-way, so a returned path may hold an unchecked motion: the legality check
-and the gate refuse such a path and the planner re-plans. OMPL's own sampling follows its
+and the gate refuse such a path and the planner re-plans. A termination condition written in
+Python deadlocks PRM (its second thread waits for the GIL), so searches run in slices of
+OMPL's own timed termination. OMPL's own sampling follows its
 process-wide seed, set from the run's seed on first use (OMPL allows it once per process) and
 PRM's roadmap grows on a thread: OMPL runs are not bit-for-bit reproducible, their guarantee is.
 """

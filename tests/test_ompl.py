@@ -65,7 +65,8 @@ def _assert_a_certified_path(r, p_max: Fraction, spacing: float = 0.05) -> None:
     assert Fraction(lo) <= p_max
 
 
-@pytest.mark.parametrize("name, space", [("RRTConnect", "se2"), ("RRTConnect", "dubins")])
+@pytest.mark.parametrize("name, space", [("RRTConnect", "se2"), ("RRTConnect", "dubins"),
+                                         ("PRMstar", "se2")])
 def test_a_returned_path_is_certified_and_below_budget_by_the_truth(name: str,
                                                                     space: str) -> None:
     r = _run(name, "MG-SU", "1/10", 0, space=space)
