@@ -130,6 +130,14 @@ def main() -> None:
         med = statistics.median(float(r["time_s"]) for r in rs)
         lines.append(f"| {label} | {len(rs)} | {len(solved)} | {above} of {len(solved)} | "
                      f"{med:.2f} |")
+    lines += ["", "| planner | " + " | ".join(f"{q} at {p}" for p, q in cells) + " |",
+              "| --- |" + " --- |" * len(cells)]
+    for label in labels:
+        cols = []
+        for p_max, problem in cells:
+            rs = [r for r in by[label] if r["problem"] == problem and r["p_max"] == p_max]
+            cols.append(f"{sum(1 for r in rs if r['solved'])}/{len(rs)}")
+        lines.append(f"| {label} | " + " | ".join(cols) + " |")
     lines += ["", "| problem | OMPL validity call (µs) | per pose and pool world (µs) | "
                   "our checker per check (µs) | ratio per call | ratio per world |",
               "| --- | --- | --- | --- | --- | --- |"]
