@@ -66,7 +66,7 @@ def _assert_a_certified_path(r, p_max: Fraction, spacing: float = 0.05) -> None:
 
 
 @pytest.mark.parametrize("name, space", [("RRTConnect", "se2"), ("RRTConnect", "dubins"),
-                                         ("PRMstar", "se2")])
+                                         pytest.param("PRMstar", "se2", marks=pytest.mark.slow)])
 def test_a_returned_path_is_certified_and_below_budget_by_the_truth(name: str,
                                                                     space: str) -> None:
     r = _run(name, "MG-SU", "1/10", 0, space=space)
@@ -83,6 +83,7 @@ def test_dubins_poses_drive_forward_at_the_turning_radius() -> None:
     assert np.all(dth <= np.hypot(step[:, 0], step[:, 1]) / rho * (1 + 1e-3) + 1e-9)
 
 
+@pytest.mark.slow
 def test_an_unsafe_rule_is_caught_by_the_guarantee() -> None:
     # BL's wall exists with p = 0.15 across the whole region: no path has p_coll <= 0.1. With a
     # risk rule that lets everything through (threshold 1), OMPL finds paths across the wall;
@@ -92,6 +93,7 @@ def test_an_unsafe_rule_is_caught_by_the_guarantee() -> None:
     assert r.stop_reason in ("exhausted", "iteration-limit", "time-limit")
 
 
+@pytest.mark.slow
 def test_a_refused_path_makes_it_replan() -> None:
     # a rule letting everything through first: refused paths, then re-plans with a stricter rule
     # until one is certified (MG-HU at 0.1)
