@@ -94,6 +94,8 @@ def main() -> None:
     ap.add_argument("--iterations", type=int, default=1500)
     ap.add_argument("--time-limit", type=float, default=10.0)
     ap.add_argument("--out", default="ompl-out")
+    ap.add_argument("--from-csv", default=None, metavar="ompl_runs.csv",
+                    help="only the tables, from the rows of an earlier (possibly stopped) run")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -103,21 +105,33 @@ def main() -> None:
         register_planner(label, mo.planner(name, space=space, time_limit=args.time_limit),
                          replace=True)
         labels.append(label)
-    rows = []
+    rows: list[dict[str, object]] = []
     cells = [(p, q) for p, qs in PROBLEMS.items() for q in qs]
-    with open(out / "ompl_runs.csv", "w", newline="") as f:  # row by row: a partial run counts
-        w = None
-        for seed in range(args.seeds):
-            for p_max, problem in cells:
-                for label in labels:
-                    row = run_cell(label, problem, p_max, seed, args)
-                    rows.append(row)
-                    if w is None:
-                        w = csv.DictWriter(f, fieldnames=list(row))
-                        w.writeheader()
-                    w.writerow(row)
-                    f.flush()
-                    print(row, flush=True)
+    if args.from_csv is not None:
+        with open(args.from_csv, newline="") as f:
+            for r in csv.DictReader(f):
+                r["solved"] = r["solved"] == "True"
+                r["above"] = r["above"] == "True"
+                rows.append(r)
+        seeds = max(int(r["seed"]) for r in rows) + 1
+        rows = [r for r in rows if sum(1 for q in rows if q["seed"] == r["seed"])
+                == len(cells) * len(labels)]  # complete seeds only
+        print(f"{len(rows)} rows of complete seeds (of {seeds} started)")
+        args.seeds = 0
+    if args.from_csv is None:
+        with open(out / "ompl_runs.csv", "w", newline="") as f:  # row by row: a stopped run counts
+            w = None
+            for seed in range(args.seeds):
+                for p_max, problem in cells:
+                    for label in labels:
+                        row = run_cell(label, problem, p_max, seed, args)
+                        rows.append(row)
+                        if w is None:
+                            w = csv.DictWriter(f, fieldnames=list(row))
+                            w.writeheader()
+                        w.writerow(row)
+                        f.flush()
+                        print(row, flush=True)
     by = defaultdict(list)
     for r in rows:
         by[r["planner"]].append(r)
