@@ -29,6 +29,11 @@ FORMAT = "muexact-poses/1"
 #: the modes a path can be checked in (as ``muexact.planning.checker.MODES``)
 MODES = ("swept", "endpoints")
 
+#: how consecutive poses are joined (as ``muexact.planning.motions.MOTIONS``): the robot's
+#: unicycle arcs (the default, as before the field), straight SE2 segments, Dubins curves at the
+#: robot's turning radius, or poses at most 0.05 m apart (footprint travel) checked as given
+MOTIONS = ("unicycle", "se2", "dubins", "poses")
+
 Pose = tuple[float, float, float]
 
 
@@ -49,17 +54,41 @@ class PosesFile:
     p_max: Fraction | None = None
     seed: int | None = None
     cost: float | None = None
+    motion: str | None = None
 
 
 def poses_document(result: Any, scene: str) -> dict[str, Any]:
     """The ``muexact-poses/1`` document of a :class:`~muexact.planning.planner_api.PlanResult`.
 
     ``scene`` is what the run was asked to plan on (a built-in name or the scene file's path).
+    A path whose steps are not the robot's primitives but poses at most 0.05 m apart (an OMPL
+    planner's, :mod:`muexact.ompl`) gets ``"motion": "poses"``, so ``certify`` reads it as such.
     """
-    return {"format": FORMAT, "scene": scene, "poses": [list(p) for p in result.poses],
-            "solved": bool(result.solved), "interrupted": bool(result.interrupted),
-            "planner": result.planner, "test": result.test, "p_max": str(result.p_max),
-            "seed": int(result.seed), "mode": result.mode, "cost": result.cost}
+    doc = {"format": FORMAT, "scene": scene, "poses": [list(p) for p in result.poses],
+           "solved": bool(result.solved), "interrupted": bool(result.interrupted),
+           "planner": result.planner, "test": result.test, "p_max": str(result.p_max),
+           "seed": int(result.seed), "mode": result.mode, "cost": result.cost}
+    motion = _motion_of(result)
+    if motion is not None:
+        doc["motion"] = motion
+    return doc
+
+
+def _motion_of(result: Any) -> str | None:
+    """``"poses"`` for a path of non-primitive steps at most 0.05 m apart, else None."""
+    scene = getattr(result, "scene", None)
+    if scene is None or len(result.poses) < 2:
+        return None
+    from muexact.planning import motions
+    from muexact.planning.primitives import primitive_steps
+
+    if bool((primitive_steps(scene, result.poses) >= 0).all()):
+        return None
+    reach = motions.footprint_reach(scene)
+    gaps = (motions.travel(a, b, reach) for a, b in zip(result.poses, result.poses[1:],
+                                                         strict=False))
+    limit = motions.RESAMPLE_SPACING + motions.SPACING_TOLERANCE
+    return "poses" if all(g <= limit for g in gaps) else None
 
 
 def _coordinate(value: Any, where: str) -> float:
@@ -115,6 +144,10 @@ def parse_poses(data: Any) -> PosesFile:
     mode = _optional(data, "mode", (str,), "a string")
     if mode is not None and mode not in MODES:
         raise InputError("/mode", f"expected one of {', '.join(MODES)}, got {jsonio.show(mode)}")
+    motion = _optional(data, "motion", (str,), "a string")
+    if motion is not None and motion not in MOTIONS:
+        raise InputError("/motion", f"expected one of {', '.join(MOTIONS)}, got "
+                                    f"{jsonio.show(motion)}")
     p_max = None
     if data.get("p_max") is not None:
         p_max = jsonio.probability(_optional(data, "p_max", (str,), 'a string such as "1/10"'),
@@ -132,7 +165,7 @@ def parse_poses(data: Any) -> PosesFile:
         interrupted=bool(_optional(data, "interrupted", (bool,), "true or false")),
         planner=_optional(data, "planner", (str,), "a string"),
         test=_optional(data, "test", (str,), "a string"),
-        p_max=p_max, seed=seed, cost=cost)
+        p_max=p_max, seed=seed, cost=cost, motion=motion)
 
 
 def read_poses(path: str | os.PathLike[str]) -> PosesFile:
