@@ -9,6 +9,7 @@ grows from two rows) and when a goal gate refuses candidates.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable
 from typing import Any
@@ -20,6 +21,7 @@ from muexact.planning import checker as checker_mod
 from muexact.planning import hybrid_astar_loop
 from muexact.planning.checker import ChanceConstraintChecker
 from muexact.planning.hybrid_astar import hybrid_astar, published_hybrid_astar
+from muexact.planning.kernel_arrays import leaves as _leaves
 from muexact.planning.memo import NodeStore
 from muexact.planning.planner_api import plan
 from muexact.planning.sceneio import builtin_scene
@@ -41,13 +43,7 @@ def _state(c: ChanceConstraintChecker, res: Any) -> dict[str, Any]:
         "result": (res.solved, res.iterations, res.interrupted,
                    c.path(res.goal) if res.goal is not None else None),
         "stop_reason": res.stop_reason,
-        "nodes": list(c.nodes),
-        "answers": [(k, None if v is None else v.index) for k, v in c._tested.items()],
-        "stats": c.stats(),
-        "dpos": c._dpos,
-        "draws": c._draws.tolist(),
-        "rng": c._rng.bit_generator.state,
-        "memo": c._store.state[:len(c.nodes)].tobytes(),
+        **c.snapshot(),
     }
 
 
@@ -186,18 +182,13 @@ def test_the_warm_up_compiles_the_signature_a_search_uses() -> None:
     for mode in ("endpoints", "swept"):
         hybrid_astar(_checker("BL", 1, 0.25, mode), 50)
     signatures = getattr(hybrid_astar_loop._search, "nopython_signatures", None)
-    if signatures is not None:  # numba's JIT (the tests run with MUEXACT_AOT=0)
-        assert len(signatures) == 1
-    types = [f"{a.dtype}:{a.ndim}" for a in signatures[0].args] if signatures else []
-    names = {"int64": "i8", "float64": "f8", "int8": "i1", "bool": "b1"}
-    assert " ".join(f"{names[t.split(':')[0]]}:{t.split(':')[1]}" for t in types) == \
-        hybrid_astar_loop.SEARCH_ARGS
+    assert signatures is not None and len(signatures) == 1  # MUEXACT_AOT=0 in the tests
 
 
 def test_the_warm_up_call_reads_and_writes_nothing() -> None:
     """The warm-up's one-element arrays are not a tree: the loop must return before using them
     (an out-of-bounds write there once crashed a sweep's workers)."""
     args = hybrid_astar_loop.warm_up_args()
-    before = [a.copy() for a in args]
+    before = copy.deepcopy(args)
     assert hybrid_astar_loop._search(*args) == hybrid_astar_loop._FAIL
-    assert all(np.array_equal(a, b) for a, b in zip(args, before, strict=True))
+    assert all(np.array_equal(a, b) for a, b in zip(_leaves(args), _leaves(before), strict=True))

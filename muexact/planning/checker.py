@@ -45,7 +45,15 @@ import numpy as np
 from muexact.errors import InputError, ParameterError
 from muexact.names import ENGINES, MODES
 from muexact.planning import kernels
+from muexact.planning.checker_arrays import CheckerArraysMixin
 from muexact.planning.contract import Node
+from muexact.planning.kernel_arrays import (
+    CheckerArrays,
+    FootprintArrays,
+    PieceArrays,
+    PrimitiveArrays,
+    SceneArrays,
+)
 from muexact.planning.kernel_binding import KernelBinding
 from muexact.planning.memo import HIT, UNKNOWN, NodeStore, python_test
 
@@ -71,7 +79,7 @@ class CheckerStats:
     refused_goal: int = 0
 
 
-class ChanceConstraintChecker:
+class ChanceConstraintChecker(CheckerArraysMixin):
     """Extend nodes by primitives; accept a child iff the sequential test says its path is safe.
 
     ``scene`` gives kinematics, region and goal; ``pool`` answers ``collides(poses, worlds)``;
@@ -140,6 +148,15 @@ class ChanceConstraintChecker:
         self._local_len = [len(q) for q in parts]
         self._geometry = geometry.scene_geometry(scene)
         self._fp, self._ps = pool.footprint, pool.pieces
+        g = self._geometry
+        self._scene_arrays = SceneArrays(
+            PrimitiveArrays(self._local, self._local_off,
+                            np.asarray(self._local_len, dtype=np.int64)),
+            FootprintArrays(g.footprint.verts, g.footprint.nv, g.footprint.centroid), g.region,
+            PieceArrays(g.static.start, g.static.verts, g.static.nv, g.static.aabb))
+        self._pool_arrays = (FootprintArrays(self._fp.verts, self._fp.nv, self._fp.centroid),
+                             PieceArrays(self._ps.start, self._ps.verts, self._ps.nv,
+                                         self._ps.aabb))
         self.n_primitives = len(self.omegas)
         self.step_cost = float(scene.step_cost)
         (gx0, gx1), (gy0, gy1) = scene.goal_box
@@ -152,7 +169,7 @@ class ChanceConstraintChecker:
         self._dpos = 0
         # node storage: accepted nodes, plus one row for the candidate under test
         self._store = NodeStore(self._size, pool.footprint, cps[-1])
-        self._kernel_tail: tuple[np.ndarray, ...] | None = None  # see _tail
+        self._kernel_arrays: CheckerArrays | None = None  # see kernel_arrays
         self.nodes: list[Node] = []
         #: node index -> (end poses, checked poses, offsets, inside, end poses as tuples' lists)
         self._succ: dict[int, tuple[Any, ...]] = {}
@@ -191,12 +208,8 @@ class ChanceConstraintChecker:
         if s is None:
             # the unicycle commutes with rigid motions: rotate the primitives' checked poses
             # from the origin by the node's heading and add its position
-            g = self._geometry
-            fp, st = g.footprint, g.static
             ends, cat, inside = kernels.successors(node.pose[0], node.pose[1], node.pose[2],
-                                                   self._local, self._local_off, fp.verts,
-                                                   fp.nv, fp.centroid, g.region, st.start,
-                                                   st.verts, st.nv, st.aabb)
+                                                   self._scene_arrays)
             s = (ends, cat, self._local_off, inside.tolist(), ends.tolist())
             self._succ[node.index] = s
         return s
@@ -317,13 +330,6 @@ class ChanceConstraintChecker:
         """The reference engine's test of row ``row``: (accepted, drawn, checks, fills)."""
         return python_test(self._store, row, draws, self._checkpoints, self._verdicts, self.pool)
 
-    def _tail(self) -> tuple[np.ndarray, ...]:
-        """The compiled test's arguments after ``dpos``: the store's arrays (replaced when they
-        grow), the draws (replaced per block), the table and the pool."""
-        fp, ps = self._fp, self._ps
-        return (*self._store.arrays(), self._draws, self._cp_arr, self._verdict_arr, fp.verts,
-                fp.nv, fp.centroid, ps.start, ps.verts, ps.nv, ps.aabb)
-
     def _run_batch(self, parent: int, cand: np.ndarray, cat: np.ndarray,
                    off: np.ndarray) -> list[int]:
         """Test candidates (children of ``parent`` by primitives ``cand``) one after another.
@@ -352,12 +358,8 @@ class ChanceConstraintChecker:
                 else:
                     st.state[row] = UNKNOWN
         else:
-            tail = self._kernel_tail
-            if tail is None or tail[0] is not st.state or tail[4] is not st.segs \
-                    or tail[8] is not st.lv or tail[11] is not self._draws:
-                tail = self._kernel_tail = self._tail()
-            r, drawn, checks, fills = kernels.test_batch(first, parent, cand, cat, off,
-                                                         self._dpos, *tail)
+            r, drawn, checks, fills = kernels.test_batch(first, parent, cand, cat, self._dpos,
+                                                         self.kernel_arrays())
             rows = r.tolist()
         self._dpos += drawn
         self.samples += drawn
@@ -366,23 +368,22 @@ class ChanceConstraintChecker:
         return rows
 
     # ------------------------------------------------------------------ compiled planners
-    def kernel_binding(self) -> KernelBinding | None:
-        """The checker as a compiled planner's loop calls it, or None: the reference engine, or
-        a planner's calls replaced (a subclass or an instance overriding ``extend_many``,
-        ``extend``, ``successors`` or ``in_goal`` wants them called).
-
-        A built-in planner whose loop is compiled (:mod:`~muexact.planning.hybrid_astar_loop`)
-        runs :meth:`extend_many`'s algorithm on these arrays through the same kernels
-        (``kernels.successors``, ``kernels.test_batch``), then hands the tree back with
-        :meth:`KernelBinding.adopt`, so the checker ends as if the Python calls had been made.
-        """
+    # The optional compiled-checker contract (muexact.planning.contract.CompiledChecker): what a
+    # compiled planner loop reads and hands back, through a KernelBinding.
+    def kernel_ready(self) -> bool:
+        """Whether a compiled loop may run on :meth:`kernel_arrays` now: the compiled engine,
+        and none of a planner's calls replaced (a subclass or an instance overriding
+        ``extend_many``, ``extend``, ``successors`` or ``in_goal`` wants them called)."""
         if self.engine != "compiled":
-            return None
+            return False
         own = vars(self)
-        for name, method in _PLANNER_CALLS.items():
-            if name in own or getattr(type(self), name) is not method:
-                return None
-        return KernelBinding(self)
+        return not any(name in own or getattr(type(self), name) is not method
+                       for name, method in _PLANNER_CALLS.items())
+
+    def kernel_binding(self) -> KernelBinding | None:
+        """The checker as a compiled planner's loop calls it (:class:`KernelBinding`), or None
+        where :meth:`kernel_ready` says no."""
+        return KernelBinding(self) if self.kernel_ready() else None
 
     # ------------------------------------------------------------------ the planner's call
     def retest(self, node: Node) -> None:

@@ -19,12 +19,15 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 if TYPE_CHECKING:
     import numpy as np
 
-__all__ = ["Node", "SearchResult", "PlannerChecker", "Planner", "STOP_REASONS"]
+    from muexact.planning.kernel_arrays import CheckerArrays
+
+__all__ = ["Node", "SearchResult", "PlannerChecker", "CompiledChecker", "Planner",
+           "STOP_REASONS"]
 
 #: why a search stopped (``SearchResult.stop_reason``): it reached a goal the checker accepted;
 #: its frontier ran out (open list exhausted, nothing left to expand); it used all its
@@ -119,6 +122,59 @@ class PlannerChecker(Protocol):
 PLANNER_CHECKER_MEMBERS = ("root", "region", "goal_centre", "n_primitives", "step_cost",
                            "successors", "extend", "extend_many", "goal_reached", "in_goal",
                            "hit_set")
+
+
+@runtime_checkable
+class CompiledChecker(Protocol):
+    """Optional, beside :class:`PlannerChecker`: a checker whose state a compiled planner loop
+    may grow in place.
+
+    The built-in planners run their loops compiled on a checker whose class offers these
+    methods (read through a :class:`~muexact.planning.kernel_binding.KernelBinding`, which
+    tests the class, never the instance), and in Python, through :class:`PlannerChecker`
+    alone, on any other; both give the same search (tested). The loop must do exactly what
+    ``extend_many`` would: the same kernels on the same arrays, the same draws, answers and
+    counts.
+
+    - ``kernel_ready()``: whether a compiled loop may run now (else the planner's calls must be
+      made, e.g. a subclass overrides them);
+    - ``kernel_arrays()``: the live arrays (a :class:`~muexact.planning.kernel_arrays
+      .CheckerArrays`), asked again after each reserve;
+    - ``kernel_nodes()``: the accepted nodes, by index;
+    - ``kernel_goal()``: the goal box ``(x_min, x_max, y_min, y_max)``, half-open as
+      ``in_goal`` reads it, and whether a goal candidate must be put to ``goal_reached`` (a
+      gate) rather than end the search;
+    - ``kernel_counters()``: the counters a loop advances, by name (``dpos``, ``seg_end``,
+      ``nodes``, ``checks``, ``memo_misses``, ``tests``, ``samples``, ``refused_static``,
+      ``refused_test``);
+    - ``adopt_kernel_run(nodes, answers, counters)``: take back the nodes a loop accepted, its
+      answers ``(parent, primitive, child index or -1)`` and its counters;
+    - ``reserve_draws(tests, dpos) -> dpos`` and ``reserve_space(rows, poses, depth, seg_end)``:
+      room in the draws and the arrays, as ``extend_many`` makes it.
+    """
+
+    def kernel_ready(self) -> bool: ...
+
+    def kernel_arrays(self) -> CheckerArrays: ...
+
+    def kernel_nodes(self) -> Sequence[Node]: ...
+
+    def kernel_goal(self) -> tuple[tuple[float, float, float, float], bool]: ...
+
+    def kernel_counters(self) -> dict[str, int]: ...
+
+    def adopt_kernel_run(self, nodes: list[Node], answers: list[tuple[int, int, int]],
+                         counters: dict[str, int]) -> None: ...
+
+    def reserve_draws(self, tests: int, dpos: int) -> int: ...
+
+    def reserve_space(self, rows: int, poses: int, depth: int, seg_end: int) -> None: ...
+
+
+#: the members of :class:`CompiledChecker`
+COMPILED_CHECKER_MEMBERS = ("kernel_ready", "kernel_arrays", "kernel_nodes", "kernel_goal",
+                            "kernel_counters", "adopt_kernel_run", "reserve_draws",
+                            "reserve_space")
 
 
 class Planner(Protocol):

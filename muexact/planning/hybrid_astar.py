@@ -34,9 +34,9 @@ from muexact import interrupt
 from muexact.errors import ParameterError
 from muexact.names import HASTAR_RULES
 from muexact.planning import hybrid_astar_loop
-from muexact.planning.checker import ChanceConstraintChecker
 from muexact.planning.contract import PlannerChecker, SearchResult
 from muexact.planning.hybrid_astar_loop import cell_of, compiled_search, distance, end_cells
+from muexact.planning.kernel_binding import binding_for
 
 XY_CELL = 0.25
 THETA_CELL = math.pi / 2
@@ -57,7 +57,7 @@ def hybrid_astar(checker: PlannerChecker, max_iterations: int = 5000,
     ``rules``: ``"muexact"`` (the default, the module docstring) or ``"published"`` (the
     published code's rules, :func:`published_hybrid_astar`). ``loop``: ``"compiled"`` runs the
     search's loop compiled on the checker's arrays when the checker offers them
-    (:meth:`~muexact.planning.checker.ChanceConstraintChecker.kernel_binding`), else in
+    (:class:`~muexact.planning.contract.CompiledChecker`), else in
     Python; ``"python"`` always in Python against the checker's methods. Both give the same
     search, answers, draws and counts (tested).
 
@@ -150,11 +150,10 @@ def _compiled(checker: PlannerChecker, loop: str, max_iterations: int, xy_cell: 
               theta_cell: float, nth: int, rules: str) -> SearchResult | None:
     """The search by the compiled loop, or None where it cannot run (then the Python loop).
 
-    The compiled loop needs the checker's arrays: only our checker has them (a stand-in
-    exposing just the contract runs the Python loop).
+    The compiled loop needs the checker's arrays (:class:`~muexact.planning.contract
+    .CompiledChecker`); a checker exposing just :class:`PlannerChecker` runs the Python loop.
     """
-    binding = (checker.kernel_binding()
-               if loop == "compiled" and isinstance(checker, ChanceConstraintChecker) else None)
+    binding = binding_for(checker) if loop == "compiled" else None
     if binding is None:
         return None
     return compiled_search(checker, binding, max_iterations, xy_cell, theta_cell, nth, rules)

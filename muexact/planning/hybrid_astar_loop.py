@@ -18,14 +18,33 @@ Example::
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from muexact import interrupt
 from muexact.planning.compiled import njit
 from muexact.planning.contract import SearchResult
-from muexact.planning.kernel_binding import grown, typed_arrays
+from muexact.planning.kernel_arrays import (
+    CHECKS,
+    DPOS,
+    F8_1,
+    F8_2,
+    I1_1,
+    I8_1,
+    I8_2,
+    LOG,
+    MEMO_MISSES,
+    NODES,
+    REFUSED_STATIC,
+    REFUSED_TEST,
+    SAMPLES,
+    SEG_END,
+    TESTS,
+    LoopArrays,
+    placeholder,
+)
+from muexact.planning.kernel_binding import grown
 from muexact.planning.kernels import successors, test_batch
 
 
@@ -102,30 +121,74 @@ def _swap(hk, hi, a, b):  # noqa: ANN001, ANN202
         hi[b, j] = u
 
 
+class LoopState(NamedTuple):
+    """The loop's own arrays: its int64 state ``iv`` (slots ``_HEAP``...; ``_RULES`` 0: ours,
+    1: the published code's), the heap's entries ``hk`` (keys ``f, h, 0, 0`` or ``f, cx, cy,
+    heading``) and ``hi`` (``counter, node, cell``), ``closed`` and ``best`` (``g``, or ``f``
+    under the published rules) per cell, the children still waiting for a test in the current
+    expansion ``wk`` (primitive) and ``wc`` (cell ``x, y, heading, index``)."""
+
+    iv: I8_1
+    hk: F8_2
+    hi: I8_2
+    closed: I1_1
+    best: F8_1
+    wk: I8_1
+    wc: I8_2
+
+
+class Grid(NamedTuple):
+    """The cell grid: its first cell ``x0, y0``, its size ``nx, ny``, heading bins ``headings``
+    and the rule's ``nth`` (cell ``(cx, cy, h)`` is ``((cx - x0) * ny + cy - y0) * headings +
+    h``)."""
+
+    x0: int
+    y0: int
+    nx: int
+    ny: int
+    headings: int
+    nth: int
+
+
+class Consts(NamedTuple):
+    """The search's numbers: goal box, goal centre, step, cell sizes, and whether a goal
+    candidate ends the search here (``stop_at_goal`` 1.0: no gate)."""
+
+    goal_x0: float
+    goal_x1: float
+    goal_y0: float
+    goal_y1: float
+    goal_x: float
+    goal_y: float
+    step: float
+    xy_cell: float
+    theta_cell: float
+    stop_at_goal: float
+
+
 @njit(cache=True)
-def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,  # noqa: ANN001, ANN201, C901
-            cv, tpose, tcost, tdepth, tprim, log, lens, local, off, sfp, sfpn, sfpc, region,
-            sstart, sverts, snv, saabb, state, parent, seg_off, seg_len, segs, pfw, pbox, ubox,
-            lv, chain, mark, draws, cps, verdict, fpv, fpn, fpc, pstart, pverts, pnv, paabb):
+def _search(ls, grid, fv, arrays):  # noqa: ANN001, ANN201, C901
     """Hybrid A*'s loop, compiled; returns a status (``_FAIL``...).
 
-    ``iv`` (int64) the loop's state (slots ``_HEAP``...; ``_RULES`` 0: ours, 1: the published
-    code's, as :func:`~muexact.planning.hybrid_astar.published_hybrid_astar` reads them),
-    ``hk`` / ``hi`` the heap's entries (keys ``f, h, 0, 0`` or ``f, cx, cy, heading`` /
-    ``counter, node, cell``), ``closed`` / ``best`` (``g``, or ``f`` under the published rules)
-    per cell of the grid ``grid = (x0, y0, nx, ny, headings, nth)``, ``fv`` = goal box
-    ``x0, x1, y0, y1``, goal centre ``x, y``, step, cell sizes, whether a goal candidate ends
-    the search here (no gate);
-    ``wk`` / ``wc`` the children still waiting for a test in the current expansion (primitive;
-    cell ``x, y, heading, index``). The rest is the checker's :class:`KernelBinding` arrays.
-    Resumable: a return for draws or room leaves the expansion in ``iv``, ``wk``, ``wc``.
+    ``ls`` a :class:`LoopState`, ``grid`` a :class:`Grid`, ``fv`` the :class:`Consts`,
+    ``arrays`` the binding's :class:`~muexact.planning.kernel_arrays.LoopArrays`. Resumable: a
+    return for draws or room leaves the expansion in ``ls``.
     """
-    xy = fv[7]
-    th = fv[8]
-    nh = grid[4]
-    nth = grid[5]
+    iv, hk, hi, closed, best, wk, wc = ls.iv, ls.hk, ls.hi, ls.closed, ls.best, ls.wk, ls.wc
+    tree = arrays.tree
+    ck = arrays.checker
+    cv, tpose, tcost, tdepth, tprim, log = (tree.counters, tree.pose, tree.cost, tree.depth,
+                                            tree.prim, tree.log)
+    scene = ck.scene
+    off, lens = scene.prims.off, scene.prims.lens
+    state, segs, lv = ck.memo.state, ck.memo.segs, ck.memo.lv
+    draws, cps = ck.table.draws, ck.table.cps
+    xy = fv.xy_cell
+    th = fv.theta_cell
+    nh = grid.headings
+    nth = grid.nth
     published = iv[_RULES] != 0
-    step = fv[6]
+    step = fv.step
     nmax = cps[cps.shape[0] - 1]
     nprim = off.shape[0] - 1
     batch = np.empty(nprim, dtype=np.int64)
@@ -170,22 +233,21 @@ def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,  # noqa: ANN001, ANN201,
             iv[_ITERS] += 1
             px = tpose[node, 0]
             py = tpose[node, 1]
-            if fv[0] <= px < fv[1] and fv[2] <= py < fv[3]:
+            if fv.goal_x0 <= px < fv.goal_x1 and fv.goal_y0 <= py < fv.goal_y1:
                 iv[_ARG0] = node
                 iv[_ARG1] = cell
-                return _SOLVED if fv[9] != 0.0 else _GOAL
+                return _SOLVED if fv.stop_at_goal != 0.0 else _GOAL
             g = tcost[node] + step
-            ends, cat, inside = successors(px, py, tpose[node, 2], local, off, sfp, sfpn, sfpc,
-                                           region, sstart, sverts, snv, saabb)
+            ends, cat, inside = successors(px, py, tpose[node, 2], scene)
             have = node
             cells, _ = end_cells(ends, xy, th, nth, 1 if published else 0)
             nw = 0
             for k in range(nprim):
-                cx = cells[k, 0] - grid[0]
-                cy = cells[k, 1] - grid[1]
+                cx = cells[k, 0] - grid.x0
+                cy = cells[k, 1] - grid.y0
                 lin = -1
-                if 0 <= cx < grid[2] and 0 <= cy < grid[3] and 0 <= cells[k, 2] < nh:
-                    lin = (cx * grid[3] + cy) * nh + cells[k, 2]
+                if 0 <= cx < grid.nx and 0 <= cy < grid.ny and 0 <= cells[k, 2] < nh:
+                    lin = (cx * grid.ny + cy) * nh + cells[k, 2]
                     # ours: only a child the search could keep; published: every child
                     if not published and (closed[lin] or not g < best[lin]):
                         continue
@@ -201,9 +263,7 @@ def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,  # noqa: ANN001, ANN201,
             iv[_NWAIT] = nw
         # one round of the current expansion: the first waiting child of each cell
         if have != node:  # resumed after a return to Python
-            ends, cat, inside = successors(tpose[node, 0], tpose[node, 1], tpose[node, 2],
-                                           local, off, sfp, sfpn, sfpc, region, sstart, sverts,
-                                           snv, saabb)
+            ends, cat, inside = successors(tpose[node, 0], tpose[node, 1], tpose[node, 2], scene)
             have = node
         g = tcost[node] + step
         nw = iv[_NWAIT]
@@ -226,46 +286,42 @@ def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,  # noqa: ANN001, ANN201,
                     m += 1
                     poses += lens[wk[i]]
         if m > 0:
-            nn = cv[2]
-            if (nn + m > state.shape[0] or cv[1] + poses > segs.shape[0]
-                    or tdepth[node] + 2 > lv.shape[0] or cv[9] + nb > log.shape[0]
+            nn = cv[NODES]
+            if (nn + m > state.shape[0] or cv[SEG_END] + poses > segs.shape[0]
+                    or tdepth[node] + 2 > lv.shape[0] or cv[LOG] + nb > log.shape[0]
                     or iv[_HEAP] + m > hk.shape[0] or nn + m > tpose.shape[0]):
                 iv[_ARG0] = nn + m
                 iv[_ARG1] = poses
                 iv[_ARG2] = tdepth[node] + 1
                 iv[_ARG3] = nb
                 return _SPACE
-            if cv[0] + m * nmax > draws.shape[0]:
+            if cv[DPOS] + m * nmax > draws.shape[0]:
                 iv[_ARG0] = m
                 return _DRAWS
-        elif cv[9] + nb > log.shape[0]:
-            iv[_ARG0] = cv[2]
+        elif cv[LOG] + nb > log.shape[0]:
+            iv[_ARG0] = cv[NODES]
             iv[_ARG1] = 0
             iv[_ARG2] = tdepth[node] + 1
             iv[_ARG3] = nb
             return _SPACE
         # the answers, in the Python path's order: refused by the region first, then tested
-        nlog = cv[9]
+        nlog = cv[LOG]
         for j in range(nb):
             k = wk[batch[j]]
             if not inside[k]:
-                cv[7] += 1
+                cv[REFUSED_STATIC] += 1
                 log[nlog, 0] = node
                 log[nlog, 1] = k
                 log[nlog, 2] = -1
                 nlog += 1
         nwon = 0
         if m > 0:
-            rows, drawn, checks, fills = test_batch(cv[2], node, todo[:m], cat, off, cv[0],
-                                                    state, parent, seg_off, seg_len, segs, pfw,
-                                                    pbox, ubox, lv, chain, mark, draws, cps,
-                                                    verdict, fpv, fpn, fpc, pstart, pverts, pnv,
-                                                    paabb)
-            cv[0] += drawn
-            cv[6] += drawn
-            cv[3] += checks
-            cv[4] += fills
-            cv[5] += m
+            rows, drawn, checks, fills = test_batch(cv[NODES], node, todo[:m], cat, cv[DPOS], ck)
+            cv[DPOS] += drawn
+            cv[SAMPLES] += drawn
+            cv[CHECKS] += checks
+            cv[MEMO_MISSES] += fills
+            cv[TESTS] += m
             grown = 0
             t = 0
             for j in range(m):
@@ -283,10 +339,10 @@ def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,  # noqa: ANN001, ANN201,
                     tdepth[r] = tdepth[node] + 1
                     tprim[r] = k
                     grown += lens[k]
-                    cv[2] += 1
+                    cv[NODES] += 1
                 else:
-                    cv[8] += 1
-            cv[1] += grown
+                    cv[REFUSED_TEST] += 1
+            cv[SEG_END] += grown
             # push the passing children, in the batch's order
             for j in range(nb):
                 i = batch[j]
@@ -302,8 +358,8 @@ def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,  # noqa: ANN001, ANN201,
                 won[nwon, 2] = wc[i, 2]
                 nwon += 1
                 lin = wc[i, 3]
-                dx = ends[k, 0] - fv[4]
-                dy = ends[k, 1] - fv[5]
+                dx = ends[k, 0] - fv.goal_x
+                dy = ends[k, 1] - fv.goal_y
                 h = np.sqrt(dx * dx + dy * dy)
                 f = g + h
                 e = iv[_HEAP]
@@ -333,7 +389,7 @@ def _search(iv, hk, hi, closed, best, grid, fv, wk, wc,  # noqa: ANN001, ANN201,
                         e = up
                     else:
                         break
-        cv[9] = nlog
+        cv[LOG] = nlog
         # the children still waiting: later ones into a cell no sibling won yet
         nw2 = 0
         for j in range(nr):
@@ -364,8 +420,8 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
     every cell a node can take: a node's footprint lies in the region, so its pose lies within
     the footprint's radius of it; a child lies within a primitive's reach of its parent.
     """
-    arrays = binding.arrays()
-    local, sfp, sfpc = arrays[7], arrays[9], arrays[11]
+    scene = binding.arrays().checker.scene
+    local, sfp, sfpc = scene.prims.local, scene.footprint.verts, scene.footprint.centroid
     reach = float(np.sqrt((local[:, 0] ** 2 + local[:, 1] ** 2).max())) if local.size else 0.0
     radius = float(np.sqrt((sfp[..., 0] ** 2 + sfp[..., 1] ** 2).max())) if sfp.size else 0.0
     radius += float(np.sqrt(sfpc[0] ** 2 + sfpc[1] ** 2))
@@ -379,13 +435,14 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
     nh = math.floor(2 * math.pi / theta_cell) + 1 if published else nth
     if not (0 < nx * ny * nh <= MAX_GRID):
         return None
-    grid = np.asarray([x0, y0, nx, ny, nh, nth], dtype=np.int64)
+    grid = Grid(x0, y0, nx, ny, nh, nth)
     closed = np.zeros(nx * ny * nh, dtype=np.int8)
     best = np.full(nx * ny * nh, math.inf)
     gx, gy, _ = checker.goal_centre
     gx0, gx1, gy0, gy1 = binding.goal_box
-    fv = np.asarray([gx0, gx1, gy0, gy1, gx, gy, checker.step_cost, xy_cell, theta_cell,
-                     0.0 if binding.gated else 1.0])
+    fv = Consts(float(gx0), float(gx1), float(gy0), float(gy1), float(gx), float(gy),
+                float(checker.step_cost), float(xy_cell), float(theta_cell),
+                0.0 if binding.gated else 1.0)
     root = checker.root
     x, y, t = root.pose
     h0 = distance(x - gx, y - gy)
@@ -416,7 +473,7 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
             binding.adopt()
             return SearchResult(False, None, int(iv[_ITERS]), interrupted=True,
                                 stop_reason="interrupted")
-        status = _search(iv, hk, hi, closed, best, grid, fv, wk, wc, *binding.arrays())
+        status = _search(LoopState(iv, hk, hi, closed, best, wk, wc), grid, fv, binding.arrays())
         if status == _YIELD:
             continue
         if status == _DRAWS:
@@ -441,23 +498,15 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
         best[iv[_ARG1]] = math.inf
 
 
-#: dtype and dimensions of :func:`_search`'s arguments, in order (the loop's, then the
-#: binding's :data:`~muexact.planning.kernel_binding.KernelBinding.ARRAYS`): the warm-up calls it on
-#: arrays of these types, so it compiles (or loads) the one signature a search uses (tested)
-SEARCH_ARGS = ("i8:1 f8:2 i8:2 i1:1 f8:1 i8:1 f8:1 i8:1 i8:2 i8:1 f8:2 f8:1 i8:1 i8:1 i8:2 i8:1 "
-               "f8:2 i8:1 f8:3 i8:1 f8:1 f8:1 i8:1 f8:3 i8:1 f8:2 i1:2 i8:1 i8:1 i8:1 f8:2 f8:4 "
-               "f8:3 f8:2 i8:2 i8:2 b1:1 i8:1 i8:1 i1:2 f8:3 i8:1 f8:1 i8:1 f8:3 i8:1 f8:2")
-
-
-def warm_up_args() -> list[np.ndarray]:
-    """Arguments of :func:`_search` of the types a search passes (:data:`SEARCH_ARGS`), one
-    element each, on which it returns ``_FAIL`` at once: no expansion under way, an empty heap
-    (it reads nothing else and writes nothing; tested)."""
-    args = typed_arrays(SEARCH_ARGS)
+def warm_up_args() -> tuple[LoopState, Grid, Consts, LoopArrays]:
+    """Arguments of :func:`_search` of the types a search passes (each group's
+    :func:`~muexact.planning.kernel_arrays.placeholder`), one element each, on which it returns
+    ``_FAIL`` at once: no expansion under way, an empty heap (it reads nothing else and writes
+    nothing; tested)."""
     iv = np.zeros(_SAVED_LEN, dtype=np.int64)
     iv[_CUR] = -1
-    args[0] = iv
-    return args
+    return (LoopState(iv, *placeholder(LoopState)[1:]), placeholder(Grid), placeholder(Consts),
+            placeholder(LoopArrays))
 
 
 def warm_up() -> None:

@@ -31,14 +31,17 @@ Kernels:
   how many obstacle poses ``samples`` make one obstacle (pieces about its centroid) touch.
 - ``in_region(poses, fp, fpnv, fpc, region (4,), start, verts, nv, aabb) -> (m,) b1``: inside
   the closed region box and touching no piece of world 0 (the static map).
-- ``successors(x, y, t, local (M, 3), off (k + 1,) i8, fp, fpnv, fpc, region, start, verts, nv,
-  aabb) -> (ends (k, 3), checked (M, 3), inside (k,) b1)``: the primitives' checked poses from a
-  pose, and whether each primitive stays inside.
-- ``test_batch(first, par, cand (c,) i8, cat, off, dpos, <the memo's arrays>, draws (D,) i8,
-  cps (C,) i8, verdict (C, N + 1) i1, fp, fpnv, fpc, <the pool's pieces>) -> (rows (c,) i8,
-  drawn, checks, fills)``: sequential tests of candidate children, one after another; see
+- ``successors(x, y, t, scene) -> (ends (k, 3), checked (M, 3), inside (k,) b1)``: the
+  primitives' checked poses from a pose, and whether each primitive stays inside (``scene`` a
+  :class:`~muexact.planning.kernel_arrays.SceneArrays`).
+- ``test_batch(first, par, cand (c,) i8, cat (M, 3), dpos, arrays) -> (rows (c,) i8, drawn,
+  checks, fills)``: sequential tests of candidate children, one after another (``arrays`` a
+  :class:`~muexact.planning.kernel_arrays.CheckerArrays`; see
   :class:`muexact.planning.memo.NodeStore` for the memo's arrays and the states
-  :data:`UNKNOWN`, :data:`FREE`, :data:`HIT`.
+  :data:`UNKNOWN`, :data:`FREE`, :data:`HIT`).
+
+The planners' kernels take named groups of arrays (:mod:`muexact.planning.kernel_arrays`), the
+collision kernels plain arrays.
 """
 
 from __future__ import annotations
@@ -357,13 +360,18 @@ def in_region(poses, fp, fpnv, fpc, region, start, verts, nv, aabb):  # noqa: AN
 
 
 @njit(cache=True)
-def successors(x, y, t, local, off, fpv, fpn, fpc, region, start, verts,  # noqa: ANN001, ANN201
-               nv, aabb):
+def successors(x, y, t, scene):  # noqa: ANN001, ANN201
     """Checked poses of every primitive from pose (x, y, t) and whether each stays inside.
 
-    ``local`` holds the primitives' checked poses from the origin (primitive ``k`` owns rows
-    ``off[k]:off[k + 1]``, its end pose last); the unicycle commutes with rigid motions.
+    ``scene`` a :class:`~muexact.planning.kernel_arrays.SceneArrays`: ``prims.local`` holds the
+    primitives' checked poses from the origin (primitive ``k`` owns rows
+    ``prims.off[k]:prims.off[k + 1]``, its end pose last); the unicycle commutes with rigid
+    motions.
     """
+    local = scene.prims.local
+    off = scene.prims.off
+    fp = scene.footprint
+    st = scene.static
     c = np.cos(t)
     s = np.sin(t)
     cat = np.empty(local.shape)
@@ -371,7 +379,8 @@ def successors(x, y, t, local, off, fpv, fpn, fpc, region, start, verts,  # noqa
         cat[i, 0] = x + c * local[i, 0] - s * local[i, 1]
         cat[i, 1] = y + s * local[i, 0] + c * local[i, 1]
         cat[i, 2] = t + local[i, 2]
-    ok = in_region(cat, fpv, fpn, fpc, region, start, verts, nv, aabb)
+    ok = in_region(cat, fp.verts, fp.nv, fp.centroid, scene.region, st.start, st.verts, st.nv,
+                   st.aabb)
     inside = np.ones(off.shape[0] - 1, dtype=np.bool_)
     ends = np.empty((off.shape[0] - 1, 3))
     for k in range(off.shape[0] - 1):
@@ -384,14 +393,18 @@ def successors(x, y, t, local, off, fpv, fpn, fpc, region, start, verts,  # noqa
 
 
 @njit(cache=True, inline="always")
-def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: ANN001, ANN202
-              draws, dpos, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes, mark):
+def _test_row(idx, memo, table, dpos, fpn, pieces):  # noqa: ANN001, ANN202
     """One sequential test of the path ending at row ``idx``: (outcome, drawn, checks, fills).
 
     Mirrors :func:`muexact.planning.memo.python_test`: for the new draws of each check point,
     the worlds the candidate does not know are walked up the tree to the first node that knows
     them, then down, evaluating a segment only where its prefix is still free.
     """
+    state, parent, seg_off, seg_len = memo.state, memo.parent, memo.seg_off, memo.seg_len
+    pfw, pbox, ubox, lv, nodes, mark = memo.pfw, memo.pbox, memo.ubox, memo.lv, memo.chain, \
+        memo.mark
+    draws, cps, verdict = table.draws, table.cps, table.verdict
+    start, verts, nv, aabb = pieces.start, pieces.verts, pieces.nv, pieces.aabb
     checks = fills = drawn = hits = 0
     for c in range(cps.shape[0]):
         cp = cps[c]
@@ -460,14 +473,20 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
 
 
 @njit(cache=True)
-def test_batch(first, par, cand, cat, off, dpos, state, parent,  # noqa: ANN001, ANN201
-               seg_off, seg_len, segs, pfw, pbox, ubox, lv, nodes, mark, draws, cps, verdict,
-               fpv, fpn, fpc, start, verts, nv, aabb):
+def test_batch(first, par, cand, cat, dpos, arrays):  # noqa: ANN001, ANN201
     """Test the candidates (children of row ``par`` by primitives ``cand``) one after another.
 
-    Candidate ``j`` takes row ``first`` + (accepted so far); a refused candidate's row is
-    cleared to UNKNOWN. Returns (rows or -1, worlds drawn, checks, memo fills).
+    ``cat`` the checked poses of all primitives from ``par`` (as :func:`successors` returns
+    them), ``dpos`` the first unused draw, ``arrays`` a
+    :class:`~muexact.planning.kernel_arrays.CheckerArrays`. Candidate ``j`` takes row ``first``
+    + (accepted so far); a refused candidate's row is cleared to UNKNOWN. Returns (rows or -1,
+    worlds drawn, checks, memo fills).
     """
+    memo = arrays.memo
+    off = arrays.scene.prims.off
+    fp = arrays.footprint
+    parent, seg_off, seg_len, segs = memo.parent, memo.seg_off, memo.seg_len, memo.segs
+    pfw, pbox, ubox, state = memo.pfw, memo.pbox, memo.ubox, memo.state
     rows = np.full(cand.shape[0], -1, dtype=np.int64)
     row = first
     drawn = checks = fills = 0
@@ -479,12 +498,11 @@ def test_batch(first, par, cand, cat, off, dpos, state, parent,  # noqa: ANN001,
         seg_off[row] = o
         seg_len[row] = m
         segs[o:o + m] = cat[off[k]:off[k + 1]]
-        place_footprint(segs[o:o + m], fpv, fpn, fpc, pfw[o:o + m], pbox[o:o + m])
+        place_footprint(segs[o:o + m], fp.verts, fp.nv, fp.centroid, pfw[o:o + m],
+                        pbox[o:o + m])
         u = union_box(pbox[o:o + m])
         ubox[row, :] = u
-        v, d, c, f = _test_row(row, state, parent, seg_off, seg_len, pfw, pbox, ubox, draws,
-                               dpos + drawn, cps, verdict, fpn, start, verts, nv, aabb, lv,
-                               nodes, mark)
+        v, d, c, f = _test_row(row, memo, arrays.table, dpos + drawn, fp.nv, arrays.pool)
         drawn += d
         checks += c
         fills += f

@@ -4,7 +4,7 @@
 parent, its checked poses (``segs[seg_off:seg_off + seg_len]``), the footprint placed at them
 (``pfw``, ``pbox``, their union box ``ubox``) and one memo row over the pool (``state``:
 :data:`UNKNOWN`, :data:`FREE` or :data:`HIT` per world), plus the compiled test's scratch arrays.
-:meth:`NodeStore.arrays` hands them to :func:`muexact.planning.kernels.test_batch` in its order.
+:meth:`NodeStore.arrays` hands them to :func:`muexact.planning.kernels.test_batch` by name.
 
 :func:`python_test` is the reference engine (``engine="python"``): the same walk up and down the
 tree as the compiled ``_test_row``, written with numpy and ``WorldPool.collides``.
@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from muexact.planning import kernels
+from muexact.planning.kernel_arrays import MemoArrays
 from muexact.planning.kernels import FREE, HIT, UNKNOWN
 
 __all__ = ["UNKNOWN", "FREE", "HIT", "NodeStore", "python_test"]
@@ -47,10 +48,10 @@ class NodeStore:
         #: end of the accepted nodes' poses in ``segs``
         self.seg_end = 0
 
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """The arrays :func:`~muexact.planning.kernels.test_batch` takes, in its order."""
-        return (self.state, self.parent, self.seg_off, self.seg_len, self.segs, self.pfw,
-                self.pbox, self.ubox, self.lv, self.chain, self.mark)
+    def arrays(self) -> MemoArrays:
+        """The arrays as the kernels take them (a new group after the store grows)."""
+        return MemoArrays(self.state, self.parent, self.seg_off, self.seg_len, self.segs,
+                          self.pfw, self.pbox, self.ubox, self.lv, self.chain, self.mark)
 
     def _grow_poses(self, keep: int, need: int) -> None:
         cap = max(need, 2 * self.segs.shape[0])

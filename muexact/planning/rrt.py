@@ -39,8 +39,8 @@ from muexact import interrupt
 from muexact.errors import ParameterError
 from muexact.names import RRT_EXPANSIONS
 from muexact.planning import rrt_loop
-from muexact.planning.checker import ChanceConstraintChecker
 from muexact.planning.contract import Node, PlannerChecker, SearchResult
+from muexact.planning.kernel_binding import binding_for
 from muexact.planning.rrt_loop import closest_kernel, compiled_rrt, nearest_kernel, pick_primitive
 
 __all__ = ["rrt", "nearest_node", "nearest_entry", "pick_primitive", "warm_up", "GOAL_BIAS",
@@ -116,8 +116,8 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
 
     ``loop``: ``"compiled"`` runs the default loop (``expand="one"``, ``untried``) compiled on
     the checker's arrays when the checker offers them
-    (:meth:`~muexact.planning.checker.ChanceConstraintChecker.kernel_binding`,
-    :mod:`muexact.planning.rrt_loop`), else in Python; ``"python"`` always in Python. Both
+    (:class:`~muexact.planning.contract.CompiledChecker`, :mod:`muexact.planning.rrt_loop`),
+    else in Python; ``"python"`` always in Python. Both
     give the same tree, answers, draws and counts (tested).
 
     Example::
@@ -141,8 +141,7 @@ def rrt(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int =
     if checker.goal_reached(root):
         return SearchResult(True, root, 0, stop_reason="goal")
     # the compiled loop keeps a node's asked primitives in an int64 bit mask
-    binding = (checker.kernel_binding() if loop == "compiled" and untried
-               and isinstance(checker, ChanceConstraintChecker)
+    binding = (binding_for(checker) if loop == "compiled" and untried
                and checker.n_primitives <= 62 else None)
     if binding is not None:
         return compiled_rrt(checker, binding, rng, int(max_iterations), goal_bias, prune, metric)

@@ -18,14 +18,35 @@ Example::
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from muexact import interrupt
 from muexact.planning.compiled import njit
 from muexact.planning.contract import SearchResult
-from muexact.planning.kernel_binding import grown, typed_arrays
+from muexact.planning.kernel_arrays import (
+    B1_1,
+    B1_2,
+    CHECKS,
+    DPOS,
+    F8_1,
+    F8_2,
+    F8_3,
+    I1_1,
+    I8_1,
+    LOG,
+    MEMO_MISSES,
+    NODES,
+    REFUSED_STATIC,
+    REFUSED_TEST,
+    SAMPLES,
+    SEG_END,
+    TESTS,
+    LoopArrays,
+    placeholder,
+)
+from muexact.planning.kernel_binding import grown
 from muexact.planning.kernels import successors, test_batch
 
 
@@ -154,23 +175,74 @@ ITERATION_BUDGET = 512
 TARGET_BLOCK = 4096
 
 
+class RRTTree(NamedTuple):
+    """The RRT's own tree: per entry its ``x, y``, heading's cosine and sine, whether it may
+    still be picked (``alive``), scratch for the metric, the primitives tried (bits) and its
+    checker row (``entry``)."""
+
+    xs: F8_1
+    ys: F8_1
+    cs: F8_1
+    sn: F8_1
+    alive: B1_1
+    scratch: F8_2
+    tried: I8_1
+    entry: I8_1
+
+
+class SuccessorCache(NamedTuple):
+    """Per checker row, its successors once computed (``have``): end poses, whether each
+    primitive stays inside, the checked poses."""
+
+    have: I1_1
+    ends: F8_3
+    inside: B1_2
+    cat: F8_3
+
+
+class Consts(NamedTuple):
+    """The RRT's numbers: goal bias, region, goal centre, step, goal box, and whether a goal
+    candidate ends the search here (``stop_at_goal`` 1.0: no gate)."""
+
+    goal_bias: float
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+    goal_x: float
+    goal_y: float
+    goal_t: float
+    step: float
+    goal_x0: float
+    goal_x1: float
+    goal_y0: float
+    goal_y1: float
+    stop_at_goal: float
+
+
 @njit(cache=True)
-def _rrt_search(iv, fv, rt, xs, ys, cs, sn, alive, scratch, tried, entry,  # noqa: ANN001, ANN201, C901
-                have, sc_ends, sc_inside, sc_cat, cv, tpose, tcost, tdepth, tprim, log, lens,
-                local, off, sfp, sfpn, sfpc, region, sstart, sverts, snv, saabb, state, parent,
-                seg_off, seg_len, segs, pfw, pbox, ubox, lv, chain, mark, draws, cps, verdict,
-                fpv, fpn, fpc, pstart, pverts, pnv, paabb):
+def _rrt_search(iv, fv, rt, tr, sc, arrays):  # noqa: ANN001, ANN201, C901
     """The RRT's default loop, compiled; returns a status (``_DONE_TARGETS``...).
 
-    ``iv`` the loop's state (slots ``_N``...), ``fv`` = goal bias, region ``x0, y0, x1, y1``,
-    goal centre ``x, y, heading``, step, goal box ``x0, x1, y0, y1``, whether a goal candidate
-    ends the search here (no gate); ``rt`` the block of uniforms (4 per iteration); the tree
-    ``xs, ys, cs, sn, alive, scratch, tried, entry`` (entry: its checker row); per checker row,
-    its successors once computed (``have``, ``sc_*``). The rest is the binding's arrays. A
-    return for draws or room leaves the iteration's choice in ``_PJ``, ``_PK``.
+    ``iv`` the loop's state (slots ``_N``...), ``fv`` the :class:`Consts`, ``rt`` the block of
+    uniforms (4 per iteration), ``tr`` the :class:`RRTTree`, ``sc`` the
+    :class:`SuccessorCache`, ``arrays`` the binding's
+    :class:`~muexact.planning.kernel_arrays.LoopArrays`. A return for draws or room leaves the
+    iteration's choice in ``_PJ``, ``_PK``.
     """
+    xs, ys, cs, sn, alive, scratch, tried, entry = (tr.xs, tr.ys, tr.cs, tr.sn, tr.alive,
+                                                     tr.scratch, tr.tried, tr.entry)
+    have, sc_ends, sc_inside, sc_cat = sc.have, sc.ends, sc.inside, sc.cat
+    tree = arrays.tree
+    ck = arrays.checker
+    cv, tpose, tcost, tdepth, tprim, log = (tree.counters, tree.pose, tree.cost, tree.depth,
+                                            tree.prim, tree.log)
+    scene = ck.scene
+    lens = scene.prims.lens
+    state, segs, lv = ck.memo.state, ck.memo.segs, ck.memo.lv
+    draws, cps = ck.table.draws, ck.table.cps
     nmax = cps[cps.shape[0] - 1]
-    step = fv[8]
+    step = fv.step
     todo = np.empty(1, dtype=np.int64)
     done = 0
     while True:
@@ -183,21 +255,20 @@ def _rrt_search(iv, fv, rt, xs, ys, cs, sn, alive, scratch, tried, entry,  # noq
             p = iv[_POS]
             iv[_POS] = p + 1
             iv[_IT] += 1
-            if rt[p, 0] < fv[0]:
-                qx = fv[5]
-                qy = fv[6]
-                qt = fv[7]
+            if rt[p, 0] < fv.goal_bias:
+                qx = fv.goal_x
+                qy = fv.goal_y
+                qt = fv.goal_t
             else:
-                qx = fv[1] + (fv[3] - fv[1]) * rt[p, 1]
-                qy = fv[2] + (fv[4] - fv[2]) * rt[p, 2]
+                qx = fv.x0 + (fv.x1 - fv.x0) * rt[p, 1]
+                qy = fv.y0 + (fv.y1 - fv.y0) * rt[p, 2]
                 qt = -math.pi + 2.0 * math.pi * rt[p, 3]
             j = nearest_kernel(xs, ys, cs, sn, alive, iv[_N], qx, qy, qt, scratch)
             if j < 0:
                 return _EXHAUSTED
             node = entry[j]
             if not have[node]:
-                e, c, ins = successors(tpose[node, 0], tpose[node, 1], tpose[node, 2], local,
-                                       off, sfp, sfpn, sfpc, region, sstart, sverts, snv, saabb)
+                e, c, ins = successors(tpose[node, 0], tpose[node, 1], tpose[node, 2], scene)
                 sc_ends[node] = e
                 sc_cat[node] = c
                 sc_inside[node] = ins
@@ -214,47 +285,44 @@ def _rrt_search(iv, fv, rt, xs, ys, cs, sn, alive, scratch, tried, entry,  # noq
         k = iv[_PK]
         node = entry[j]
         if not sc_inside[node, k]:  # refused by the region (or the static map): no test
-            if cv[9] + 1 > log.shape[0]:
-                iv[_ARG0] = cv[2]
+            if cv[LOG] + 1 > log.shape[0]:
+                iv[_ARG0] = cv[NODES]
                 iv[_ARG1] = 0
                 iv[_ARG2] = tdepth[node] + 1
                 return _SPACE
-            cv[7] += 1
-            log[cv[9], 0] = node
-            log[cv[9], 1] = k
-            log[cv[9], 2] = -1
-            cv[9] += 1
+            cv[REFUSED_STATIC] += 1
+            log[cv[LOG], 0] = node
+            log[cv[LOG], 1] = k
+            log[cv[LOG], 2] = -1
+            cv[LOG] += 1
             iv[_PJ] = -1
             continue
-        nn = cv[2]
-        if (nn + 1 > state.shape[0] or cv[1] + lens[k] > segs.shape[0]
-                or tdepth[node] + 2 > lv.shape[0] or cv[9] + 1 > log.shape[0]
+        nn = cv[NODES]
+        if (nn + 1 > state.shape[0] or cv[SEG_END] + lens[k] > segs.shape[0]
+                or tdepth[node] + 2 > lv.shape[0] or cv[LOG] + 1 > log.shape[0]
                 or nn + 1 > tpose.shape[0] or nn + 1 > have.shape[0]
                 or iv[_N] + 1 > xs.shape[0]):
             iv[_ARG0] = nn + 1
             iv[_ARG1] = lens[k]
             iv[_ARG2] = tdepth[node] + 1
             return _SPACE
-        if cv[0] + nmax > draws.shape[0]:
+        if cv[DPOS] + nmax > draws.shape[0]:
             return _DRAWS
         todo[0] = k
-        rows, drawn, checks, fills = test_batch(nn, node, todo, sc_cat[node], off, cv[0], state,
-                                                parent, seg_off, seg_len, segs, pfw, pbox, ubox,
-                                                lv, chain, mark, draws, cps, verdict, fpv, fpn,
-                                                fpc, pstart, pverts, pnv, paabb)
-        cv[0] += drawn
-        cv[6] += drawn
-        cv[3] += checks
-        cv[4] += fills
-        cv[5] += 1
+        rows, drawn, checks, fills = test_batch(nn, node, todo, sc_cat[node], cv[DPOS], ck)
+        cv[DPOS] += drawn
+        cv[SAMPLES] += drawn
+        cv[CHECKS] += checks
+        cv[MEMO_MISSES] += fills
+        cv[TESTS] += 1
         r = rows[0]
-        log[cv[9], 0] = node
-        log[cv[9], 1] = k
-        log[cv[9], 2] = r
-        cv[9] += 1
+        log[cv[LOG], 0] = node
+        log[cv[LOG], 1] = k
+        log[cv[LOG], 2] = r
+        cv[LOG] += 1
         iv[_PJ] = -1
         if r < 0:
-            cv[8] += 1
+            cv[REFUSED_TEST] += 1
             continue
         px = sc_ends[node, k, 0]
         py = sc_ends[node, k, 1]
@@ -266,11 +334,11 @@ def _rrt_search(iv, fv, rt, xs, ys, cs, sn, alive, scratch, tried, entry,  # noq
         tdepth[r] = tdepth[node] + 1
         tprim[r] = k
         have[r] = 0
-        cv[1] += lens[k]
-        cv[2] += 1
-        if fv[9] <= px < fv[10] and fv[11] <= py < fv[12]:
+        cv[SEG_END] += lens[k]
+        cv[NODES] += 1
+        if fv.goal_x0 <= px < fv.goal_x1 and fv.goal_y0 <= py < fv.goal_y1:
             iv[_ARG0] = r
-            return _SOLVED if fv[13] != 0.0 else _GOAL
+            return _SOLVED if fv.stop_at_goal != 0.0 else _GOAL
         n = iv[_N]
         xs[n] = px
         ys[n] = py
@@ -293,8 +361,8 @@ def compiled_rrt(checker: Any, binding: Any, rng: np.random.Generator, max_itera
     x0, y0, x1, y1 = checker.region
     gx, gy, gt = checker.goal_centre
     bx0, bx1, by0, by1 = binding.goal_box
-    fv = np.asarray([goal_bias, x0, y0, x1, y1, gx, gy, gt, checker.step_cost, bx0, bx1, by0,
-                     by1, 0.0 if binding.gated else 1.0])
+    fv = Consts(*(float(v) for v in (goal_bias, x0, y0, x1, y1, gx, gy, gt, checker.step_cost,
+                                     bx0, bx1, by0, by1)), 0.0 if binding.gated else 1.0)
     cap = 1024
     xs, ys, cs, sn = (np.zeros(cap) for _ in range(4))
     alive = np.ones(cap, dtype=np.bool_)
@@ -305,8 +373,8 @@ def compiled_rrt(checker: Any, binding: Any, rng: np.random.Generator, max_itera
     cs[0], sn[0] = math.cos(root.pose[2]), math.sin(root.pose[2])
     entry[0] = root.index
     arrays = binding.arrays()
-    rows = arrays[1].shape[0]  # tpose: one row per node row of the store
-    m = arrays[7].shape[0]  # local: the checked poses of all primitives
+    rows = arrays.tree.pose.shape[0]  # one row per node row of the store
+    m = arrays.checker.scene.prims.local.shape[0]  # the checked poses of all primitives
     have = np.zeros(rows, dtype=np.int8)
     sc_ends = np.zeros((rows, nprim, 3))
     sc_inside = np.zeros((rows, nprim), dtype=np.bool_)
@@ -335,8 +403,8 @@ def compiled_rrt(checker: Any, binding: Any, rng: np.random.Generator, max_itera
             binding.adopt()
             return SearchResult(False, None, int(iv[_IT]), interrupted=True,
                                 stop_reason="interrupted")
-        status = _rrt_search(iv, fv, rt, xs, ys, cs, sn, alive, scratch, tried, entry, have,
-                             sc_ends, sc_inside, sc_cat, *binding.arrays())
+        status = _rrt_search(iv, fv, rt, RRTTree(xs, ys, cs, sn, alive, scratch, tried, entry),
+                             SuccessorCache(have, sc_ends, sc_inside, sc_cat), binding.arrays())
         if status in (_YIELD, _DONE_TARGETS):
             continue
         if status == _DRAWS:
@@ -363,23 +431,15 @@ def compiled_rrt(checker: Any, binding: Any, rng: np.random.Generator, max_itera
         # a goal candidate the gate refused: a dead end, kept out of the tree; go on
 
 
-#: dtype and dimensions of :func:`_rrt_search`'s arguments (the loop's, then the binding's
-#: arrays): the warm-up compiles (or loads) the one signature a search uses (tested)
-SEARCH_ARGS = ("i8:1 f8:1 f8:2 f8:1 f8:1 f8:1 f8:1 b1:1 f8:2 i8:1 i8:1 i1:1 f8:3 b1:2 f8:3 "
-               "i8:1 f8:2 f8:1 i8:1 i8:1 i8:2 i8:1 f8:2 i8:1 f8:3 i8:1 f8:1 f8:1 i8:1 f8:3 "
-               "i8:1 f8:2 i1:2 i8:1 i8:1 i8:1 f8:2 f8:4 f8:3 f8:2 i8:2 i8:2 b1:1 i8:1 i8:1 "
-               "i1:2 f8:3 i8:1 f8:1 i8:1 f8:3 i8:1 f8:2")
-
-
-def warm_up_args() -> list[np.ndarray]:
-    """Arguments of :func:`_rrt_search` of the types a search passes (:data:`SEARCH_ARGS`), one
-    element each, on which it returns ``_DONE_TARGETS`` at once: no test pending, an empty block
-    of targets (it reads nothing else and writes nothing; tested)."""
-    args = typed_arrays(SEARCH_ARGS)
+def warm_up_args() -> tuple[Any, ...]:
+    """Arguments of :func:`_rrt_search` of the types a search passes (each group's
+    :func:`~muexact.planning.kernel_arrays.placeholder`), one element each, on which it returns
+    ``_DONE_TARGETS`` at once: no test pending, an empty block of targets (it reads nothing else
+    and writes nothing; tested)."""
     iv = np.zeros(_LEN, dtype=np.int64)
     iv[_PJ] = -1
-    args[0] = iv
-    return args
+    return (iv, placeholder(Consts), np.zeros((1, 4)), placeholder(RRTTree),
+            placeholder(SuccessorCache), placeholder(LoopArrays))
 
 
 def warm_up() -> None:
