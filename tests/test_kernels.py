@@ -56,3 +56,28 @@ def test_no_private_names_imported_across_planning_modules() -> None:
              PLANNING.parents[0] / "commands" / "certify.py"]
     assert len(files) > 15
     assert [b for f in files for b in _private_imports(f)] == []
+
+
+@pytest.mark.parametrize("mode", ["endpoints", "swept"])
+def test_a_checker_s_arrays_have_the_declared_types(mode: str) -> None:
+    """What a real checker hands the kernels is of the types its groups declare (so the
+    warm-up's placeholders compile the signature a search uses)."""
+    import numba
+    import numpy as np
+
+    from muexact.planning.checker import ChanceConstraintChecker
+    from muexact.planning.kernel_arrays import LoopArrays, leaves, placeholder
+    from muexact.planning.kernel_binding import binding_for
+    from muexact.planning.sceneio import builtin_scene
+    from muexact.planning.worlds import WorldPool
+    from muexact.sequential import decision_table
+
+    rng = np.random.default_rng(0)
+    scene = builtin_scene("MG-SU")
+    c = ChanceConstraintChecker(scene, WorldPool(scene, 50, rng), decision_table("sprt", 0.1),
+                                rng=rng, mode=mode)
+    binding = binding_for(c)
+    assert binding is not None
+    real, declared = binding.arrays(), placeholder(LoopArrays)
+    assert numba.typeof(real) == numba.typeof(declared)
+    assert len(leaves(real)) == len(leaves(declared)) > 30

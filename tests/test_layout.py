@@ -184,3 +184,74 @@ def test_architecture_page_names_every_module() -> None:
     ) + sorted(str(p.relative_to(ROOT)) for p in (ROOT / "reductions").glob("*.py")
                if p.stem != "__init__" and f"`{p.stem}`" not in page)
     assert not missing, missing
+
+
+#: ``x._name`` reads across objects still allowed, each with its reason
+PRIVATE_READS_ALLOWED = {
+    # an argparse namespace field the command line sets itself (set_defaults(_run=...))
+    ("muexact.cli", "args._run"),
+    # numba's cache internals (a third party's, read defensively: see jitcache.is_cold)
+    ("muexact.planning.jitcache", "dispatcher._cache"),
+    ("muexact.planning.jitcache", "dispatcher._cache._cache_file"),
+    ("muexact.planning.jitcache", "dispatcher._cache._cache_file._load_index"),
+}
+#: a NamedTuple's public API is spelt with a leading underscore
+NAMEDTUPLE_API = {"_fields", "_replace", "_asdict", "_make", "_field_defaults"}
+
+
+def _private_reads(source: str, modules: set[str]) -> set[str]:
+    """``x._name`` where ``x`` is not ``self``, ``cls``, the enclosing class or a module bound
+    by an import (those the test above sees): one object reading another's private state."""
+    tree = ast.parse(source)
+    module_names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            module_names.update((a.asname or a.name).split(".")[0] for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            module_names.update(a.asname or a.name for a in node.names
+                                if f"{node.module}.{a.name}" in modules)
+    own: set[int] = set()  # Attribute nodes reading the enclosing class's own names
+    for cls in (n for n in ast.walk(tree) if isinstance(n, ast.ClassDef)):
+        own.update(id(n) for n in ast.walk(cls) if isinstance(n, ast.Attribute)
+                   and isinstance(n.value, ast.Name) and n.value.id == cls.name)
+    out = set()
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and node.attr.startswith("_")
+                and not node.attr.startswith("__") and node.attr not in NAMEDTUPLE_API
+                and id(node) not in own):
+            v = node.value
+            if isinstance(v, ast.Name) and (v.id in ("self", "cls") or v.id in module_names):
+                continue
+            out.add(ast.unparse(node))
+    return out
+
+
+def test_the_private_read_check_sees_other_objects() -> None:
+    text = ("import os\nclass A:\n    def f(self, other):\n        os._exit; self._x; A._y\n"
+            "        t._replace(); return other._store, other.b._c\n")
+    assert _private_reads(text, set(_sources())) == {"other._store", "other.b._c"}
+
+
+def test_no_private_attributes_read_across_objects() -> None:
+    modules = set(_sources())
+    files = {**_sources(), **{_module_name(p): p for p in (ROOT / "benchmarks").glob("*.py")}}
+    bad = sorted((m, r) for m, p in files.items() for r in _private_reads(p.read_text(), modules)
+                 if (m, r) not in PRIVATE_READS_ALLOWED)
+    assert not bad, bad
+
+
+#: the most parameters a function may take (a longer list wants named groups: kernel_arrays)
+MAX_PARAMETERS = 20
+
+
+def test_no_function_takes_over_20_parameters() -> None:
+    long = []
+    for m, p in _sources().items():
+        for node in ast.walk(ast.parse(p.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+                a = node.args
+                n = (len(a.posonlyargs) + len(a.args) + len(a.kwonlyargs) + (a.vararg is not None)
+                     + (a.kwarg is not None))
+                if n > MAX_PARAMETERS:
+                    long.append(f"{m}.{getattr(node, 'name', '<lambda>')}: {n}")
+    assert not long, long

@@ -12,9 +12,15 @@ import pytest
 
 from muexact.cli import main
 from muexact.errors import ParameterError
-from muexact.planning import plan, register_planner
+from muexact.planning import hybrid_astar_loop, plan, register_planner, rrt_loop
 from muexact.planning.checker import ChanceConstraintChecker
-from muexact.planning.contract import PLANNER_CHECKER_MEMBERS, PlannerChecker, SearchResult
+from muexact.planning.contract import (
+    COMPILED_CHECKER_MEMBERS,
+    PLANNER_CHECKER_MEMBERS,
+    CompiledChecker,
+    PlannerChecker,
+    SearchResult,
+)
 from muexact.planning.registry import PLANNERS, get_planner, planner_names
 from muexact.planning.sceneio import builtin_scene
 from muexact.planning.worlds import WorldPool
@@ -125,3 +131,53 @@ def test_plan_help_lists_greedy_without_numpy() -> None:
             "heavy = [m for m in ('numpy', 'numba') if m in sys.modules]\n"
             "assert not heavy, heavy\n")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+
+
+class ThroughBothContracts:
+    """A checker seen through :class:`PlannerChecker` and :class:`CompiledChecker` alone, by
+    delegation: not a ChanceConstraintChecker, yet its class offers the compiled contract."""
+
+    def __init__(self, checker: ChanceConstraintChecker) -> None:
+        object.__setattr__(self, "_inner", checker)
+
+    def __getattr__(self, name: str) -> Any:
+        if name not in PLANNER_CHECKER_MEMBERS + COMPILED_CHECKER_MEMBERS:
+            raise AssertionError(f"a planner used checker.{name}, outside the contracts")
+        return getattr(object.__getattribute__(self, "_inner"), name)
+
+
+for _name in COMPILED_CHECKER_MEMBERS:  # the class offers them (the binding asks the class)
+    setattr(ThroughBothContracts, _name,
+            (lambda n: lambda self, *a: getattr(self._inner, n)(*a))(_name))
+
+
+def test_compiled_protocol_lists_its_members() -> None:
+    members = {n for n in vars(CompiledChecker) if not n.startswith("_")}
+    assert members == set(COMPILED_CHECKER_MEMBERS)
+    assert issubclass(ChanceConstraintChecker, CompiledChecker)
+    assert not issubclass(OnlyTheProtocol, CompiledChecker)
+
+
+@pytest.mark.parametrize(("name", "loop"), [("rrt", rrt_loop), ("hybrid-astar", hybrid_astar_loop),
+                                            ("hybrid-astar-published", hybrid_astar_loop)])
+def test_the_compiled_loops_run_on_the_protocol_not_on_our_class(
+        name: str, loop: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A stand-in offering the two contracts gets the compiled loop (the planners test the
+    protocol, not the class) and the same search as our checker through the Python loop."""
+    kernel = "_rrt_search" if loop is rrt_loop else "_search"
+    calls = [0]
+    original = getattr(loop, kernel)
+
+    def counted(*args: Any) -> int:
+        calls[0] += 1
+        return original(*args)
+
+    monkeypatch.setattr(loop, kernel, counted)
+    search = get_planner(name).search
+    ref, wrapped = _checker(), _checker()
+    a = search(ref, np.random.default_rng(1), 150, loop="python")  # type: ignore[call-arg]
+    assert calls[0] == 0
+    b = search(ThroughBothContracts(wrapped), np.random.default_rng(1), 150)  # type: ignore[arg-type]
+    assert calls[0] > 0
+    assert (a.solved, a.iterations, a.goal) == (b.solved, b.iterations, b.goal)
+    assert ref.snapshot() == wrapped.snapshot()

@@ -37,6 +37,8 @@ from muexact.cachedir import cache_dir
 
 #: the modules whose ``@njit`` functions the build holds (in :data:`PACKAGE`)
 MODULES = ("kernels", "rrt_loop", "hybrid_astar_loop", "hit_rows")
+#: the modules declaring the kernels' argument types (part of the build's key, no kernels)
+TYPES = ("kernel_arrays",)
 PACKAGE = "muexact.planning"
 #: ``MUEXACT_AOT=0``: never load (or make) the ahead-of-time build
 ENV = "MUEXACT_AOT"
@@ -55,7 +57,7 @@ def source_key() -> str:
 
     digest = hashlib.sha256()
     here = Path(__file__).resolve().parent
-    for name in MODULES:
+    for name in (*MODULES, *TYPES):
         digest.update(name.encode())
         digest.update((here / f"{name}.py").read_bytes())
     for part in (sys.version, numpy.__version__, platform.machine(), platform.system()):

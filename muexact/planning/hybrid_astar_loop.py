@@ -18,7 +18,7 @@ Example::
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
@@ -28,11 +28,6 @@ from muexact.planning.contract import SearchResult
 from muexact.planning.kernel_arrays import (
     CHECKS,
     DPOS,
-    F8_1,
-    F8_2,
-    I1_1,
-    I8_1,
-    I8_2,
     LOG,
     MEMO_MISSES,
     NODES,
@@ -41,6 +36,9 @@ from muexact.planning.kernel_arrays import (
     SAMPLES,
     SEG_END,
     TESTS,
+    HybridConsts,
+    HybridGrid,
+    HybridState,
     LoopArrays,
     placeholder,
 )
@@ -121,56 +119,11 @@ def _swap(hk, hi, a, b):  # noqa: ANN001, ANN202
         hi[b, j] = u
 
 
-class LoopState(NamedTuple):
-    """The loop's own arrays: its int64 state ``iv`` (slots ``_HEAP``...; ``_RULES`` 0: ours,
-    1: the published code's), the heap's entries ``hk`` (keys ``f, h, 0, 0`` or ``f, cx, cy,
-    heading``) and ``hi`` (``counter, node, cell``), ``closed`` and ``best`` (``g``, or ``f``
-    under the published rules) per cell, the children still waiting for a test in the current
-    expansion ``wk`` (primitive) and ``wc`` (cell ``x, y, heading, index``)."""
-
-    iv: I8_1
-    hk: F8_2
-    hi: I8_2
-    closed: I1_1
-    best: F8_1
-    wk: I8_1
-    wc: I8_2
-
-
-class Grid(NamedTuple):
-    """The cell grid: its first cell ``x0, y0``, its size ``nx, ny``, heading bins ``headings``
-    and the rule's ``nth`` (cell ``(cx, cy, h)`` is ``((cx - x0) * ny + cy - y0) * headings +
-    h``)."""
-
-    x0: int
-    y0: int
-    nx: int
-    ny: int
-    headings: int
-    nth: int
-
-
-class Consts(NamedTuple):
-    """The search's numbers: goal box, goal centre, step, cell sizes, and whether a goal
-    candidate ends the search here (``stop_at_goal`` 1.0: no gate)."""
-
-    goal_x0: float
-    goal_x1: float
-    goal_y0: float
-    goal_y1: float
-    goal_x: float
-    goal_y: float
-    step: float
-    xy_cell: float
-    theta_cell: float
-    stop_at_goal: float
-
-
 @njit(cache=True)
 def _search(ls, grid, fv, arrays):  # noqa: ANN001, ANN201, C901
     """Hybrid A*'s loop, compiled; returns a status (``_FAIL``...).
 
-    ``ls`` a :class:`LoopState`, ``grid`` a :class:`Grid`, ``fv`` the :class:`Consts`,
+    ``ls`` a :class:`HybridState`, ``grid`` a :class:`HybridGrid`, ``fv`` the :class:`HybridConsts`,
     ``arrays`` the binding's :class:`~muexact.planning.kernel_arrays.LoopArrays`. Resumable: a
     return for draws or room leaves the expansion in ``ls``.
     """
@@ -435,12 +388,12 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
     nh = math.floor(2 * math.pi / theta_cell) + 1 if published else nth
     if not (0 < nx * ny * nh <= MAX_GRID):
         return None
-    grid = Grid(x0, y0, nx, ny, nh, nth)
+    grid = HybridGrid(x0, y0, nx, ny, nh, nth)
     closed = np.zeros(nx * ny * nh, dtype=np.int8)
     best = np.full(nx * ny * nh, math.inf)
     gx, gy, _ = checker.goal_centre
     gx0, gx1, gy0, gy1 = binding.goal_box
-    fv = Consts(float(gx0), float(gx1), float(gy0), float(gy1), float(gx), float(gy),
+    fv = HybridConsts(float(gx0), float(gx1), float(gy0), float(gy1), float(gx), float(gy),
                 float(checker.step_cost), float(xy_cell), float(theta_cell),
                 0.0 if binding.gated else 1.0)
     root = checker.root
@@ -473,7 +426,7 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
             binding.adopt()
             return SearchResult(False, None, int(iv[_ITERS]), interrupted=True,
                                 stop_reason="interrupted")
-        status = _search(LoopState(iv, hk, hi, closed, best, wk, wc), grid, fv, binding.arrays())
+        status = _search(HybridState(iv, hk, hi, closed, best, wk, wc), grid, fv, binding.arrays())
         if status == _YIELD:
             continue
         if status == _DRAWS:
@@ -498,15 +451,15 @@ def compiled_search(checker: Any, binding: Any, max_iterations: int, xy_cell: fl
         best[iv[_ARG1]] = math.inf
 
 
-def warm_up_args() -> tuple[LoopState, Grid, Consts, LoopArrays]:
+def warm_up_args() -> tuple[HybridState, HybridGrid, HybridConsts, LoopArrays]:
     """Arguments of :func:`_search` of the types a search passes (each group's
     :func:`~muexact.planning.kernel_arrays.placeholder`), one element each, on which it returns
     ``_FAIL`` at once: no expansion under way, an empty heap (it reads nothing else and writes
     nothing; tested)."""
     iv = np.zeros(_SAVED_LEN, dtype=np.int64)
     iv[_CUR] = -1
-    return (LoopState(iv, *placeholder(LoopState)[1:]), placeholder(Grid), placeholder(Consts),
-            placeholder(LoopArrays))
+    return (HybridState(iv, *placeholder(HybridState)[1:]), placeholder(HybridGrid),
+            placeholder(HybridConsts), placeholder(LoopArrays))
 
 
 def warm_up() -> None:

@@ -1,5 +1,9 @@
 """The compiled kernels' arguments as named groups of arrays (NamedTuples numba passes as they are).
 
+The checker's groups (:class:`CheckerArrays` and its parts), a compiled loop's view of the tree
+(:class:`TreeArrays`, :class:`LoopArrays`) and each compiled loop's own state (``Hybrid*``,
+``RRT*``).
+
 A kernel takes a few groups (:class:`MemoArrays`, :class:`TableArrays`, ...) instead of dozens of
 positional arrays, and reads a field by its name (``memo.state``). Each field's annotation names
 its dtype and dimensions (``I8_1``: int64, one dimension), so a group's :func:`placeholder`
@@ -18,7 +22,8 @@ from typing import Annotated, Any, NamedTuple, TypeVar, get_args, get_origin, ge
 import numpy as np
 
 __all__ = ["FootprintArrays", "PieceArrays", "PrimitiveArrays", "SceneArrays", "MemoArrays",
-           "TableArrays", "CheckerArrays", "TreeArrays", "LoopArrays", "COUNTERS",
+           "TableArrays", "CheckerArrays", "TreeArrays", "LoopArrays", "HybridState", "HybridGrid",
+           "HybridConsts", "RRTTree", "RRTSuccessors", "RRTConsts", "COUNTERS",
            "placeholder", "declared", "leaves"]
 
 #: an array field's type: ``Annotated[np.ndarray, dtype code, dimensions]``
@@ -128,6 +133,96 @@ class LoopArrays(NamedTuple):
 
     tree: TreeArrays
     checker: CheckerArrays
+
+
+class HybridState(NamedTuple):
+    """The loop's own arrays: its int64 state ``iv`` (slots ``_HEAP``...; ``_RULES`` 0: ours,
+    1: the published code's), the heap's entries ``hk`` (keys ``f, h, 0, 0`` or ``f, cx, cy,
+    heading``) and ``hi`` (``counter, node, cell``), ``closed`` and ``best`` (``g``, or ``f``
+    under the published rules) per cell, the children still waiting for a test in the current
+    expansion ``wk`` (primitive) and ``wc`` (cell ``x, y, heading, index``)."""
+
+    iv: I8_1
+    hk: F8_2
+    hi: I8_2
+    closed: I1_1
+    best: F8_1
+    wk: I8_1
+    wc: I8_2
+
+
+class HybridGrid(NamedTuple):
+    """The cell grid: its first cell ``x0, y0``, its size ``nx, ny``, heading bins ``headings``
+    and the rule's ``nth`` (cell ``(cx, cy, h)`` is ``((cx - x0) * ny + cy - y0) * headings +
+    h``)."""
+
+    x0: int
+    y0: int
+    nx: int
+    ny: int
+    headings: int
+    nth: int
+
+
+class HybridConsts(NamedTuple):
+    """The search's numbers: goal box, goal centre, step, cell sizes, and whether a goal
+    candidate ends the search here (``stop_at_goal`` 1.0: no gate)."""
+
+    goal_x0: float
+    goal_x1: float
+    goal_y0: float
+    goal_y1: float
+    goal_x: float
+    goal_y: float
+    step: float
+    xy_cell: float
+    theta_cell: float
+    stop_at_goal: float
+
+
+class RRTTree(NamedTuple):
+    """The RRT's own tree: per entry its ``x, y``, heading's cosine and sine, whether it may
+    still be picked (``alive``), scratch for the metric, the primitives tried (bits) and its
+    checker row (``entry``)."""
+
+    xs: F8_1
+    ys: F8_1
+    cs: F8_1
+    sn: F8_1
+    alive: B1_1
+    scratch: F8_2
+    tried: I8_1
+    entry: I8_1
+
+
+class RRTSuccessors(NamedTuple):
+    """Per checker row, its successors once computed (``have``): end poses, whether each
+    primitive stays inside, the checked poses."""
+
+    have: I1_1
+    ends: F8_3
+    inside: B1_2
+    cat: F8_3
+
+
+class RRTConsts(NamedTuple):
+    """The RRT's numbers: goal bias, region, goal centre, step, goal box, and whether a goal
+    candidate ends the search here (``stop_at_goal`` 1.0: no gate)."""
+
+    goal_bias: float
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+    goal_x: float
+    goal_y: float
+    goal_t: float
+    step: float
+    goal_x0: float
+    goal_x1: float
+    goal_y0: float
+    goal_y1: float
+    stop_at_goal: float
 
 
 #: the checker's counters in ``TreeArrays.counters``, by index (the constants below)

@@ -39,9 +39,7 @@ Kernels:
   :class:`~muexact.planning.kernel_arrays.CheckerArrays`; see
   :class:`muexact.planning.memo.NodeStore` for the memo's arrays and the states
   :data:`UNKNOWN`, :data:`FREE`, :data:`HIT`).
-
-The planners' kernels take named groups of arrays (:mod:`muexact.planning.kernel_arrays`), the
-collision kernels plain arrays.
+The planners' kernels take named groups (:mod:`muexact.planning.kernel_arrays`).
 """
 
 from __future__ import annotations
@@ -363,15 +361,10 @@ def in_region(poses, fp, fpnv, fpc, region, start, verts, nv, aabb):  # noqa: AN
 def successors(x, y, t, scene):  # noqa: ANN001, ANN201
     """Checked poses of every primitive from pose (x, y, t) and whether each stays inside.
 
-    ``scene`` a :class:`~muexact.planning.kernel_arrays.SceneArrays`: ``prims.local`` holds the
-    primitives' checked poses from the origin (primitive ``k`` owns rows
-    ``prims.off[k]:prims.off[k + 1]``, its end pose last); the unicycle commutes with rigid
-    motions.
+    ``scene.prims.local`` holds the primitives' checked poses from the origin (primitive ``k``
+    owns rows ``off[k]:off[k + 1]``, its end pose last); the unicycle commutes with rigid motions.
     """
-    local = scene.prims.local
-    off = scene.prims.off
-    fp = scene.footprint
-    st = scene.static
+    local, off, fp, st = scene.prims.local, scene.prims.off, scene.footprint, scene.static
     c = np.cos(t)
     s = np.sin(t)
     cat = np.empty(local.shape)
@@ -396,13 +389,12 @@ def successors(x, y, t, scene):  # noqa: ANN001, ANN201
 def _test_row(idx, memo, table, dpos, fpn, pieces):  # noqa: ANN001, ANN202
     """One sequential test of the path ending at row ``idx``: (outcome, drawn, checks, fills).
 
-    Mirrors :func:`muexact.planning.memo.python_test`: for the new draws of each check point,
-    the worlds the candidate does not know are walked up the tree to the first node that knows
-    them, then down, evaluating a segment only where its prefix is still free.
-    """
+    Mirrors :func:`muexact.planning.memo.python_test`: for the new draws of each check point, the
+    worlds the candidate does not know are walked up the tree to the first node that knows them,
+    then down, evaluating a segment only where its prefix is still free."""
     state, parent, seg_off, seg_len = memo.state, memo.parent, memo.seg_off, memo.seg_len
-    pfw, pbox, ubox, lv, nodes, mark = memo.pfw, memo.pbox, memo.ubox, memo.lv, memo.chain, \
-        memo.mark
+    pfw, pbox, ubox, lv, mark = memo.pfw, memo.pbox, memo.ubox, memo.lv, memo.mark
+    nodes = memo.chain
     draws, cps, verdict = table.draws, table.cps, table.verdict
     start, verts, nv, aabb = pieces.start, pieces.verts, pieces.nv, pieces.aabb
     checks = fills = drawn = hits = 0
@@ -474,17 +466,12 @@ def _test_row(idx, memo, table, dpos, fpn, pieces):  # noqa: ANN001, ANN202
 
 @njit(cache=True)
 def test_batch(first, par, cand, cat, dpos, arrays):  # noqa: ANN001, ANN201
-    """Test the candidates (children of row ``par`` by primitives ``cand``) one after another.
-
-    ``cat`` the checked poses of all primitives from ``par`` (as :func:`successors` returns
-    them), ``dpos`` the first unused draw, ``arrays`` a
-    :class:`~muexact.planning.kernel_arrays.CheckerArrays`. Candidate ``j`` takes row ``first``
+    """Test the candidates (children of row ``par`` by primitives ``cand``, checked poses
+    ``cat``, first unused draw ``dpos``) one after another. Candidate ``j`` takes row ``first``
     + (accepted so far); a refused candidate's row is cleared to UNKNOWN. Returns (rows or -1,
     worlds drawn, checks, memo fills).
     """
-    memo = arrays.memo
-    off = arrays.scene.prims.off
-    fp = arrays.footprint
+    memo, off, fp = arrays.memo, arrays.scene.prims.off, arrays.footprint
     parent, seg_off, seg_len, segs = memo.parent, memo.seg_off, memo.seg_len, memo.segs
     pfw, pbox, ubox, state = memo.pfw, memo.pbox, memo.ubox, memo.state
     rows = np.full(cand.shape[0], -1, dtype=np.int64)
@@ -500,8 +487,7 @@ def test_batch(first, par, cand, cat, dpos, arrays):  # noqa: ANN001, ANN201
         segs[o:o + m] = cat[off[k]:off[k + 1]]
         place_footprint(segs[o:o + m], fp.verts, fp.nv, fp.centroid, pfw[o:o + m],
                         pbox[o:o + m])
-        u = union_box(pbox[o:o + m])
-        ubox[row, :] = u
+        ubox[row, :] = union_box(pbox[o:o + m])
         v, d, c, f = _test_row(row, memo, arrays.table, dpos + drawn, fp.nv, arrays.pool)
         drawn += d
         checks += c

@@ -18,7 +18,7 @@ Example::
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
@@ -26,15 +26,8 @@ from muexact import interrupt
 from muexact.planning.compiled import njit
 from muexact.planning.contract import SearchResult
 from muexact.planning.kernel_arrays import (
-    B1_1,
-    B1_2,
     CHECKS,
     DPOS,
-    F8_1,
-    F8_2,
-    F8_3,
-    I1_1,
-    I8_1,
     LOG,
     MEMO_MISSES,
     NODES,
@@ -44,6 +37,9 @@ from muexact.planning.kernel_arrays import (
     SEG_END,
     TESTS,
     LoopArrays,
+    RRTConsts,
+    RRTSuccessors,
+    RRTTree,
     placeholder,
 )
 from muexact.planning.kernel_binding import grown
@@ -175,58 +171,13 @@ ITERATION_BUDGET = 512
 TARGET_BLOCK = 4096
 
 
-class RRTTree(NamedTuple):
-    """The RRT's own tree: per entry its ``x, y``, heading's cosine and sine, whether it may
-    still be picked (``alive``), scratch for the metric, the primitives tried (bits) and its
-    checker row (``entry``)."""
-
-    xs: F8_1
-    ys: F8_1
-    cs: F8_1
-    sn: F8_1
-    alive: B1_1
-    scratch: F8_2
-    tried: I8_1
-    entry: I8_1
-
-
-class SuccessorCache(NamedTuple):
-    """Per checker row, its successors once computed (``have``): end poses, whether each
-    primitive stays inside, the checked poses."""
-
-    have: I1_1
-    ends: F8_3
-    inside: B1_2
-    cat: F8_3
-
-
-class Consts(NamedTuple):
-    """The RRT's numbers: goal bias, region, goal centre, step, goal box, and whether a goal
-    candidate ends the search here (``stop_at_goal`` 1.0: no gate)."""
-
-    goal_bias: float
-    x0: float
-    y0: float
-    x1: float
-    y1: float
-    goal_x: float
-    goal_y: float
-    goal_t: float
-    step: float
-    goal_x0: float
-    goal_x1: float
-    goal_y0: float
-    goal_y1: float
-    stop_at_goal: float
-
-
 @njit(cache=True)
 def _rrt_search(iv, fv, rt, tr, sc, arrays):  # noqa: ANN001, ANN201, C901
     """The RRT's default loop, compiled; returns a status (``_DONE_TARGETS``...).
 
-    ``iv`` the loop's state (slots ``_N``...), ``fv`` the :class:`Consts`, ``rt`` the block of
+    ``iv`` the loop's state (slots ``_N``...), ``fv`` the :class:`RRTConsts`, ``rt`` the block of
     uniforms (4 per iteration), ``tr`` the :class:`RRTTree`, ``sc`` the
-    :class:`SuccessorCache`, ``arrays`` the binding's
+    :class:`RRTSuccessors`, ``arrays`` the binding's
     :class:`~muexact.planning.kernel_arrays.LoopArrays`. A return for draws or room leaves the
     iteration's choice in ``_PJ``, ``_PK``.
     """
@@ -361,7 +312,7 @@ def compiled_rrt(checker: Any, binding: Any, rng: np.random.Generator, max_itera
     x0, y0, x1, y1 = checker.region
     gx, gy, gt = checker.goal_centre
     bx0, bx1, by0, by1 = binding.goal_box
-    fv = Consts(*(float(v) for v in (goal_bias, x0, y0, x1, y1, gx, gy, gt, checker.step_cost,
+    fv = RRTConsts(*(float(v) for v in (goal_bias, x0, y0, x1, y1, gx, gy, gt, checker.step_cost,
                                      bx0, bx1, by0, by1)), 0.0 if binding.gated else 1.0)
     cap = 1024
     xs, ys, cs, sn = (np.zeros(cap) for _ in range(4))
@@ -404,7 +355,7 @@ def compiled_rrt(checker: Any, binding: Any, rng: np.random.Generator, max_itera
             return SearchResult(False, None, int(iv[_IT]), interrupted=True,
                                 stop_reason="interrupted")
         status = _rrt_search(iv, fv, rt, RRTTree(xs, ys, cs, sn, alive, scratch, tried, entry),
-                             SuccessorCache(have, sc_ends, sc_inside, sc_cat), binding.arrays())
+                             RRTSuccessors(have, sc_ends, sc_inside, sc_cat), binding.arrays())
         if status in (_YIELD, _DONE_TARGETS):
             continue
         if status == _DRAWS:
@@ -438,8 +389,8 @@ def warm_up_args() -> tuple[Any, ...]:
     and writes nothing; tested)."""
     iv = np.zeros(_LEN, dtype=np.int64)
     iv[_PJ] = -1
-    return (iv, placeholder(Consts), np.zeros((1, 4)), placeholder(RRTTree),
-            placeholder(SuccessorCache), placeholder(LoopArrays))
+    return (iv, placeholder(RRTConsts), np.zeros((1, 4)), placeholder(RRTTree),
+            placeholder(RRTSuccessors), placeholder(LoopArrays))
 
 
 def warm_up() -> None:
