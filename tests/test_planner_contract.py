@@ -181,3 +181,28 @@ def test_the_compiled_loops_run_on_the_protocol_not_on_our_class(
     assert calls[0] > 0
     assert (a.solved, a.iterations, a.goal) == (b.solved, b.iterations, b.goal)
     assert ref.snapshot() == wrapped.snapshot()
+
+
+def test_the_planner_lists_agree_with_the_records() -> None:
+    """One record per built-in planner: every list of planners elsewhere is that list."""
+    from muexact.names import SWEEP_PLANNERS
+    from muexact.planning import jitcache, table1
+    from muexact.planning.registry import BUILTIN_PLANNERS, sweep_planners
+
+    names = [b.name for b in BUILTIN_PLANNERS]
+    assert list(PLANNERS) == names and len(set(names)) == len(names)
+    assert set(names) >= {"rrt", "hybrid-astar", "greedy", "hybrid-astar-published",
+                          "hybrid-astar-labels"}
+    assert SWEEP_PLANNERS == sweep_planners() == tuple(table1.PLANNER_SPELLING)
+    for b in BUILTIN_PLANNERS:
+        entry = get_planner(b.name)
+        assert entry.options == b.options and (entry.warm_up is None) == (not b.warm_up)
+        assert jitcache.PLANNER_KERNELS.get(b.name, ()) == b.kernels
+        assert set(b.kernels) <= set(jitcache.ALL_KERNELS)
+        for option, _field in b.sweep_options:
+            assert option in b.options
+        for warm in b.warm_plans:  # the build's plans pass only options the planner takes
+            assert set(warm) <= set(b.options)
+        if b.kernels:  # a planner with kernels of its own has a plan in the build's warm-up
+            assert b.warm_plans or any(o.kernels == b.kernels and o.warm_plans
+                                       for o in BUILTIN_PLANNERS), b.name

@@ -40,18 +40,15 @@ def warm_up() -> None:
     from muexact.planning import geometry
     from muexact.planning.certify import certify_path
     from muexact.planning.planner_api import plan
+    from muexact.planning.registry import BUILTIN_PLANNERS
     from muexact.planning.sceneio import builtin_scene
 
     scene = builtin_scene("BL")
-    options = ({"expand": "one"}, {"expand": "all"}, {"rules": "muexact"}, {"rules": "published"})
-    for planner, option in zip(("rrt", "rrt", "hybrid-astar", "hybrid-astar"), options,
-                               strict=True):
-        for mode in MODES:
-            plan(scene, planner=planner, p_max="0.25", pool=50, max_iterations=20, mode=mode,
-                 guarantee="none", certify=False, planner_options=option)
-    for mode in MODES:
-        plan(scene, planner="hybrid-astar-labels", p_max="0.25", pool=50, max_iterations=20,
-             mode=mode, guarantee="none", certify=False)
+    for planner in BUILTIN_PLANNERS:  # each record's plans reach each of its kernels
+        for option in planner.warm_plans:
+            for mode in MODES:
+                plan(scene, planner=planner.name, p_max="0.25", pool=50, max_iterations=20,
+                     mode=mode, guarantee="none", certify=False, planner_options=option or None)
     for mode in MODES:
         certify_path(scene, [scene.start, scene.start], mode=mode, samples=100, mc_samples=100)
     square = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]

@@ -29,27 +29,15 @@ from collections.abc import Iterable
 from typing import TextIO
 
 from muexact.planning import compiled
+from muexact.planning.registry import BUILTIN_PLANNERS
 
 #: the search's kernels (the checker's test and successors), compiled at the search's start
 SEARCH_KERNELS = (
     "muexact.planning.kernels:test_batch",
     "muexact.planning.kernels:successors",
 )
-#: the RRT's own kernels
-RRT_KERNELS = ("muexact.planning.rrt_loop:nearest_kernel",
-               "muexact.planning.rrt_loop:pick_primitive",
-               "muexact.planning.rrt_loop:closest_kernel",
-               "muexact.planning.rrt_loop:_rrt_search")
-#: Hybrid A*'s own kernel
-HYBRID_ASTAR_KERNELS = ("muexact.planning.hybrid_astar_loop:end_cells",
-                        "muexact.planning.hybrid_astar_loop:_search")
-#: Hybrid A* with risk labels: the cells and the complete memo rows of its labels
-LABELS_KERNELS = ("muexact.planning.hybrid_astar_loop:end_cells",
-                  "muexact.planning.hit_rows:fill_rows")
-#: each built-in planner's own kernels (a planner not listed has none)
-PLANNER_KERNELS = {"rrt": RRT_KERNELS, "hybrid-astar": HYBRID_ASTAR_KERNELS,
-                   "hybrid-astar-published": HYBRID_ASTAR_KERNELS,
-                   "hybrid-astar-labels": LABELS_KERNELS}
+#: each built-in planner's own kernels (a planner not listed has none): from its record
+PLANNER_KERNELS = {b.name: b.kernels for b in BUILTIN_PLANNERS if b.kernels}
 #: the kernels of a certification: per-obstacle samples, Monte Carlo worlds
 CERTIFY_KERNELS = (
     "muexact.planning.kernels:sample_hits",
@@ -115,8 +103,8 @@ def certify_kernels(scene: object) -> tuple[str, ...]:
 
 
 #: every compiled entry point a command can reach (``muexact warmup`` loads them all)
-ALL_KERNELS = SEARCH_KERNELS + RRT_KERNELS + HYBRID_ASTAR_KERNELS + LABELS_KERNELS[1:] + \
-    CERTIFY_KERNELS + (
+ALL_KERNELS = SEARCH_KERNELS + tuple(dict.fromkeys(
+    k for b in BUILTIN_PLANNERS for k in b.kernels)) + CERTIFY_KERNELS + (
     "muexact.planning.kernels:in_region",
     "muexact.planning.kernels:place_footprint",
     "muexact.planning.kernels:convex_hit_pair",

@@ -8,8 +8,11 @@ Example::
     register_planner("my-greedy", lambda checker, rng, n: greedy_best_first(checker, n))
     plan("MG-SU", planner="my-greedy", p_max="0.1", mode="endpoints")
 
-The built-in planners are listed in :data:`PLANNERS` as plain strings and loaded on first use,
-so the command line offers them as ``--planner`` choices without importing numpy or numba.
+The built-in planners are one record each (:data:`BUILTIN_PLANNERS`: name, search, options,
+kernels, warm-up plans, Table I spelling), from which :data:`PLANNERS`, the kernel lists of
+:mod:`~muexact.planning.jitcache`, the plans of :func:`muexact.planning.aot.warm_up` and the Table
+I spellings are derived; they are loaded on first use, so the command line offers them as
+``--planner`` choices without importing numpy or numba.
 """
 
 from __future__ import annotations
@@ -21,26 +24,61 @@ from dataclasses import dataclass
 from muexact.errors import ParameterError
 from muexact.planning.contract import Planner
 
-__all__ = ["PLANNERS", "RegisteredPlanner", "register_planner", "get_planner", "planner_names"]
+__all__ = ["PLANNERS", "BUILTIN_PLANNERS", "BUILTIN", "BuiltinPlanner", "RegisteredPlanner",
+           "register_planner", "get_planner", "planner_names", "sweep_planners"]
 
-#: the built-in planners (the ``--planner`` choices of ``muexact plan``); ``hybrid-astar-published``
+@dataclass(frozen=True)
+class BuiltinPlanner:
+    """One built-in planner, everything the rest of the package needs to know of it.
+
+    ``name`` its ``--planner`` name; ``module`` / ``search`` / ``warm_up`` where its search and
+    its warm-up live (``warm_up`` "" for none); ``options`` the keyword options its search takes;
+    ``kernels`` its own compiled kernels (``"module:function"``; the cold-cache notice and
+    ``muexact warmup``, :mod:`~muexact.planning.jitcache`); ``warm_plans`` the
+    ``planner_options`` of the small plans the ahead-of-time build runs to reach each of its
+    kernels (:func:`muexact.planning.aot.warm_up`); ``table1`` its spelling in the Table I
+    outputs, "" when it is not one of ``muexact bench table1``'s planners; ``sweep_options``
+    ``(option, SweepSpec field)`` pairs the sweep hands on.
+    """
+
+    name: str
+    module: str
+    search: str
+    warm_up: str = ""
+    options: tuple[str, ...] = ()
+    kernels: tuple[str, ...] = ()
+    warm_plans: tuple[dict[str, str], ...] = ()
+    table1: str = ""
+    sweep_options: tuple[tuple[str, str], ...] = ()
+
+
+_P = "muexact.planning."
+_HASTAR_KERNELS = (_P + "hybrid_astar_loop:end_cells", _P + "hybrid_astar_loop:_search")
+
+#: the built-in planners, in the order of the ``--planner`` choices; ``hybrid-astar-published``
 #: is Hybrid A* under the published code's rules (``muexact.planning.hybrid_astar``);
 #: ``hybrid-astar-labels`` keeps labels by what the path hit
 #: (``muexact.planning.hybrid_astar_labels``)
-PLANNERS = ("rrt", "hybrid-astar", "greedy", "hybrid-astar-published",
-            "hybrid-astar-labels")
-
-#: built-in name -> (module, search function, warm-up function or "", keyword options)
-_BUILTIN: dict[str, tuple[str, str, str, tuple[str, ...]]] = {
-    "rrt": ("muexact.planning.rrt", "rrt", "warm_up", ("expand", "loop")),
-    "hybrid-astar": ("muexact.planning.hybrid_astar", "search", "warm_up", ("rules", "loop")),
-    "greedy": ("muexact.planning.examples_greedy", "search", "", ()),
-    "hybrid-astar-published": ("muexact.planning.hybrid_astar", "search_published", "warm_up",
-                               ("loop",)),
-    "hybrid-astar-labels": ("muexact.planning.hybrid_astar_labels", "search", "warm_up",
-                            ("labels_per_cell", "max_labels", "heuristic", "xy_cell",
-                             "theta_cell")),
-}
+BUILTIN_PLANNERS = (
+    BuiltinPlanner("rrt", _P + "rrt", "rrt", "warm_up", ("expand", "loop"),
+                   tuple(_P + "rrt_loop:" + k for k in ("nearest_kernel", "pick_primitive",
+                                                        "closest_kernel", "_rrt_search")),
+                   ({"expand": "one"}, {"expand": "all"}), "RRT", (("expand", "rrt_expand"),)),
+    BuiltinPlanner("hybrid-astar", _P + "hybrid_astar", "search", "warm_up", ("rules", "loop"),
+                   _HASTAR_KERNELS, ({"rules": "muexact"}, {"rules": "published"}), "HA*",
+                   (("rules", "hastar_rules"),)),
+    BuiltinPlanner("greedy", _P + "examples_greedy", "search"),
+    BuiltinPlanner("hybrid-astar-published", _P + "hybrid_astar", "search_published", "warm_up",
+                   ("loop",), _HASTAR_KERNELS),
+    BuiltinPlanner("hybrid-astar-labels", _P + "hybrid_astar_labels", "search", "warm_up",
+                   ("labels_per_cell", "max_labels", "heuristic", "xy_cell", "theta_cell"),
+                   (_P + "hybrid_astar_loop:end_cells", _P + "hit_rows:fill_rows"), ({},),
+                   "HA*-labels"),
+)
+#: the built-in planners' names (the ``--planner`` choices of ``muexact plan``)
+PLANNERS = tuple(b.name for b in BUILTIN_PLANNERS)
+#: a built-in planner's record by name
+BUILTIN = {b.name: b for b in BUILTIN_PLANNERS}
 
 
 @dataclass(frozen=True)
@@ -82,7 +120,7 @@ def register_planner(name: str, search: Planner, *, warm_up: Callable[[], None] 
                                         f"{name!r}")
     if not callable(search):
         raise ParameterError("planner", f"{name!r}: the search must be callable")
-    if not replace and (name in _BUILTIN or name in _REGISTERED):
+    if not replace and (name in BUILTIN or name in _REGISTERED):
         raise ParameterError("planner", f"{name!r} is taken; pass replace=True to replace it")
     entry = RegisteredPlanner(name, search, warm_up, tuple(options))
     _REGISTERED[name] = entry
@@ -91,7 +129,7 @@ def register_planner(name: str, search: Planner, *, warm_up: Callable[[], None] 
 
 def planner_names() -> tuple[str, ...]:
     """The built-in planners, then the registered ones in registration order."""
-    return PLANNERS + tuple(n for n in _REGISTERED if n not in _BUILTIN)
+    return PLANNERS + tuple(n for n in _REGISTERED if n not in BUILTIN)
 
 
 def get_planner(name: str) -> RegisteredPlanner:
@@ -99,12 +137,20 @@ def get_planner(name: str) -> RegisteredPlanner:
     entry = _REGISTERED.get(name) if isinstance(name, str) else None
     if entry is not None:
         return entry
-    spec = _BUILTIN.get(name) if isinstance(name, str) else None
+    spec = BUILTIN.get(name) if isinstance(name, str) else None
     if spec is None:
         raise ParameterError("planner", f"unknown planner {name!r}; choose one of "
                                         f"{', '.join(planner_names())}")
-    module = importlib.import_module(spec[0])
-    entry = RegisteredPlanner(name, getattr(module, spec[1]),
-                              getattr(module, spec[2]) if spec[2] else None, spec[3])
+    module = importlib.import_module(spec.module)
+    entry = RegisteredPlanner(name, getattr(module, spec.search),
+                              getattr(module, spec.warm_up) if spec.warm_up else None,
+                              spec.options)
     _REGISTERED[name] = entry
     return entry
+
+
+def sweep_planners() -> tuple[str, ...]:
+    """The planners of ``muexact bench table1``, in record order (those with a Table I
+    spelling; ``names.SWEEP_PLANNERS`` lists the same, tested: the shared names sit below the
+    planning package and cannot import it)."""
+    return tuple(b.name for b in BUILTIN_PLANNERS if b.table1)

@@ -44,6 +44,7 @@ from muexact.names import (
     SWEEP_PRESETS,
     SWEEP_TESTS,
 )
+from muexact.planning.registry import BUILTIN
 from muexact.rationals import fraction_to_str, parse_rational
 
 __all__ = ["SweepSpec", "PlanSpec", "RUN_COLUMNS", "KEY_COLUMNS", "TIMING_COLUMNS",
@@ -285,8 +286,8 @@ def run_plan(spec: PlanSpec) -> dict[str, str] | None:
     from muexact.planning.planner_api import plan
 
     proto = protocol()
-    options = ({"expand": spec.rrt_expand} if spec.planner == "rrt" else
-               {"rules": spec.hastar_rules} if spec.planner == "hybrid-astar" else None)
+    options = {opt: getattr(spec, field)
+               for opt, field in BUILTIN[spec.planner].sweep_options} or None
     r = plan(scene_for(spec), planner=spec.planner, test=spec.test, p_max=spec.p_max,
              seed=spec.seed, pool=int(proto["world_pool_size"]),
              max_iterations=int(proto["max_iterations"]), mode=spec.mode, guarantee=spec.guarantee,

@@ -26,6 +26,7 @@ from typing import Any
 
 from muexact import jsonio
 from muexact.names import BUILTIN_PROBLEMS, GUARANTEES, SWEEP_PLANNERS, SWEEP_TESTS
+from muexact.planning.registry import BUILTIN_PLANNERS
 from muexact.planning.sweep import protocol
 from muexact.rationals import parse_rational
 
@@ -33,8 +34,7 @@ __all__ = ["ANCHOR_COLUMNS", "TABLE_COLUMNS", "PLANNER_SPELLING", "TEST_SPELLING
            "anchors", "aggregate", "table_csv", "table_markdown", "colour", "Z_1PCT",
            "write_tables"]
 
-PLANNER_SPELLING = {"rrt": "RRT", "hybrid-astar": "HA*",
-                    "hybrid-astar-labels": "HA*-labels"}
+PLANNER_SPELLING = {b.name: b.table1 for b in BUILTIN_PLANNERS if b.table1}
 TEST_SPELLING = {"sprt": "SPRT", "ztest": "MC", "designed": "DESIGNED"}
 ANCHOR_COLUMNS = ("p_max", "problem", "planner", "test", "solved_percent", "checks_1e6_mean",
                   "checks_1e6_std", "time_s_mean", "time_s_std", "p_coll_mean", "p_coll_std")
