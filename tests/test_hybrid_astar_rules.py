@@ -1,6 +1,6 @@
 """Hybrid A* under the published code's rules against the contract-level reference.
 
-The reference is ``benchmarks/bench_hastar_variants.py``'s ``variant_hastar``: one search with
+The reference is ``tests/hastar_variants.py``'s ``variant_hastar``: one search with
 every rule a switch, written against the planner contract only. Its ``ours`` switches must make
 the built-in default search (so the reference itself is tied to a search of its own tests), and
 its ``published`` switches the built-in ``rules="published"`` one: the same answers from the
@@ -24,8 +24,8 @@ from muexact.planning.sceneio import builtin_scene
 from muexact.planning.worlds import WorldPool
 from muexact.sequential import decision_table
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
-import bench_hastar_variants as bench  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import hastar_variants as bench  # noqa: E402
 
 
 def _checker(problem: str, seed: int, duration: float | None = None) -> ChanceConstraintChecker:
