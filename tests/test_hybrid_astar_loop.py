@@ -192,3 +192,30 @@ def test_the_warm_up_call_reads_and_writes_nothing() -> None:
     before = copy.deepcopy(args)
     assert hybrid_astar_loop._search(*args) == hybrid_astar_loop._FAIL
     assert all(np.array_equal(a, b) for a, b in zip(_leaves(args), _leaves(before), strict=True))
+
+
+def test_a_search_after_other_calls_starts_from_the_checker_s_counters() -> None:
+    """The binding loads the checker's counters, not zeros: ``hit_set`` counts checks and memo
+    misses before the search, and both loops end alike."""
+    a, b = _checker("HG-HU", 6, 0.1, "endpoints"), _checker("HG-HU", 6, 0.1, "endpoints")
+    for c in (a, b):
+        c.hit_set(c.root)
+    assert b.stats().checks > 0 and b.kernel_binding() is not None
+    ra, rb = hybrid_astar(a, 300, loop="python"), hybrid_astar(b, 300)
+    assert _state(a, ra) == _state(b, rb)
+
+
+@pytest.mark.parametrize("planner", ["hybrid-astar", "rrt"])
+def test_a_second_search_on_the_same_checker_asks_no_pair_twice(planner: str) -> None:
+    """A compiled loop does not consult earlier answers, so a checker that has given some
+    offers no binding: a second search (the first stopped by its cap) asks each (node,
+    primitive) pair once, as the Python loop does (it once re-tested 185 pairs)."""
+    from muexact.planning.registry import get_planner
+
+    search = get_planner(planner).search
+    a, b = _checker("HG-HU", 6, 0.1, "endpoints"), _checker("HG-HU", 6, 0.1, "endpoints")
+    for n in (40, 400):
+        ra = search(a, np.random.default_rng(n), n, loop="python")  # type: ignore[call-arg]
+        rb = search(b, np.random.default_rng(n), n)
+        assert _state(a, ra) == _state(b, rb)
+    assert b.kernel_binding() is None and b.stats().repeats > 0

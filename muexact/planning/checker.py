@@ -372,9 +372,10 @@ class ChanceConstraintChecker(CheckerArraysMixin):
     # compiled planner loop reads and hands back, through a KernelBinding.
     def kernel_ready(self) -> bool:
         """Whether a compiled loop may run on :meth:`kernel_arrays` now: the compiled engine,
-        and none of a planner's calls replaced (a subclass or an instance overriding
+        no answer given yet (a loop tests every pair it asks, without looking up earlier
+        answers), and none of a planner's calls replaced (a subclass or an instance overriding
         ``extend_many``, ``extend``, ``successors`` or ``in_goal`` wants them called)."""
-        if self.engine != "compiled":
+        if self.engine != "compiled" or self._tested:  # a loop never consults earlier answers
             return False
         own = vars(self)
         return not any(name in own or getattr(type(self), name) is not method
