@@ -26,30 +26,25 @@ from typing import Any
 import numpy as np
 
 from muexact.planning import kernels
+from muexact.planning.kernel_arrays import MemoArrays
 from muexact.planning.planner_api import plan
 
 #: cell name -> (problem, planner, p_max)
 CELLS = {"HG-HU": ("HG-HU", "hybrid-astar", "0.01"), "MG-SU": ("MG-SU", "rrt", "0.1"),
          "BL": ("BL", "hybrid-astar", "0.25"), "MG-HU": ("MG-HU", "hybrid-astar", "0.1")}
-#: argument positions in this checkout's ``test_batch``: dpos, then the 11 store arrays
-DPOS, STORE = 5, slice(6, 17)
-
-
 def record(problem: str, planner: str, p_max: str, seed: int) -> tuple[list[Any], int]:
     """The calls of one plan: (arguments with the store's arrays left out, outputs), checks."""
     inner = kernels.test_batch
     calls: list[Any] = []
 
-    def rec(*a: Any) -> Any:
+    def rec(first: int, par: int, cand: Any, cat: Any, dpos: int, arrays: Any) -> Any:
         if not calls:  # the store as the search starts (the root's row filled in)
-            calls.append([np.array(x) for x in a[STORE]])
+            calls.append([np.array(x) for x in arrays.memo])
         # the per-call arguments copied; the draws, the table and the pool are never written
-        args = [np.array(x) if i < 6 and isinstance(x, np.ndarray) else x
-                for i, x in enumerate(a)]
-        out = inner(*a)
-        shapes = [x.shape for x in a[STORE]]
-        calls.append((args[:6] + [None] * 11 + args[17:], tuple(np.array(o) for o in out),
-                      shapes))
+        args = (first, par, np.array(cand), np.array(cat), dpos, arrays._replace(memo=None))
+        out = inner(first, par, cand, cat, dpos, arrays)
+        shapes = [x.shape for x in arrays.memo]
+        calls.append((args, tuple(np.array(o) for o in out), shapes))
         return out
 
     kernels.test_batch = rec
@@ -64,7 +59,11 @@ def record(problem: str, planner: str, p_max: str, seed: int) -> tuple[list[Any]
 
 
 def replay(fn: Any, calls: list[Any]) -> float:
-    """CPU seconds of ``fn`` over the recorded calls (on a fresh store); checks the outputs."""
+    """CPU seconds of ``fn`` over the recorded calls (on a fresh store); checks the outputs.
+
+    ``fn`` takes this checkout's named groups, or the 27 positional arrays of the layout
+    before them (``first, par, cand, cat, off, dpos``, the store's 11, draws, check points,
+    verdicts, the footprint's 3, the pool's 4)."""
     init, rest = calls[0], calls[1:]
     store = []
     for i, x in enumerate(init):
@@ -72,13 +71,15 @@ def replay(fn: Any, calls: list[Any]) -> float:
         y = np.full(shape, -1, dtype=x.dtype) if i == 1 else np.zeros(shape, dtype=x.dtype)
         y[:x.shape[0]] = x
         store.append(y)
-    old = list(inspect.signature(fn.py_func).parameters)[DPOS] != "dpos"
+    memo = MemoArrays(*store)
+    flat = len(inspect.signature(fn.py_func).parameters) > 6
     spent = 0.0
-    for args, want, _ in rest:
-        a = list(args)
-        a[STORE] = store
-        if old:  # the layout before dpos moved: dpos after the draws
-            a = a[:5] + a[6:18] + [a[5]] + a[18:]
+    for (first, par, cand, cat, dpos, arrays), want, _ in rest:
+        if flat:
+            a = (first, par, cand, cat, arrays.scene.prims.off, dpos, *memo, *arrays.table,
+                 *arrays.footprint, *arrays.pool)
+        else:
+            a = (first, par, cand, cat, dpos, arrays._replace(memo=memo))
         t0 = time.thread_time()
         got = fn(*a)
         spent += time.thread_time() - t0

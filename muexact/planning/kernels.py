@@ -386,17 +386,13 @@ def successors(x, y, t, scene):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True, inline="always")
-def _test_row(idx, memo, table, dpos, fpn, pieces):  # noqa: ANN001, ANN202
+def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: ANN001, ANN202
+              draws, dpos, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes, mark):
     """One sequential test of the path ending at row ``idx``: (outcome, drawn, checks, fills).
 
     Mirrors :func:`muexact.planning.memo.python_test`: for the new draws of each check point, the
     worlds the candidate does not know are walked up the tree to the first node that knows them,
     then down, evaluating a segment only where its prefix is still free."""
-    state, parent, seg_off, seg_len = memo.state, memo.parent, memo.seg_off, memo.seg_len
-    pfw, pbox, ubox, lv, mark = memo.pfw, memo.pbox, memo.ubox, memo.lv, memo.mark
-    nodes = memo.chain
-    draws, cps, verdict = table.draws, table.cps, table.verdict
-    start, verts, nv, aabb = pieces.start, pieces.verts, pieces.nv, pieces.aabb
     checks = fills = drawn = hits = 0
     for c in range(cps.shape[0]):
         cp = cps[c]
@@ -469,11 +465,13 @@ def test_batch(first, par, cand, cat, dpos, arrays):  # noqa: ANN001, ANN201
     """Test the candidates (children of row ``par`` by primitives ``cand``, checked poses
     ``cat``, first unused draw ``dpos``) one after another. Candidate ``j`` takes row ``first``
     + (accepted so far); a refused candidate's row is cleared to UNKNOWN. Returns (rows or -1,
-    worlds drawn, checks, memo fills).
-    """
+    worlds drawn, checks, memo fills)."""
     memo, off, fp = arrays.memo, arrays.scene.prims.off, arrays.footprint
     parent, seg_off, seg_len, segs = memo.parent, memo.seg_off, memo.seg_len, memo.segs
     pfw, pbox, ubox, state = memo.pfw, memo.pbox, memo.ubox, memo.state
+    lv, chain, mark = memo.lv, memo.chain, memo.mark
+    draws, cps, verdict = arrays.table.draws, arrays.table.cps, arrays.table.verdict
+    start, verts, nv, aabb = arrays.pool.start, arrays.pool.verts, arrays.pool.nv, arrays.pool.aabb
     rows = np.full(cand.shape[0], -1, dtype=np.int64)
     row = first
     drawn = checks = fills = 0
@@ -488,7 +486,9 @@ def test_batch(first, par, cand, cat, dpos, arrays):  # noqa: ANN001, ANN201
         place_footprint(segs[o:o + m], fp.verts, fp.nv, fp.centroid, pfw[o:o + m],
                         pbox[o:o + m])
         ubox[row, :] = union_box(pbox[o:o + m])
-        v, d, c, f = _test_row(row, memo, arrays.table, dpos + drawn, fp.nv, arrays.pool)
+        v, d, c, f = _test_row(row, state, parent, seg_off, seg_len, pfw, pbox, ubox, draws,
+                               dpos + drawn, cps, verdict, fp.nv, start, verts, nv, aabb, lv,
+                               chain, mark)
         drawn += d
         checks += c
         fills += f
