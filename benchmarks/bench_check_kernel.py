@@ -37,14 +37,14 @@ def record(problem: str, planner: str, p_max: str, seed: int) -> tuple[list[Any]
     inner = kernels.test_batch
     calls: list[Any] = []
 
-    def rec(first: int, par: int, cand: Any, cat: Any, dpos: int, arrays: Any) -> Any:
+    def rec(rows: Any, first: int, par: int, cand: Any, cat: Any, dpos: int, arrays: Any) -> Any:
         if not calls:  # the store as the search starts (the root's row filled in)
             calls.append([np.array(x) for x in arrays.memo])
         # the per-call arguments copied; the draws, the table and the pool are never written
         args = (first, par, np.array(cand), np.array(cat), dpos, arrays._replace(memo=None))
-        out = inner(first, par, cand, cat, dpos, arrays)
+        out = inner(rows, first, par, cand, cat, dpos, arrays)
         shapes = [x.shape for x in arrays.memo]
-        calls.append((args, tuple(np.array(o) for o in out), shapes))
+        calls.append((args, (np.array(rows), *out), shapes))
         return out
 
     kernels.test_batch = rec
@@ -61,9 +61,9 @@ def record(problem: str, planner: str, p_max: str, seed: int) -> tuple[list[Any]
 def replay(fn: Any, calls: list[Any]) -> float:
     """CPU seconds of ``fn`` over the recorded calls (on a fresh store); checks the outputs.
 
-    ``fn`` takes this checkout's named groups, or the 27 positional arrays of the layout
-    before them (``first, par, cand, cat, off, dpos``, the store's 11, draws, check points,
-    verdicts, the footprint's 3, the pool's 4)."""
+    ``fn`` takes this checkout's named groups (the rows out first), or the 27 positional
+    arrays of the layout before them (``first, par, cand, cat, off, dpos``, the store's 11,
+    draws, check points, verdicts, the footprint's 3, the pool's 4)."""
     init, rest = calls[0], calls[1:]
     store = []
     for i, x in enumerate(init):
@@ -72,16 +72,16 @@ def replay(fn: Any, calls: list[Any]) -> float:
         y[:x.shape[0]] = x
         store.append(y)
     memo = MemoArrays(*store)
-    flat = len(inspect.signature(fn.py_func).parameters) > 6
+    flat = len(inspect.signature(fn.py_func).parameters) > 7
     spent = 0.0
     for (first, par, cand, cat, dpos, arrays), want, _ in rest:
-        if flat:
-            a = (first, par, cand, cat, arrays.scene.prims.off, dpos, *memo, *arrays.table,
-                 *arrays.footprint, *arrays.pool)
-        else:
-            a = (first, par, cand, cat, dpos, arrays._replace(memo=memo))
+        rows = np.empty(len(cand), dtype=np.int64)
         t0 = time.thread_time()
-        got = fn(*a)
+        if flat:
+            got = fn(first, par, cand, cat, arrays.scene.prims.off, dpos, *memo, *arrays.table,
+                     *arrays.footprint, *arrays.pool)
+        else:
+            got = (rows, *fn(rows, first, par, cand, cat, dpos, arrays._replace(memo=memo)))
         spent += time.thread_time() - t0
         if not (np.array_equal(got[0], want[0]) and tuple(got[1:]) == tuple(want[1:])):
             raise SystemExit("the replayed kernel returned something else: not the same answers")

@@ -116,7 +116,7 @@ def _dispatch(kernel: Any, args: tuple[Any, ...]) -> float:
     the price of a call from Python, the least of 300."""
     import numpy as np
 
-    empty = (*args[:2], np.zeros(0, dtype=np.int64), *args[3:])
+    empty = (*args[:3], np.zeros(0, dtype=np.int64), *args[4:])  # rows, first, par; no cand
     best = float("inf")
     for _ in range(300):
         t0 = time.perf_counter()

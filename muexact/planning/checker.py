@@ -208,8 +208,11 @@ class ChanceConstraintChecker(CheckerArraysMixin):
         if s is None:
             # the unicycle commutes with rigid motions: rotate the primitives' checked poses
             # from the origin by the node's heading and add its position
+            sa, fp, st = self._scene_arrays, self._scene_arrays.footprint, self._scene_arrays.static
             ends, cat, inside = kernels.successors(node.pose[0], node.pose[1], node.pose[2],
-                                                   self._scene_arrays)
+                                                   sa.prims.local, sa.prims.off, fp.verts,
+                                                   fp.nv, fp.centroid, sa.region, st.start,
+                                                   st.verts, st.nv, st.aabb)
             s = (ends, cat, self._local_off, inside.tolist(), ends.tolist())
             self._succ[node.index] = s
         return s
@@ -358,8 +361,9 @@ class ChanceConstraintChecker(CheckerArraysMixin):
                 else:
                     st.state[row] = UNKNOWN
         else:
-            r, drawn, checks, fills = kernels.test_batch(first, parent, cand, cat, self._dpos,
-                                                         self.kernel_arrays())
+            r = np.empty(len(cand), dtype=np.int64)
+            drawn, checks, fills = kernels.test_batch(r, first, parent, cand, cat, self._dpos,
+                                                      self.kernel_arrays())
             rows = r.tolist()
         self._dpos += drawn
         self.samples += drawn

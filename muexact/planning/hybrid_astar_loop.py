@@ -133,6 +133,9 @@ def _search(ls, grid, fv, arrays):  # noqa: ANN001, ANN201, C901
     cv, tpose, tcost, tdepth, tprim, log = (tree.counters, tree.pose, tree.cost, tree.depth,
                                             tree.prim, tree.log)
     scene = ck.scene
+    local, sfp, region, sst = scene.prims.local, scene.footprint, scene.region, scene.static
+    sfpv, sfpn, sfpc = sfp.verts, sfp.nv, sfp.centroid
+    sstart, sverts, snv, saabb = sst.start, sst.verts, sst.nv, sst.aabb
     off, lens = scene.prims.off, scene.prims.lens
     state, segs, lv = ck.memo.state, ck.memo.segs, ck.memo.lv
     draws, cps = ck.table.draws, ck.table.cps
@@ -146,6 +149,7 @@ def _search(ls, grid, fv, arrays):  # noqa: ANN001, ANN201, C901
     nprim = off.shape[0] - 1
     batch = np.empty(nprim, dtype=np.int64)
     todo = np.empty(nprim, dtype=np.int64)
+    rowbuf = np.empty(nprim, dtype=np.int64)
     rest = np.empty(nprim, dtype=np.int64)
     won = np.empty((nprim, 3), dtype=np.int64)  # the cells the round's passing children took
     pops = 0
@@ -191,7 +195,8 @@ def _search(ls, grid, fv, arrays):  # noqa: ANN001, ANN201, C901
                 iv[_ARG1] = cell
                 return _SOLVED if fv.stop_at_goal != 0.0 else _GOAL
             g = tcost[node] + step
-            ends, cat, inside = successors(px, py, tpose[node, 2], scene)
+            ends, cat, inside = successors(px, py, tpose[node, 2], local, off, sfpv, sfpn, sfpc,
+                                           region, sstart, sverts, snv, saabb)
             have = node
             cells, _ = end_cells(ends, xy, th, nth, 1 if published else 0)
             nw = 0
@@ -216,7 +221,9 @@ def _search(ls, grid, fv, arrays):  # noqa: ANN001, ANN201, C901
             iv[_NWAIT] = nw
         # one round of the current expansion: the first waiting child of each cell
         if have != node:  # resumed after a return to Python
-            ends, cat, inside = successors(tpose[node, 0], tpose[node, 1], tpose[node, 2], scene)
+            ends, cat, inside = successors(tpose[node, 0], tpose[node, 1], tpose[node, 2],
+                                           local, off, sfpv, sfpn, sfpc, region, sstart,
+                                           sverts, snv, saabb)
             have = node
         g = tcost[node] + step
         nw = iv[_NWAIT]
@@ -269,7 +276,8 @@ def _search(ls, grid, fv, arrays):  # noqa: ANN001, ANN201, C901
                 nlog += 1
         nwon = 0
         if m > 0:
-            rows, drawn, checks, fills = test_batch(cv[NODES], node, todo[:m], cat, cv[DPOS], ck)
+            rows = rowbuf[:m]
+            drawn, checks, fills = test_batch(rows, cv[NODES], node, todo[:m], cat, cv[DPOS], ck)
             cv[DPOS] += drawn
             cv[SAMPLES] += drawn
             cv[CHECKS] += checks

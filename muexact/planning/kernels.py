@@ -31,15 +31,13 @@ Kernels:
   how many obstacle poses ``samples`` make one obstacle (pieces about its centroid) touch.
 - ``in_region(poses, fp, fpnv, fpc, region (4,), start, verts, nv, aabb) -> (m,) b1``: inside
   the closed region box and touching no piece of world 0 (the static map).
-- ``successors(x, y, t, scene) -> (ends (k, 3), checked (M, 3), inside (k,) b1)``: the
-  primitives' checked poses from a pose, and whether each primitive stays inside (``scene`` a
-  :class:`~muexact.planning.kernel_arrays.SceneArrays`).
-- ``test_batch(first, par, cand (c,) i8, cat (M, 3), dpos, arrays) -> (rows (c,) i8, drawn,
+- ``successors(x, y, t, local (M, 3), off (k + 1,) i8, fp, fpnv, fpc, region, start, verts, nv,
+  aabb) -> (ends (k, 3), checked (M, 3), inside (k,) b1)``: the primitives' checked poses from a
+  pose, and whether each primitive stays inside (a ``SceneArrays``' fields).
+- ``test_batch(rows (c,) i8, first, par, cand (c,) i8, cat (M, 3), dpos, arrays) -> (drawn,
   checks, fills)``: sequential tests of candidate children, one after another (``arrays`` a
-  :class:`~muexact.planning.kernel_arrays.CheckerArrays`; see
-  :class:`muexact.planning.memo.NodeStore` for the memo's arrays and the states
+  :class:`~muexact.planning.kernel_arrays.CheckerArrays`, named groups; memo states
   :data:`UNKNOWN`, :data:`FREE`, :data:`HIT`).
-The planners' kernels take named groups (:mod:`muexact.planning.kernel_arrays`).
 """
 
 from __future__ import annotations
@@ -358,13 +356,13 @@ def in_region(poses, fp, fpnv, fpc, region, start, verts, nv, aabb):  # noqa: AN
 
 
 @njit(cache=True)
-def successors(x, y, t, scene):  # noqa: ANN001, ANN201
+def successors(x, y, t, local, off, fpv, fpn, fpc, region, start, verts,  # noqa: ANN001, ANN201
+               nv, aabb):
     """Checked poses of every primitive from pose (x, y, t) and whether each stays inside.
 
-    ``scene.prims.local`` holds the primitives' checked poses from the origin (primitive ``k``
-    owns rows ``off[k]:off[k + 1]``, its end pose last); the unicycle commutes with rigid motions.
+    ``local`` holds the primitives' checked poses from the origin (primitive ``k`` owns rows
+    ``off[k]:off[k + 1]``, its end pose last); the unicycle commutes with rigid motions.
     """
-    local, off, fp, st = scene.prims.local, scene.prims.off, scene.footprint, scene.static
     c = np.cos(t)
     s = np.sin(t)
     cat = np.empty(local.shape)
@@ -372,8 +370,7 @@ def successors(x, y, t, scene):  # noqa: ANN001, ANN201
         cat[i, 0] = x + c * local[i, 0] - s * local[i, 1]
         cat[i, 1] = y + s * local[i, 0] + c * local[i, 1]
         cat[i, 2] = t + local[i, 2]
-    ok = in_region(cat, fp.verts, fp.nv, fp.centroid, scene.region, st.start, st.verts, st.nv,
-                   st.aabb)
+    ok = in_region(cat, fpv, fpn, fpc, region, start, verts, nv, aabb)
     inside = np.ones(off.shape[0] - 1, dtype=np.bool_)
     ends = np.empty((off.shape[0] - 1, 3))
     for k in range(off.shape[0] - 1):
@@ -460,19 +457,18 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
     return -1, drawn, checks, fills
 
 
-@njit(cache=True)
-def test_batch(first, par, cand, cat, dpos, arrays):  # noqa: ANN001, ANN201
-    """Test the candidates (children of row ``par`` by primitives ``cand``, checked poses
-    ``cat``, first unused draw ``dpos``) one after another. Candidate ``j`` takes row ``first``
-    + (accepted so far); a refused candidate's row is cleared to UNKNOWN. Returns (rows or -1,
-    worlds drawn, checks, memo fills)."""
+@njit(cache=True, _nrt=False)
+def test_batch(rows, first, par, cand, cat, dpos, arrays):  # noqa: ANN001, ANN201
+    """Test the children of row ``par`` by primitives ``cand`` (checked poses ``cat``, first
+    draw ``dpos``) in turn; candidate ``j``'s row (``first`` + accepted so far) or -1 into
+    ``rows[j]``, a refused one's memo row cleared. Returns (drawn, checks, fills). No reference
+    counts (it allocates nothing), so reading the groups' fields costs nothing."""
     memo, off, fp = arrays.memo, arrays.scene.prims.off, arrays.footprint
     parent, seg_off, seg_len, segs = memo.parent, memo.seg_off, memo.seg_len, memo.segs
     pfw, pbox, ubox, state = memo.pfw, memo.pbox, memo.ubox, memo.state
     lv, chain, mark = memo.lv, memo.chain, memo.mark
     draws, cps, verdict = arrays.table.draws, arrays.table.cps, arrays.table.verdict
     start, verts, nv, aabb = arrays.pool.start, arrays.pool.verts, arrays.pool.nv, arrays.pool.aabb
-    rows = np.full(cand.shape[0], -1, dtype=np.int64)
     row = first
     drawn = checks = fills = 0
     for j in range(cand.shape[0]):
@@ -482,19 +478,23 @@ def test_batch(first, par, cand, cat, dpos, arrays):  # noqa: ANN001, ANN201
         parent[row] = par
         seg_off[row] = o
         seg_len[row] = m
-        segs[o:o + m] = cat[off[k]:off[k + 1]]
+        for i in range(3 * m):
+            segs[o + i // 3, i % 3] = cat[off[k] + i // 3, i % 3]
         place_footprint(segs[o:o + m], fp.verts, fp.nv, fp.centroid, pfw[o:o + m],
                         pbox[o:o + m])
-        ubox[row, :] = union_box(pbox[o:o + m])
+        for c in range(4):  # the union box, as union_box (which allocates) computes it
+            u = np.inf if c < 2 else -np.inf
+            for i in range(o, o + m):
+                for f in range(pbox.shape[1]):
+                    u = min(u, pbox[i, f, c]) if c < 2 else max(u, pbox[i, f, c])
+            ubox[row, c] = u
         v, d, c, f = _test_row(row, state, parent, seg_off, seg_len, pfw, pbox, ubox, draws,
                                dpos + drawn, cps, verdict, fp.nv, start, verts, nv, aabb, lv,
                                chain, mark)
-        drawn += d
-        checks += c
-        fills += f
+        drawn, checks, fills = drawn + d, checks + c, fills + f
+        rows[j] = row if v > 0 else -1
         if v > 0:
-            rows[j] = row
             row += 1
         else:
             state[row, :] = UNKNOWN
-    return rows, drawn, checks, fills
+    return drawn, checks, fills

@@ -189,12 +189,16 @@ def _rrt_search(iv, fv, rt, tr, sc, arrays):  # noqa: ANN001, ANN201, C901
     cv, tpose, tcost, tdepth, tprim, log = (tree.counters, tree.pose, tree.cost, tree.depth,
                                             tree.prim, tree.log)
     scene = ck.scene
-    lens = scene.prims.lens
+    local, sfp, region, sst = scene.prims.local, scene.footprint, scene.region, scene.static
+    sfpv, sfpn, sfpc = sfp.verts, sfp.nv, sfp.centroid
+    sstart, sverts, snv, saabb = sst.start, sst.verts, sst.nv, sst.aabb
+    off, lens = scene.prims.off, scene.prims.lens
     state, segs, lv = ck.memo.state, ck.memo.segs, ck.memo.lv
     draws, cps = ck.table.draws, ck.table.cps
     nmax = cps[cps.shape[0] - 1]
     step = fv.step
     todo = np.empty(1, dtype=np.int64)
+    rows = np.empty(1, dtype=np.int64)
     done = 0
     while True:
         if iv[_PJ] < 0:
@@ -219,7 +223,9 @@ def _rrt_search(iv, fv, rt, tr, sc, arrays):  # noqa: ANN001, ANN201, C901
                 return _EXHAUSTED
             node = entry[j]
             if not have[node]:
-                e, c, ins = successors(tpose[node, 0], tpose[node, 1], tpose[node, 2], scene)
+                e, c, ins = successors(tpose[node, 0], tpose[node, 1], tpose[node, 2], local,
+                                       off, sfpv, sfpn, sfpc, region, sstart, sverts, snv,
+                                       saabb)
                 sc_ends[node] = e
                 sc_cat[node] = c
                 sc_inside[node] = ins
@@ -260,7 +266,7 @@ def _rrt_search(iv, fv, rt, tr, sc, arrays):  # noqa: ANN001, ANN201, C901
         if cv[DPOS] + nmax > draws.shape[0]:
             return _DRAWS
         todo[0] = k
-        rows, drawn, checks, fills = test_batch(nn, node, todo, sc_cat[node], cv[DPOS], ck)
+        drawn, checks, fills = test_batch(rows, nn, node, todo, sc_cat[node], cv[DPOS], ck)
         cv[DPOS] += drawn
         cv[SAMPLES] += drawn
         cv[CHECKS] += checks
