@@ -34,16 +34,19 @@ CELLS = {"HG-HU": ("HG-HU", "hybrid-astar", "0.01"), "MG-SU": ("MG-SU", "rrt", "
          "BL": ("BL", "hybrid-astar", "0.25"), "MG-HU": ("MG-HU", "hybrid-astar", "0.1")}
 def record(problem: str, planner: str, p_max: str, seed: int) -> tuple[list[Any], int]:
     """The calls of one plan: (arguments with the store's arrays left out, outputs), checks."""
+    from muexact.planning import hybrid_astar_loop, rrt_loop  # noqa: F401  (bound to the real
+    # kernel before it is patched: their compiled loops call it, and may compile now)
     inner = kernels.test_batch
     calls: list[Any] = []
 
-    def rec(rows: Any, first: int, par: int, cand: Any, cat: Any, dpos: int, arrays: Any) -> Any:
+    def rec(rows: Any, first: int, par: int, cand: Any, cat: Any, off: Any, dpos: int,
+            memo: Any, *rest: Any) -> Any:
         if not calls:  # the store as the search starts (the root's row filled in)
-            calls.append([np.array(x) for x in arrays.memo])
+            calls.append([np.array(x) for x in memo])
         # the per-call arguments copied; the draws, the table and the pool are never written
-        args = (first, par, np.array(cand), np.array(cat), dpos, arrays._replace(memo=None))
-        out = inner(rows, first, par, cand, cat, dpos, arrays)
-        shapes = [x.shape for x in arrays.memo]
+        args = (first, par, np.array(cand), np.array(cat), off, dpos, rest)
+        out = inner(rows, first, par, cand, cat, off, dpos, memo, *rest)
+        shapes = [x.shape for x in memo]
         calls.append((args, (np.array(rows), *out), shapes))
         return out
 
@@ -72,16 +75,15 @@ def replay(fn: Any, calls: list[Any]) -> float:
         y[:x.shape[0]] = x
         store.append(y)
     memo = MemoArrays(*store)
-    flat = len(inspect.signature(fn.py_func).parameters) > 7
+    flat = len(inspect.signature(fn.py_func).parameters) > 11
     spent = 0.0
-    for (first, par, cand, cat, dpos, arrays), want, _ in rest:
+    for (first, par, cand, cat, off, dpos, (table, fp, pool)), want, _ in rest:
         rows = np.empty(len(cand), dtype=np.int64)
         t0 = time.thread_time()
         if flat:
-            got = fn(first, par, cand, cat, arrays.scene.prims.off, dpos, *memo, *arrays.table,
-                     *arrays.footprint, *arrays.pool)
+            got = fn(first, par, cand, cat, off, dpos, *memo, *table, *fp, *pool)
         else:
-            got = (rows, *fn(rows, first, par, cand, cat, dpos, arrays._replace(memo=memo)))
+            got = (rows, *fn(rows, first, par, cand, cat, off, dpos, memo, table, fp, pool))
         spent += time.thread_time() - t0
         if not (np.array_equal(got[0], want[0]) and tuple(got[1:]) == tuple(want[1:])):
             raise SystemExit("the replayed kernel returned something else: not the same answers")

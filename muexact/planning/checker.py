@@ -361,9 +361,9 @@ class ChanceConstraintChecker(CheckerArraysMixin):
                 else:
                     st.state[row] = UNKNOWN
         else:
-            r = np.empty(len(cand), dtype=np.int64)
-            drawn, checks, fills = kernels.test_batch(r, first, parent, cand, cat, self._dpos,
-                                                      self.kernel_arrays())
+            r, a = np.empty(len(cand), dtype=np.int64), self.kernel_arrays()
+            drawn, checks, fills = kernels.test_batch(r, first, parent, cand, cat, off, self._dpos,
+                                                      a.memo, a.table, a.footprint, a.pool)
             rows = r.tolist()
         self._dpos += drawn
         self.samples += drawn

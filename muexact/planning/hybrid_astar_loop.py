@@ -277,7 +277,8 @@ def _search(ls, grid, fv, arrays):  # noqa: ANN001, ANN201, C901
         nwon = 0
         if m > 0:
             rows = rowbuf[:m]
-            drawn, checks, fills = test_batch(rows, cv[NODES], node, todo[:m], cat, cv[DPOS], ck)
+            drawn, checks, fills = test_batch(rows, cv[NODES], node, todo[:m], cat, off,
+                                              cv[DPOS], ck.memo, ck.table, ck.footprint, ck.pool)
             cv[DPOS] += drawn
             cv[SAMPLES] += drawn
             cv[CHECKS] += checks

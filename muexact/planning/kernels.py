@@ -34,9 +34,9 @@ Kernels:
 - ``successors(x, y, t, local (M, 3), off (k + 1,) i8, fp, fpnv, fpc, region, start, verts, nv,
   aabb) -> (ends (k, 3), checked (M, 3), inside (k,) b1)``: the primitives' checked poses from a
   pose, and whether each primitive stays inside (a ``SceneArrays``' fields).
-- ``test_batch(rows (c,) i8, first, par, cand (c,) i8, cat (M, 3), dpos, arrays) -> (drawn,
-  checks, fills)``: sequential tests of candidate children, one after another (``arrays`` a
-  :class:`~muexact.planning.kernel_arrays.CheckerArrays`, named groups; memo states
+- ``test_batch(rows (c,) i8, first, par, cand (c,) i8, cat (M, 3), off, dpos, memo, table, fp,
+  pool) -> (drawn, checks, fills)``: sequential tests of candidate children, one after another
+  (groups of a :class:`~muexact.planning.kernel_arrays.CheckerArrays`; memo states
   :data:`UNKNOWN`, :data:`FREE`, :data:`HIT`).
 """
 
@@ -458,17 +458,16 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,  # noqa: AN
 
 
 @njit(cache=True, _nrt=False)
-def test_batch(rows, first, par, cand, cat, dpos, arrays):  # noqa: ANN001, ANN201
+def test_batch(rows, first, par, cand, cat, off, dpos, memo, table, fp, pool):  # noqa: ANN001, ANN201
     """Test the children of row ``par`` by primitives ``cand`` (checked poses ``cat``, first
     draw ``dpos``) in turn; candidate ``j``'s row (``first`` + accepted so far) or -1 into
     ``rows[j]``, a refused one's memo row cleared. Returns (drawn, checks, fills). No reference
     counts (it allocates nothing), so reading the groups' fields costs nothing."""
-    memo, off, fp = arrays.memo, arrays.scene.prims.off, arrays.footprint
     parent, seg_off, seg_len, segs = memo.parent, memo.seg_off, memo.seg_len, memo.segs
     pfw, pbox, ubox, state = memo.pfw, memo.pbox, memo.ubox, memo.state
     lv, chain, mark = memo.lv, memo.chain, memo.mark
-    draws, cps, verdict = arrays.table.draws, arrays.table.cps, arrays.table.verdict
-    start, verts, nv, aabb = arrays.pool.start, arrays.pool.verts, arrays.pool.nv, arrays.pool.aabb
+    draws, cps, verdict = table.draws, table.cps, table.verdict
+    start, verts, nv, aabb = pool.start, pool.verts, pool.nv, pool.aabb
     row = first
     drawn = checks = fills = 0
     for j in range(cand.shape[0]):

@@ -266,7 +266,8 @@ def _rrt_search(iv, fv, rt, tr, sc, arrays):  # noqa: ANN001, ANN201, C901
         if cv[DPOS] + nmax > draws.shape[0]:
             return _DRAWS
         todo[0] = k
-        drawn, checks, fills = test_batch(rows, nn, node, todo, sc_cat[node], cv[DPOS], ck)
+        drawn, checks, fills = test_batch(rows, nn, node, todo, sc_cat[node], off, cv[DPOS],
+                                          ck.memo, ck.table, ck.footprint, ck.pool)
         cv[DPOS] += drawn
         cv[SAMPLES] += drawn
         cv[CHECKS] += checks
