@@ -133,12 +133,13 @@ def _search(ls, grid, fv, arrays):  # noqa: ANN001, ANN201, C901
     cv, tpose, tcost, tdepth, tprim, log = (tree.counters, tree.pose, tree.cost, tree.depth,
                                             tree.prim, tree.log)
     scene = ck.scene
+    memo, table, pfp, pool = ck.memo, ck.table, ck.footprint, ck.pool  # read once, not per test
     local, sfp, region, sst = scene.prims.local, scene.footprint, scene.region, scene.static
     sfpv, sfpn, sfpc = sfp.verts, sfp.nv, sfp.centroid
     sstart, sverts, snv, saabb = sst.start, sst.verts, sst.nv, sst.aabb
     off, lens = scene.prims.off, scene.prims.lens
-    state, segs, lv = ck.memo.state, ck.memo.segs, ck.memo.lv
-    draws, cps = ck.table.draws, ck.table.cps
+    state, segs, lv = memo.state, memo.segs, memo.lv
+    draws, cps = table.draws, table.cps
     xy = fv.xy_cell
     th = fv.theta_cell
     nh = grid.headings
@@ -278,7 +279,7 @@ def _search(ls, grid, fv, arrays):  # noqa: ANN001, ANN201, C901
         if m > 0:
             rows = rowbuf[:m]
             drawn, checks, fills = test_batch(rows, cv[NODES], node, todo[:m], cat, off,
-                                              cv[DPOS], ck.memo, ck.table, ck.footprint, ck.pool)
+                                              cv[DPOS], memo, table, pfp, pool)
             cv[DPOS] += drawn
             cv[SAMPLES] += drawn
             cv[CHECKS] += checks

@@ -189,12 +189,13 @@ def _rrt_search(iv, fv, rt, tr, sc, arrays):  # noqa: ANN001, ANN201, C901
     cv, tpose, tcost, tdepth, tprim, log = (tree.counters, tree.pose, tree.cost, tree.depth,
                                             tree.prim, tree.log)
     scene = ck.scene
+    memo, table, pfp, pool = ck.memo, ck.table, ck.footprint, ck.pool  # read once, not per test
     local, sfp, region, sst = scene.prims.local, scene.footprint, scene.region, scene.static
     sfpv, sfpn, sfpc = sfp.verts, sfp.nv, sfp.centroid
     sstart, sverts, snv, saabb = sst.start, sst.verts, sst.nv, sst.aabb
     off, lens = scene.prims.off, scene.prims.lens
-    state, segs, lv = ck.memo.state, ck.memo.segs, ck.memo.lv
-    draws, cps = ck.table.draws, ck.table.cps
+    state, segs, lv = memo.state, memo.segs, memo.lv
+    draws, cps = table.draws, table.cps
     nmax = cps[cps.shape[0] - 1]
     step = fv.step
     todo = np.empty(1, dtype=np.int64)
@@ -267,7 +268,7 @@ def _rrt_search(iv, fv, rt, tr, sc, arrays):  # noqa: ANN001, ANN201, C901
             return _DRAWS
         todo[0] = k
         drawn, checks, fills = test_batch(rows, nn, node, todo, sc_cat[node], off, cv[DPOS],
-                                          ck.memo, ck.table, ck.footprint, ck.pool)
+                                          memo, table, pfp, pool)
         cv[DPOS] += drawn
         cv[SAMPLES] += drawn
         cv[CHECKS] += checks
