@@ -481,12 +481,13 @@ def test_batch(rows, first, par, cand, cat, off, dpos, memo, table, fp, pool):  
             segs[o + i // 3, i % 3] = cat[off[k] + i // 3, i % 3]
         place_footprint(segs[o:o + m], fp.verts, fp.nv, fp.centroid, pfw[o:o + m],
                         pbox[o:o + m])
-        for c in range(4):  # the union box, as union_box (which allocates) computes it
-            u = np.inf if c < 2 else -np.inf
-            for i in range(o, o + m):
-                for f in range(pbox.shape[1]):
-                    u = min(u, pbox[i, f, c]) if c < 2 else max(u, pbox[i, f, c])
-            ubox[row, c] = u
+        x0 = y0 = np.inf  # the union box, as union_box (which allocates) computes it
+        x1 = y1 = -np.inf
+        for i in range(o, o + m):
+            for f in range(pbox.shape[1]):
+                x0, y0 = min(x0, pbox[i, f, 0]), min(y0, pbox[i, f, 1])
+                x1, y1 = max(x1, pbox[i, f, 2]), max(y1, pbox[i, f, 3])
+        ubox[row, 0], ubox[row, 1], ubox[row, 2], ubox[row, 3] = x0, y0, x1, y1
         v, d, c, f = _test_row(row, state, parent, seg_off, seg_len, pfw, pbox, ubox, draws,
                                dpos + drawn, cps, verdict, fp.nv, start, verts, nv, aabb, lv,
                                chain, mark)
