@@ -270,8 +270,8 @@ def placeholder(group: type[T]) -> T:
 def leaves(value: Any) -> list[Any]:
     """The arrays and numbers of a group (or a tuple of groups), depth first, in field order.
 
-    >>> [a.shape for a in leaves((placeholder(TableArrays), 2.0))][:2]
-    [(1,), (1,)]
+    >>> [getattr(a, "shape", a) for a in leaves((placeholder(TableArrays), 2.0))]
+    [(1,), (1,), (1, 1), 2.0]
     """
     if isinstance(value, tuple):
         return [leaf for item in value for leaf in leaves(item)]
