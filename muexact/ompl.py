@@ -225,7 +225,7 @@ class OmplPlanner:
             return bool(np.count_nonzero(pool.collides_all(pts)) <= threshold * pool.size)
 
         class Motions(ob.MotionValidator):
-            def checkMotion(self, a: Any, b: Any) -> bool:  # noqa: N802 (OMPL's name)
+            def checkMotion(self, a: Any, b: Any) -> bool:  # (OMPL's name)
                 return motion_ok(a, b)
 
         setup.setStateValidityChecker(state_ok)

@@ -33,12 +33,11 @@ Kernels:
   the closed region box and touching no piece of world 0 (the static map).
 - ``successors(x, y, t, local (M, 3), off (k + 1,) i8, fp, fpnv, fpc, region, start, verts, nv,
   aabb) -> (ends (k, 3), checked (M, 3), inside (k,) b1)``: the primitives' checked poses from a
-  pose, and whether each primitive stays inside.
-- ``test_batch(first, par, cand (c,) i8, cat, off, dpos, <the memo's arrays>, draws (D,) i8,
-  cps (C,) i8, verdict (C, N + 1) i1, fp, fpnv, fpc, <the pool's pieces>) -> (rows (c,) i8,
-  drawn, checks, fills)``: sequential tests of candidate children, one after another; see
-  :class:`muexact.planning.memo.NodeStore` for the memo's arrays and the states
-  :data:`UNKNOWN`, :data:`FREE`, :data:`HIT`.
+  pose, and whether each primitive stays inside (a ``SceneArrays``' fields).
+- ``test_batch(rows (c,) i8, first, par, cand (c,) i8, cat (M, 3), off, dpos, memo, table, fp,
+  pool) -> (drawn, checks, fills)``: sequential tests of candidate children, one after another
+  (groups of a :class:`~muexact.planning.kernel_arrays.CheckerArrays`; memo states
+  :data:`UNKNOWN`, :data:`FREE`, :data:`HIT`).
 """
 
 from __future__ import annotations
@@ -388,10 +387,9 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,
               draws, dpos, cps, verdict, fpn, start, verts, nv, aabb, lv, nodes, mark):
     """One sequential test of the path ending at row ``idx``: (outcome, drawn, checks, fills).
 
-    Mirrors :func:`muexact.planning.memo.python_test`: for the new draws of each check point,
-    the worlds the candidate does not know are walked up the tree to the first node that knows
-    them, then down, evaluating a segment only where its prefix is still free.
-    """
+    Mirrors :func:`muexact.planning.memo.python_test`: for the new draws of each check point, the
+    worlds the candidate does not know are walked up the tree to the first node that knows them,
+    then down, evaluating a segment only where its prefix is still free."""
     checks = fills = drawn = hits = 0
     for c in range(cps.shape[0]):
         cp = cps[c]
@@ -459,16 +457,17 @@ def _test_row(idx, state, parent, seg_off, seg_len, pfw, pbox, ubox,
     return -1, drawn, checks, fills
 
 
-@njit(cache=True)
-def test_batch(first, par, cand, cat, off, dpos, state, parent,
-               seg_off, seg_len, segs, pfw, pbox, ubox, lv, nodes, mark, draws, cps, verdict,
-               fpv, fpn, fpc, start, verts, nv, aabb):
-    """Test the candidates (children of row ``par`` by primitives ``cand``) one after another.
-
-    Candidate ``j`` takes row ``first`` + (accepted so far); a refused candidate's row is
-    cleared to UNKNOWN. Returns (rows or -1, worlds drawn, checks, memo fills).
-    """
-    rows = np.full(cand.shape[0], -1, dtype=np.int64)
+@njit(cache=True, _nrt=False)
+def test_batch(rows, first, par, cand, cat, off, dpos, memo, table, fp, pool):
+    """Test the children of row ``par`` by primitives ``cand`` (checked poses ``cat``, first
+    draw ``dpos``) in turn; candidate ``j``'s row (``first`` + accepted so far) or -1 into
+    ``rows[j]``, a refused one's memo row cleared. Returns (drawn, checks, fills). No reference
+    counts (it allocates nothing), so reading the groups' fields costs nothing."""
+    parent, seg_off, seg_len, segs = memo.parent, memo.seg_off, memo.seg_len, memo.segs
+    pfw, pbox, ubox, state = memo.pfw, memo.pbox, memo.ubox, memo.state
+    lv, chain, mark = memo.lv, memo.chain, memo.mark
+    draws, cps, verdict = table.draws, table.cps, table.verdict
+    start, verts, nv, aabb = pool.start, pool.verts, pool.nv, pool.aabb
     row = first
     drawn = checks = fills = 0
     for j in range(cand.shape[0]):
@@ -478,19 +477,24 @@ def test_batch(first, par, cand, cat, off, dpos, state, parent,
         parent[row] = par
         seg_off[row] = o
         seg_len[row] = m
-        segs[o:o + m] = cat[off[k]:off[k + 1]]
-        place_footprint(segs[o:o + m], fpv, fpn, fpc, pfw[o:o + m], pbox[o:o + m])
-        u = union_box(pbox[o:o + m])
-        ubox[row, :] = u
+        for i in range(3 * m):
+            segs[o + i // 3, i % 3] = cat[off[k] + i // 3, i % 3]
+        place_footprint(segs[o:o + m], fp.verts, fp.nv, fp.centroid, pfw[o:o + m],
+                        pbox[o:o + m])
+        x0 = y0 = np.inf  # the union box, as union_box (which allocates) computes it
+        x1 = y1 = -np.inf
+        for i in range(o, o + m):
+            for f in range(pbox.shape[1]):
+                x0, y0 = min(x0, pbox[i, f, 0]), min(y0, pbox[i, f, 1])
+                x1, y1 = max(x1, pbox[i, f, 2]), max(y1, pbox[i, f, 3])
+        ubox[row, 0], ubox[row, 1], ubox[row, 2], ubox[row, 3] = x0, y0, x1, y1
         v, d, c, f = _test_row(row, state, parent, seg_off, seg_len, pfw, pbox, ubox, draws,
-                               dpos + drawn, cps, verdict, fpn, start, verts, nv, aabb, lv,
-                               nodes, mark)
-        drawn += d
-        checks += c
-        fills += f
+                               dpos + drawn, cps, verdict, fp.nv, start, verts, nv, aabb, lv,
+                               chain, mark)
+        drawn, checks, fills = drawn + d, checks + c, fills + f
+        rows[j] = row if v > 0 else -1
         if v > 0:
-            rows[j] = row
             row += 1
         else:
             state[row, :] = UNKNOWN
-    return rows, drawn, checks, fills
+    return drawn, checks, fills
