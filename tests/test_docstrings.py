@@ -15,10 +15,7 @@ import muexact
 import muexact.planning
 
 #: exported functions documented elsewhere this round, with the reason
-EXEMPT = {
-    # muexact/planning/registry.py is being rewritten on another branch (issue 22 items 1-3, 6)
-    "register_planner", "planner_names",
-}
+EXEMPT: set[str] = set()
 
 
 def documented_parameters(doc: str) -> list[str]:

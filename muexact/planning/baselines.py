@@ -77,6 +77,11 @@ def most_likely_world(scene: Scene) -> Scene:
     """The most likely world: each map's most probable scenario, every obstacle fixed at its
     mean pose (zero covariance): one deterministic scene.
 
+    Parameters
+    ----------
+    scene
+        The uncertain scene to collapse.
+
     >>> from muexact.planning.sceneio import builtin_scene
     >>> w = most_likely_world(builtin_scene("MG-SU"))
     >>> [float(m.scenarios[0].obstacles[0].cov[0][0]) for m in w.maps]
@@ -92,7 +97,15 @@ def most_likely_world(scene: Scene) -> Scene:
 
 def free_in_most_likely_world(scene: Scene, poses: Any) -> bool:
     """Whether the footprint at every one of ``poses`` (checked poses, (n, 3)) stays legal and
-    off every obstacle of :func:`most_likely_world` (the naive validity check)."""
+    off every obstacle of :func:`most_likely_world` (the naive validity check).
+
+    Parameters
+    ----------
+    scene
+        The uncertain scene.
+    poses
+        The checked poses, ``(n, 3)``.
+    """
     from muexact.planning.geometry import footprint_in_region
     from muexact.planning.worlds import WorldPool
 
@@ -103,7 +116,15 @@ def free_in_most_likely_world(scene: Scene, poses: Any) -> bool:
 
 
 def per_state_risk(pool: Any, poses: Any) -> np.ndarray:
-    """Per pose of ``poses`` (n, 3): the share of the pool's worlds its footprint collides in."""
+    """Per pose of ``poses`` (n, 3): the share of the pool's worlds its footprint collides in.
+
+    Parameters
+    ----------
+    pool
+        The :class:`~muexact.planning.worlds.WorldPool` of sampled worlds.
+    poses
+        The checked poses, ``(n, 3)``.
+    """
     p = np.ascontiguousarray(np.asarray(poses, dtype=np.float64).reshape(-1, 3))
     return np.array([np.count_nonzero(pool.collides_all(p[k:k + 1])) / pool.size
                      for k in range(len(p))])
@@ -112,7 +133,15 @@ def per_state_risk(pool: Any, poses: Any) -> np.ndarray:
 def per_state_rule(pool: Any, poses: Any, p_max: Any) -> bool:
     """The per-state rule: every pose's own risk (:func:`per_state_risk`) is at most ``p_max``.
     It says nothing of the path: the union of many poses' worlds can exceed ``p_max``.
-    ``p_max`` is exact (a Fraction, or text such as ``"1/10"``); the counts are compared exactly.
+
+    Parameters
+    ----------
+    pool
+        The :class:`~muexact.planning.worlds.WorldPool` of sampled worlds.
+    poses
+        The checked poses, ``(n, 3)``.
+    p_max
+        The bound, exact (a Fraction, or text such as ``"1/10"``): counts are compared exactly.
     """
     from muexact.sequential.params import as_fraction
 

@@ -233,6 +233,19 @@ def motion_poses(scene: Scene, p0: Any, p1: Any, motion: str,
     ``resolution`` (see the module docstring). ``poses``: ``p1`` alone, refused when further
     than ``resolution`` + :data:`SPACING_TOLERANCE` from ``p0`` by :func:`travel`.
 
+    Parameters
+    ----------
+    scene
+        The scene whose robot (footprint, turning radius) the motion drives.
+    p0
+        The pose the motion starts from, ``(x, y, heading)``.
+    p1
+        The pose it ends at.
+    motion
+        The motion model, one of :data:`MOTIONS`.
+    resolution
+        The largest distance (m) a footprint point moves between checked poses.
+
     >>> from muexact.planning.sceneio import builtin_scene
     >>> motion_poses(builtin_scene("BL"), (1, 1, 0), (2, 1, 0), "se2").shape
     (20, 3)
@@ -299,6 +312,17 @@ def resample(scene: Scene, poses: Any, motion: str, spacing: float = RESAMPLE_SP
     SE2 segments, each moving no footprint point more than ``spacing``), as ``muexact plan -o``
     writes a path that does not drive the robot's primitives.
 
+    Parameters
+    ----------
+    scene
+        The scene whose robot the path drives.
+    poses
+        The path's given poses, ``(n, 3)``.
+    motion
+        How consecutive given poses are joined, one of :data:`MOTIONS`.
+    spacing
+        The largest distance (m) a footprint point moves between returned poses.
+
     >>> from muexact.planning.sceneio import builtin_scene
     >>> len(resample(builtin_scene("BL"), [(1, 1, 0), (2, 1, 0)], "se2"))
     21
@@ -351,6 +375,23 @@ def path_test(scene: Scene, pool: Any, poses: Any, table: Any, rng: np.random.Ge
     checked pose under ``motion``) is collision-checked against them in one compiled call per
     checkpoint; the verdict row at the checkpoint decides (accept, reject or go on), as the
     checker decides a node's path. An illegal path is refused without drawing.
+
+    Parameters
+    ----------
+    scene
+        The scene (its region and walls decide legality).
+    pool
+        The :class:`~muexact.planning.worlds.WorldPool` the draws index.
+    poses
+        The path's given poses, ``(n, 3)``.
+    table
+        The sequential test's decision table (:func:`muexact.sequential.decision_table`).
+    rng
+        The generator of the world draws.
+    motion
+        How consecutive poses are joined, one of :data:`MOTIONS`.
+    resolution
+        The largest distance (m) a footprint point moves between checked poses.
     """
     from muexact.planning.geometry import footprint_in_region
 

@@ -107,6 +107,19 @@ def register_planner(name: str, search: Planner, *, warm_up: Callable[[], None] 
 
     Refuses a name already taken (a built-in or an earlier registration) unless ``replace``.
 
+    Parameters
+    ----------
+    name
+        The planner's name, as ``muexact.plan(planner=...)`` and ``muexact plan`` take it.
+    search
+        The search, ``search(checker, rng, max_iterations) -> SearchResult``.
+    warm_up
+        Called once before timed plans (to load compiled code), or ``None``.
+    replace
+        Whether to replace a planner already registered under ``name``.
+    options
+        The keyword arguments ``search`` also takes (``planner_options``).
+
     >>> from muexact.planning.examples_greedy import greedy_best_first
     >>> e = register_planner("doc-greedy", lambda c, rng, n: greedy_best_first(c, n))
     >>> "doc-greedy" in planner_names()

@@ -293,13 +293,20 @@ def warm_up(planners: Iterable[str] = SWEEP_PLANNERS, mode: str = "endpoints") -
             _WARM.add((planner, mode))
 
 
+def _sweep_options(planner: str) -> tuple[tuple[str, str], ...]:
+    """The (planner option, PlanSpec field) pairs a built-in planner takes from its cell; none
+    for any other planner spec (``MODULE:FUNC``, ``FILE.py:FUNC``, ``ompl:NAME``, ...)."""
+    record = BUILTIN.get(planner)
+    return () if record is None else record.sweep_options
+
+
 def run_plan(spec: PlanSpec) -> dict[str, str] | None:
     """Run one plan as the protocol says; its ``runs.csv`` row, or ``None`` if interrupted."""
     from muexact.planning.planner_api import plan
 
     proto = protocol()
     options = {opt: getattr(spec, field)
-               for opt, field in BUILTIN[spec.planner].sweep_options} or None
+               for opt, field in _sweep_options(spec.planner)} or None
     r = plan(scene_for(spec), planner=spec.planner, test=spec.test, p_max=spec.p_max,
              seed=spec.seed, pool=int(proto["world_pool_size"]),
              max_iterations=int(proto["max_iterations"]), mode=spec.mode, guarantee=spec.guarantee,
