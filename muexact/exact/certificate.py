@@ -35,6 +35,10 @@ class _Bad(Exception):
     """A malformed certificate (the message says where)."""
 
 
+#: reach clauses checked together by one flood fill (bits of one int per component)
+_BATCH = 4096
+
+
 class PlacementGraph:
     """The checker's own graph of the problem's legal placements (4-neighbour moves), their hit
     sets, and components of equal hit sets: what the clause checks search (public so that tests
@@ -100,6 +104,56 @@ class PlacementGraph:
                     seen.add(u)
                     stack.append(u)
         return False
+
+    def reaches_goal_avoiding_each(self, avoids: list[frozenset[tuple[int, int]]],
+                                   clock: Clock | None = None) -> list[bool]:
+        """:meth:`reaches_goal_avoiding` for every set of ``avoids`` in one flood fill.
+
+        Bit ``k`` of a component's int says "reached from the start avoiding ``avoids[k]``"; a
+        component passes on the bits of the sets it touches none of, until nothing changes
+        (a monotone fixpoint: the same reachability, each set at once, in C-speed int ops).
+        """
+        out: list[bool] = []
+        for lo in range(0, len(avoids), _BATCH):
+            out.extend(self._reach_batch(avoids[lo:lo + _BATCH], clock or Clock()))
+        return out
+
+    def _reach_batch(self, avoids: list[frozenset[tuple[int, int]]], clock: Clock) -> list[bool]:
+        by_scenario: dict[tuple[int, int], int] = {}
+        for k, avoid in enumerate(avoids):
+            for s in avoid:
+                by_scenario[s] = by_scenario.get(s, 0) | (1 << k)
+        full = (1 << len(avoids)) - 1
+        allow = []
+        for hits in self.comp_hits:
+            blocked = 0
+            for s in hits:
+                blocked |= by_scenario.get(s, 0)
+            allow.append(full & ~blocked)
+        reach = [0] * len(allow)
+        adj = self.comp_adj
+        start = self.comp_start
+        reach[start] = allow[start]
+        queued = [False] * len(allow)
+        queued[start] = True
+        todo = deque([start])
+        while todo:
+            v = todo.popleft()
+            queued[v] = False
+            r = reach[v]
+            nb = adj[v]
+            clock.spend(len(nb) + 1, "checking the reach clauses")
+            for u in nb:
+                new = reach[u] | (r & allow[u])
+                if new != reach[u]:
+                    reach[u] = new
+                    if not queued[u]:
+                        queued[u] = True
+                        todo.append(u)
+        at_goal = 0
+        for g in self.comp_goals:
+            at_goal |= reach[g]
+        return [bool(at_goal >> k & 1) for k in range(len(avoids))]
 
     def shortest_avoiding(self, avoid: frozenset[tuple[int, int]]) -> int | None:
         """Fewest moves of a start-goal path touching no scenario of ``avoid`` (None: no path)."""
@@ -293,8 +347,15 @@ def _verify(problem: GridProblem, solution: Solution, clock: Clock,
 
     checks: dict[str, Callable[[int, frozenset[tuple[int, int]], dict[str, Any]], None]] = {}
 
+    scens = [frozenset(variables[abs(v) - 1] for v in c["lits"]) for c in clauses]
+    reach_ks = [k for k, c in enumerate(clauses) if c["kind"] == "reach"]
+    passes: dict[int, bool] = {}
+
     def check_reach(k: int, scen: frozenset[tuple[int, int]], c: dict[str, Any]) -> None:
-        if graph.reaches_goal_avoiding(scen):
+        if not passes:  # all of them in one flood fill, at the first
+            each = graph.reaches_goal_avoiding_each([scens[j] for j in reach_ks], clock)
+            passes.update(zip(reach_ks, each, strict=True))
+        if passes[k]:
             fail("reach", k, f"a path avoids all of {sorted(scen)}")
 
     def check_risk(k: int, scen: frozenset[tuple[int, int]], c: dict[str, Any]) -> None:
@@ -328,11 +389,14 @@ def _verify(problem: GridProblem, solution: Solution, clock: Clock,
             for kind in failures:  # a clause that already fails is decided: report it
                 claims.append(Claim(f"clause checks ({kind})", False, failures[kind]))
             raise
-        lits = c["lits"]
-        scen = frozenset(variables[abs(v) - 1] for v in lits)
         counts[c["kind"]] += 1
-        checks[c["kind"]](k, scen, c)
-        cnf.append(lits)
+        try:
+            checks[c["kind"]](k, scens[k], c)
+        except OutOfTime:
+            for kind in failures:
+                claims.append(Claim(f"clause checks ({kind})", False, failures[kind]))
+            raise
+        cnf.append(c["lits"])
     for kind, name in (("reach", "reachability clauses hold (flood fills)"),
                        ("risk", f"risk clauses hold ({risk_rule}, exact)"),
                        ("cost", "cost clauses hold (breadth-first searches)")):
