@@ -250,3 +250,28 @@ def test_problem_does_not_share_nested_metadata() -> None:
     assert prob.extra["metadata"] == {"k": [1, 2]}
     out["metadata"]["k"].append(4)
     assert grid_to_json(prob)["metadata"] == {"k": [1, 2]}
+
+
+def test_p_coll_of_hits_against_every_joint_scenario() -> None:
+    """``p_coll_of_hits`` (only the maps it touches) equals the mass of the joint outcomes
+    (one scenario per map) that draw a hit scenario, summed outright; names that are not
+    scenarios of the problem count for nothing."""
+    import itertools
+
+    maps = [{"scenarios": [{"p": p, "obstacles": []} for p in ps]}
+            for ps in (["1/10", "9/10"], ["1/2", "1/3", "1/6"], ["1"], ["2/7", "5/7"])]
+    problem = parse_grid(doc(maps=maps))
+    names = [(i, j) for i, m in enumerate(problem.maps) for j in range(len(m.scenarios))]
+    for r in range(len(names) + 1):
+        for hits in itertools.combinations([*names, (9, 0), (-1, 0), (0, 5)], r):
+            if r > 4 and hash(hits) % 7:
+                continue  # a sample of the larger sets keeps the test fast
+            expected = F(0)
+            for outcome in itertools.product(*(range(len(m.scenarios)) for m in problem.maps)):
+                if any((i, j) in hits for i, j in enumerate(outcome)):
+                    mass = F(1)
+                    for i, j in enumerate(outcome):
+                        mass *= problem.maps[i].scenarios[j].p
+                    expected += mass
+            got = problem.p_coll_of_hits(hits)
+            assert got == expected and isinstance(got, F), hits

@@ -20,7 +20,6 @@ from typing import Any
 from muexact import jsonio
 from muexact.errors import InputError, PathError
 from muexact.model import Map, check_probability
-from muexact.probability import p_coll_from_hits
 
 Cell = tuple[int, int]
 
@@ -203,8 +202,15 @@ class GridProblem:
 
     def p_coll_of_hits(self, hits: Iterable[tuple[int, int]]) -> Fraction:
         """Exact ``p_coll`` of any path that hits exactly the scenarios ``hits``."""
-        result: Fraction = p_coll_from_hits(self.scenario_probs, frozenset(hits))
-        return result
+        probs = self.scenario_probs
+        touched: dict[int, Fraction] = {}  # a map none of whose scenarios is hit has factor 1
+        for i, j in set(hits):
+            if 0 <= i < len(probs) and 0 <= j < len(probs[i]):
+                touched[i] = touched.get(i, Fraction(0)) + probs[i][j]
+        safe = Fraction(1)
+        for mass in touched.values():
+            safe *= 1 - mass
+        return 1 - safe
 
     @property
     def num_scenarios(self) -> int:

@@ -175,36 +175,54 @@ class _Db:
     Root-level units (from unit clauses and lemmas) stay assigned; each query assigns the
     negated lemma on top, propagates, and undoes back to the root. A deletion of a clause that is
     the reason of a root-level literal is ignored (as drat-trim does), which is always sound.
+
+    Tables are indexed by the literal itself: ``true[lit]`` (a list of ``2 nv + 1`` entries, so
+    ``true[-v]`` is the entry ``2 nv + 1 - v``, Python's negative index) says "``lit`` is true",
+    so a literal is false when ``true[-lit]``; ``watch[lit]`` and ``reason[lit]`` alike. This
+    spares the ``abs()`` and sign tests of a table by variable in the propagation loop.
+    Binary clauses are not watched but listed: ``bins[a]`` holds ``(b, cid)`` for each live
+    clause ``a b`` (``b`` is implied once ``a`` is false), visited before the long clauses.
     """
 
     def __init__(self, num_vars: int, clock: Clock | None = None) -> None:
         self.clock = clock or Clock()
         self.nv = num_vars
-        self.val = [0] * (num_vars + 1)  # +1 true, -1 false, 0 unassigned (by variable)
-        self.reason = [-1] * (num_vars + 1)  # root-level reason clause id, by variable
+        size = 2 * num_vars + 1
+        self.true = [False] * size
+        self.reason = [-1] * size  # root-level reason clause id, by the true literal
+        self.watch: list[list[int]] = [[] for _ in range(size)]
+        self.bins: list[list[tuple[int, int]]] = [[] for _ in range(size)]
         self.trail: list[int] = []
         self.clauses: list[list[int]] = []
         self.alive: list[bool] = []
-        self.watch: dict[int, list[int]] = {}
         self.by_key: dict[tuple[int, ...], list[int]] = {}
         self.root_conflict = False
         self.ignored_deletions = 0
 
     def _grow(self, lits: Iterable[int]) -> None:
         m = max((abs(v) for v in lits), default=0)
-        if m > self.nv:
-            self.val.extend([0] * (m - self.nv))
-            self.reason.extend([-1] * (m - self.nv))
-            self.nv = m
+        if m <= self.nv:
+            return
+        old = self.nv
+        true, reason, watch, bins = self.true, self.reason, self.watch, self.bins
+        size = 2 * m + 1
+        self.true = [False] * size
+        self.reason = [-1] * size
+        self.watch = [[] for _ in range(size)]
+        self.bins = [[] for _ in range(size)]
+        for v in range(1, old + 1):
+            for lit in (v, -v):
+                self.true[lit], self.reason[lit] = true[lit], reason[lit]
+                self.watch[lit], self.bins[lit] = watch[lit], bins[lit]
+        self.nv = m
 
     def _value(self, lit: int) -> int:
-        v = self.val[abs(lit)]
-        return v if lit > 0 else -v
+        return 1 if self.true[lit] else -1 if self.true[-lit] else 0
 
     def _assign(self, lit: int, cid: int, root: bool) -> None:
-        self.val[abs(lit)] = 1 if lit > 0 else -1
+        self.true[lit] = True
         if root:
-            self.reason[abs(lit)] = cid
+            self.reason[lit] = cid
         self.trail.append(lit)
 
     def add(self, lits: list[int]) -> None:
@@ -221,17 +239,21 @@ class _Db:
             same.append(same[-1])
             return
         cid = len(self.clauses)
-        clause.sort(key=lambda v: self._value(v) < 0)  # non-false literals first
+        true = self.true
+        clause.sort(key=lambda v: true[-v])  # non-false literals first
         self.clauses.append(clause)
         self.alive.append(True)
         self.by_key.setdefault(key, []).append(cid)
-        if len(clause) >= 2:
-            self.watch.setdefault(clause[0], []).append(cid)
-            self.watch.setdefault(clause[1], []).append(cid)
-        if not clause or self._value(clause[0]) < 0:
+        if len(clause) == 2:
+            self.bins[clause[0]].append((clause[1], cid))
+            self.bins[clause[1]].append((clause[0], cid))
+        elif len(clause) > 2:
+            self.watch[clause[0]].append(cid)
+            self.watch[clause[1]].append(cid)
+        if not clause or true[-clause[0]]:
             self.root_conflict = True
             return
-        if self._value(clause[0]) == 0 and (len(clause) == 1 or self._value(clause[1]) < 0):
+        if not true[clause[0]] and (len(clause) == 1 or true[-clause[1]]):
             mark = len(self.trail)
             self._assign(clause[0], cid, True)
             if self._propagate(mark, True):
@@ -244,12 +266,15 @@ class _Db:
             return False
         cid = ids[-1]
         c = self.clauses[cid]
-        if any(self.reason[abs(v)] == cid and self._value(v) > 0 for v in c):
+        if any(self.reason[v] == cid and self.true[v] for v in c):
             self.ignored_deletions += 1
             return False
         ids.pop()
         if not ids or ids[-1] != cid:  # the last copy of this clause went
             self.alive[cid] = False
+            if len(c) == 2:
+                self.bins[c[0]].remove((c[1], cid))
+                self.bins[c[1]].remove((c[0], cid))
         return True
 
     def refutes(self, assume: list[int]) -> bool:
@@ -257,72 +282,81 @@ class _Db:
         if self.root_conflict:
             return True
         self._grow(assume)
-        mark = len(self.trail)
+        true = self.true
+        trail = self.trail
+        mark = len(trail)
         try:
             for lit in assume:
-                v = self._value(lit)
-                if v < 0:
+                if true[-lit]:
                     return True
-                if v == 0:
-                    self._assign(lit, -1, False)
+                if not true[lit]:
+                    true[lit] = True
+                    trail.append(lit)
             return self._propagate(mark, False)
         finally:
-            val = self.val
-            for lit in self.trail[mark:]:
-                val[abs(lit)] = 0
-            del self.trail[mark:]
+            for lit in trail[mark:]:
+                true[lit] = False
+            del trail[mark:]
 
     def _propagate(self, head: int, root: bool) -> bool:
-        val, clauses, alive, watch = self.val, self.clauses, self.alive, self.watch
+        true, clauses, alive, watch = self.true, self.clauses, self.alive, self.watch
+        bins, reason = self.bins, self.reason
         trail = self.trail
         clock = self.clock
         timed = clock.deadline is not None
         while head < len(trail):
             false_lit = -trail[head]
             head += 1
-            wl = watch.get(false_lit)
+            bl = bins[false_lit]
+            wl = watch[false_lit]
+            if timed:  # the watch visits are the propagation's work
+                clock.spend(len(bl) + len(wl), "propagating")
+            for b, cid in bl:
+                if true[b]:
+                    continue
+                if true[-b]:
+                    return True
+                true[b] = True
+                if root:
+                    reason[b] = cid
+                trail.append(b)
             if not wl:
                 continue
             keep: list[int] = []
             conflict = False
             i = 0
             n = len(wl)
-            if timed:  # the watch visits are the propagation's work
-                clock.spend(n, "propagating")
             while i < n:
                 cid = wl[i]
                 i += 1
                 if not alive[cid]:
                     continue  # drop the watch of a deleted clause
                 c = clauses[cid]
-                if c[0] == false_lit:
-                    c[0], c[1] = c[1], c[0]
                 other = c[0]
-                ov = val[abs(other)]
-                if ov != 0 and (ov > 0) == (other > 0):
+                if other == false_lit:
+                    other = c[1]
+                    c[0] = other
+                    c[1] = false_lit
+                if true[other]:
                     keep.append(cid)  # satisfied by the other watch
                     continue
-                moved = False
                 for k in range(2, len(c)):
                     lk = c[k]
-                    vk = val[abs(lk)]
-                    if vk == 0 or (vk > 0) == (lk > 0):
-                        c[1], c[k] = lk, c[1]
-                        watch.setdefault(lk, []).append(cid)
-                        moved = True
+                    if not true[-lk]:  # not false: watch it instead
+                        c[1] = lk
+                        c[k] = false_lit
+                        watch[lk].append(cid)
                         break
-                if moved:
-                    continue
-                keep.append(cid)
-                if ov == 0:
-                    val[abs(other)] = 1 if other > 0 else -1
-                    if root:
-                        self.reason[abs(other)] = cid
-                    trail.append(other)
                 else:
-                    conflict = True
-                    keep.extend(wl[i:])
-                    break
+                    keep.append(cid)
+                    if true[-other]:
+                        conflict = True
+                        keep.extend(wl[i:])
+                        break
+                    true[other] = True  # the clause is unit
+                    if root:
+                        reason[other] = cid
+                    trail.append(other)
             watch[false_lit] = keep
             if conflict:
                 return True
