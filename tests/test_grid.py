@@ -275,3 +275,25 @@ def test_p_coll_of_hits_against_every_joint_scenario() -> None:
                     expected += mass
             got = problem.p_coll_of_hits(hits)
             assert got == expected and isinstance(got, F), hits
+
+
+def test_copy_json_equals_deepcopy_and_shares_nothing_mutable() -> None:
+    """The fast copy of a problem's extra data: equal to ``copy.deepcopy``, no list or dict in
+    common with the original; a cycle (not JSON) still copies, by deepcopy."""
+    from muexact.exact.grid import copy_json
+
+    data: dict[str, Any] = {"a": [1, [2, {"b": (3, [4])}]], "p": F(1, 3), "n": None}
+    out = copy_json(data)
+    assert out == copy.deepcopy(data)
+
+    def mutables(x: Any) -> list[int]:
+        if isinstance(x, dict):
+            return [id(x), *(i for v in x.values() for i in mutables(v))]
+        if isinstance(x, (list, tuple)):
+            return [id(x)] * isinstance(x, list) + [i for v in x for i in mutables(v)]
+        return []
+    assert not set(mutables(out)) & set(mutables(data))
+    loop: dict[str, Any] = {}
+    loop["me"] = loop
+    again = copy_json(loop)
+    assert again is not loop and again["me"] is again

@@ -23,6 +23,44 @@ from muexact.model import Map, check_probability
 
 Cell = tuple[int, int]
 
+#: immutable leaves that a copy may share (what :func:`copy.deepcopy` returns as they are)
+_LEAVES = (str, int, float, bool, type(None), Fraction)
+
+
+class _Deep(Exception):
+    """Nesting deeper than :func:`copy_json` walks (perhaps a cycle): deepcopy does it."""
+
+
+def copy_json(value: Any) -> Any:
+    """A deep copy of JSON-shaped data (dicts, lists, tuples, scalars), about 3x faster than
+    :func:`copy.deepcopy` (no memo); anything else, or nesting past 200 levels, goes to
+    deepcopy (a reduction's record of thousands of clauses is copied per problem built).
+
+    >>> a = {"k": [1, [2]], "t": (3,)}
+    >>> b = copy_json(a)
+    >>> b == a and b["k"] is not a["k"] and b["k"][1] is not a["k"][1]
+    True
+    """
+    try:
+        return _copy(value, 0)
+    except _Deep:
+        return copy.deepcopy(value)
+
+
+def _copy(value: Any, depth: int) -> Any:
+    if isinstance(value, _LEAVES):
+        return value
+    if depth > 200:
+        raise _Deep
+    t = type(value)
+    if t is list:
+        return [v if isinstance(v, _LEAVES) else _copy(v, depth + 1) for v in value]
+    if t is dict:
+        return {k: v if isinstance(v, _LEAVES) else _copy(v, depth + 1) for k, v in value.items()}
+    if t is tuple:
+        return tuple(_copy(v, depth + 1) for v in value)
+    raise _Deep
+
 #: Largest accepted width or height, and largest accepted number of cells (width * height).
 MAX_SIDE = 1_000_000
 MAX_CELLS = 1 << 24
@@ -147,7 +185,7 @@ class GridProblem:
                 raise InputError(f"/goal/{k}", f"goal {list(g)} is not a legal placement")
         object.__setattr__(self, "p_max", check_probability(self.p_max, "/p_max"))
         # a deep copy: nested metadata must not change under the problem when a caller edits it
-        object.__setattr__(self, "extra", MappingProxyType(copy.deepcopy(dict(self.extra))))
+        object.__setattr__(self, "extra", MappingProxyType(copy_json(dict(self.extra))))
 
     # ---------------------------------------------------------------- placements and moves
     def placement(self, anchor: Cell) -> list[Cell]:
