@@ -49,14 +49,24 @@ class PlacementGraph:
         self.problem = problem
         index: dict[Cell, int] = {}
         anchors: list[Cell] = []
-        for y in range(problem.height):
-            clock.spend(problem.width, "building the grid graph")
-            for x in range(problem.width):
-                if problem.is_legal((x, y)):
+        w, h, static = problem.width, problem.height, problem.static
+        fp = problem.footprint
+        for y in range(h):  # GridProblem.is_legal, inlined: every footprint cell in, not static
+            clock.spend(w, "building the grid graph")
+            for x in range(w):
+                for dx, dy in fp:
+                    cx, cy = x + dx, y + dy
+                    if not (0 <= cx < w and 0 <= cy < h) or (cx, cy) in static:
+                        break
+                else:
                     index[(x, y)] = len(anchors)
                     anchors.append((x, y))
         self.anchors = anchors
-        self.hits = [problem.placement_hits(a) for a in anchors]
+        if len(fp) == 1:  # a one-cell footprint hits the scenarios of its cell
+            cs, (dx, dy), none = problem.cell_scenarios, fp[0], frozenset[tuple[int, int]]()
+            self.hits = [frozenset(cs.get((x + dx, y + dy), none)) for x, y in anchors]
+        else:
+            self.hits = [problem.placement_hits(a) for a in anchors]
         self.adj: list[list[int]] = []
         for x, y in anchors:
             nb = [index[c] for c in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)) if c in index]
