@@ -18,12 +18,12 @@ def demo_grid() -> GridProblem:
     """
     wall = frozenset((3, y) for y in range(5) if y not in (1, 3))
     lidar = Map((
-        Scenario(F(1, 10), (GridObstacle({(3, 3)}),), "upper door blocked"),
+        Scenario(F(1, 10), (GridObstacle(frozenset({(3, 3)})),), "upper door blocked"),
         Scenario(F(9, 10), (), "nothing injected"),
     ), "lidar")
     cameras = Map((
-        Scenario(F(1, 2), (GridObstacle({(3, 1)}),), "lower door blocked"),
-        Scenario(F(1, 2), (GridObstacle({(5, 3)}),), "obstacle before the goal"),
+        Scenario(F(1, 2), (GridObstacle(frozenset({(3, 1)})),), "lower door blocked"),
+        Scenario(F(1, 2), (GridObstacle(frozenset({(5, 3)})),), "obstacle before the goal"),
     ), "cameras")
     return GridProblem(
         width=7, height=5, start=(0, 0), goal=((6, 4),), maps=(lidar, cameras),

@@ -7,7 +7,7 @@ The maps part is :mod:`muexact.mapsio`'s (shared with scenes); the rules are
 from __future__ import annotations
 
 import os
-from typing import Any
+from typing import Any, cast
 
 from muexact import jsonio, mapsio
 from muexact.errors import InputError
@@ -68,7 +68,10 @@ def parse_grid(data: Any) -> GridProblem:
     p_max = mapsio.read_number(mapsio.required(doc, "p_max", ""), "/p_max")
     try:
         return GridProblem(
-            width=w, height=h, start=start, goal=goal, maps=maps, static=static,
+            # a tuple of cells: the problem checks them in order (errors name the index) and
+            # keeps a frozenset
+            width=w, height=h, start=start, goal=goal, maps=maps,
+            static=cast(frozenset[Cell], static),
             footprint=footprint, p_max=p_max, extra=mapsio.extra_fields(doc, _KNOWN),
         )
     except InputError as exc:

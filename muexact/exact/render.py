@@ -27,6 +27,12 @@ _MAX_FIG_W = 15.0
 _MAX_PANELS = 12
 
 
+def _rgba(colour: Any) -> tuple[float, float, float, float]:
+    """An RGBA array (numpy) as the tuple of floats matplotlib's Patch is typed for."""
+    r, g, b, a = (float(v) for v in colour)
+    return (r, g, b, a)
+
+
 def auto_panels(width: int, height: int) -> int:
     """How many column panels to cut a ``width x height`` grid into (1 unless it is very wide).
 
@@ -162,14 +168,14 @@ def render_grid(
                     if text:
                         texts.append((x, y, text))
             if len(legend) < 25 and not lit_labels and s.obstacles:
-                legend.append(Patch(facecolor=tuple(shade), hatch=_HATCHES[j % len(_HATCHES)],
+                legend.append(Patch(facecolor=_rgba(shade), hatch=_HATCHES[j % len(_HATCHES)],
                                     label=_drawable(f"{m.name or f'map {i}'}: "
                                                     f"{s.name or f'scenario {j}'} (p={s.p})")))
         if lit_labels and len(legend) < 13:
             light = 0.55 * base + 0.45
             for j, s in enumerate(m.scenarios[:2]):
                 face = base if j == 0 else (light[0], light[1], light[2], 1.0)
-                legend.append(Patch(facecolor=tuple(face), hatch=_HATCHES[j],
+                legend.append(Patch(facecolor=_rgba(face), hatch=_HATCHES[j],
                                     label=_drawable(f"map {i}, scenario "
                                                     f"{labels.get((i, j), j)} (p={s.p})")))
     if lit_labels and len(problem.maps) > 6:

@@ -13,6 +13,7 @@ import re
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import cast
 
 #: A proof step: DRUP text (``"1 -2 0"``, ``"d 1 -2 0"``), a lemma as ints, or ``(deletion, lits)``.
 Step = str | Sequence[int] | tuple[bool, Sequence[int]]
@@ -97,7 +98,7 @@ def _parse_step(step: Step, max_var: int | None = None) -> tuple[bool, list[int]
         lits = [_literal(t, step, max_var) for t in toks[:-1]]
     elif isinstance(step, tuple) and len(step) == 2 and isinstance(step[0], bool):
         dele = step[0]
-        lits = [_int_literal(t) for t in step[1]]
+        lits = [_int_literal(t) for t in cast(Sequence[int], step[1])]
     else:
         dele = False
         lits = [_int_literal(t) for t in step]

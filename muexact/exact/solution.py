@@ -99,7 +99,8 @@ def parse_solution(data: Any) -> Solution:
     if cert is not None and not isinstance(cert, dict):
         raise InputError("/certificate", "must be a JSON object")
     method = data.get("method")
-    stats = data.get("stats") if isinstance(data.get("stats"), dict) else {}
+    raw_stats = data.get("stats")
+    stats: dict[str, Any] = raw_stats if isinstance(raw_stats, dict) else {}
     return Solution(
         status=status, objective=objective, path=path, p_coll=p_coll, cost=cost,
         method=method if isinstance(method, str) else None, optimal=optimal, certificate=cert,

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import heapq
 from fractions import Fraction
+from typing import Any
 
 from muexact.exact.grid import GridProblem
 from muexact.exact.solvers.common import INF, Budget, Incumbent
@@ -63,10 +64,10 @@ def solve_labels(problem: GridProblem, objective: str, budget: Budget, inc: Incu
     lab_node: list[int] = [s]
     lab_parent: list[int] = [-1]
     closed: dict[int, list[int]] = {}  # placement -> hit masks of settled labels
-    heap: list[tuple[object, ...]] = []
+    heap: list[tuple[Any, ...]] = []
     counter = 0
 
-    def key(g: int, v: int, m: int) -> tuple[object, ...]:
+    def key(g: int, v: int, m: int) -> tuple[Any, ...]:
         if risk_order:
             return (pc(m), g + hg[v])
         return (g + hg[v], pc(m))

@@ -59,9 +59,9 @@ class LargeCells:
                 ok[y0:y1, x0:x1] = ~blocked[y0 + dy:y1 + dy, x0 + dx:x1 + dx]
             inner &= ok
         del blocked
-        legal = legal.ravel()
-        self.legal0 = legal
-        self.n = int(legal.size)
+        flat = legal.ravel()
+        self.legal0 = flat
+        self.n = int(flat.size)
         check()
         masks: dict[int, int] = {}
         fp = np.array(problem.footprint, dtype=np.int64)
@@ -76,10 +76,10 @@ class LargeCells:
             inside = (ax >= 0) & (ax < w) & (ay >= 0) & (ay < h)
             q = (ay[inside] + 1) * pw + ax[inside]
             bit = 1 << k
-            for v in np.unique(q[legal[q]]).tolist():
+            for v in np.unique(q[flat[q]]).tolist():
                 masks[v] = masks.get(v, 0) | bit
         self.masks = masks
-        free0 = legal.copy()
+        free0 = flat.copy()
         if masks:
             free0[np.fromiter(masks, dtype=np.int64, count=len(masks))] = False
         self.free0 = free0
@@ -170,7 +170,7 @@ class LargeCells:
         flood when A* expands too much."""
         free = self.free(allowed)
         path = self.astar(free.tobytes())
-        if path is not False:
+        if path is not False and path is not True:
             return path
         dist, seen = self.bfs(free, [self.start], self.goals)
         best = None
@@ -249,7 +249,7 @@ def merge_nodes(lc: LargeCells) -> tuple[list[int], list[list[int]], Callable[[i
     are merged in Python. ``node_of(q)`` is the node of placement ``q``.
     """
     import numpy as np
-    from scipy import ndimage
+    from scipy import ndimage  # type: ignore[import-untyped, unused-ignore]
 
     h, pw = lc.height, lc.pwidth
     lab, k = ndimage.label(lc.free0.reshape(h + 2, pw))

@@ -28,7 +28,7 @@ class _Sat:
     """One incremental SAT solver plus the clause log that mirrors it."""
 
     def __init__(self, scen: Scenarios, name: str, proof: bool) -> None:
-        from pysat.solvers import Solver
+        from pysat.solvers import Solver  # type: ignore[import-untyped, unused-ignore]
 
         self.solver = Solver(name=name, with_proof=proof)
         self.interruptible = name != "cadical195"
