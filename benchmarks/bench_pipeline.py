@@ -1,7 +1,7 @@
 """The exact pipeline against CaDiCaL on the formula (issue 25, item 4), both sides in one run.
 
 Run: ``python benchmarks/bench_pipeline.py [--sizes 50,100,150,200] [--count 20] [--seed 25]
-[--commands 5] [--out FILE.json]``.
+[--commands 5] [--out FILE.json]`` (sizes already in ``--out`` and not run are kept).
 
 Random 3-SAT at the phase transition (ratio 4.26, seeded; ``bench_solvers.random_3sat``), drawn
 until each size has ``--count`` satisfiable and ``--count`` unsatisfiable formulas (the first
@@ -46,10 +46,13 @@ from muexact.exact.solution import load_solution  # noqa: E402
 from muexact.exact.solvers import solve  # noqa: E402
 from reductions import reduce_cnf  # noqa: E402
 
+#: seconds the check may take (in process and as ``check --budget``): every proof decided
+BUDGET = 3600
+
 #: the four commands, ``{d}`` the formula's folder
 COMMANDS = (("reduce", ["reduce", "{d}/f.cnf", "-o", "{d}/r.json"]),
             ("solve", ["solve", "{d}/r.json", "-o", "{d}/s.json"]),
-            ("check", ["check", "{d}/r.json", "{d}/s.json"]),
+            ("check", ["check", "{d}/r.json", "{d}/s.json", "--budget", str(BUDGET)]),
             ("decode", ["decode", "{d}/r.json", "{d}/s.json"]))
 
 
@@ -73,7 +76,7 @@ def in_process(cnf_path: Path, inst: Path, sol_path: Path) -> dict[str, Any]:
     t2 = time.perf_counter()
     sol_path.write_text(text)
     t3 = time.perf_counter()
-    report = check_solution(problem, load_solution(sol_path))
+    report = check_solution(problem, load_solution(sol_path), budget=BUDGET)
     t4 = time.perf_counter()
     return {"sat": sat, "cadical_s": t1 - t0, "solve_s": t2 - t1, "check_s": t4 - t3,
             "right": sol.status == ("feasible" if sat else "infeasible"),
@@ -147,11 +150,14 @@ def main() -> int:
                     help="formulas of each kind per size also run as four processes")
     ap.add_argument("--out", type=Path, default=Path("pipeline-out") / "pipeline.json")
     args = ap.parse_args()
-    res: dict[str, Any] = {"ratio": 4.26, "seed": args.seed, "count": args.count, "sizes": {}}
+    res: dict[str, Any] = {"ratio": 4.26, "seed": args.seed, "sizes": {}}
+    if args.out.exists():  # sizes not run keep the figures already there
+        res = json.loads(args.out.read_text())
     with tempfile.TemporaryDirectory() as tmp:
         for n in (int(s) for s in args.sizes.split(",")):
             res["sizes"][str(n)] = r = run_size(n, args.count, args.seed, args.commands,
                                                 Path(tmp))
+            r["count"], r["commands_per_kind"] = args.count, args.commands
             for kind in ("sat", "unsat"):
                 x = r[kind]
                 c = x["median_commands_s"]

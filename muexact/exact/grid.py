@@ -285,18 +285,26 @@ def evaluate_path(problem: GridProblem, path: Sequence[Sequence[int]]) -> PathEv
         )
     hits: set[tuple[int, int]] = set()
     prev: Cell | None = None
+    w, h, static, cs = problem.width, problem.height, problem.static, problem.cell_scenarios
+    fp = problem.footprint
     for k, a in enumerate(anchors):
-        if not problem.is_legal(a):
-            return PathEvaluation(
-                False, f"step {k}: placement {list(a)} is not legal", None, empty, None
-            )
-        if prev is not None and abs(a[0] - prev[0]) + abs(a[1] - prev[1]) != 1:
+        x, y = a
+        for dx, dy in fp:  # is_legal and placement_hits, inlined (a path has thousands of steps)
+            c = (x + dx, y + dy)
+            if not (0 <= c[0] < w and 0 <= c[1] < h) or c in static:
+                return PathEvaluation(
+                    False, f"step {k}: placement {list(a)} is not legal", None, empty, None
+                )
+        if prev is not None and abs(x - prev[0]) + abs(y - prev[1]) != 1:
             return PathEvaluation(
                 False,
                 f"step {k}: {list(prev)} -> {list(a)} is not a move to a 4-neighbour",
                 None, empty, None,
             )
-        hits.update(problem.placement_hits(a))
+        for dx, dy in fp:
+            hs = cs.get((x + dx, y + dy))
+            if hs:
+                hits.update(hs)
         prev = a
     if anchors[-1] not in problem.goal_set:
         return PathEvaluation(

@@ -27,7 +27,15 @@ def _cell(value: Any, where: str) -> Cell:
 
 def _cells(value: Any, where: str) -> tuple[Cell, ...]:
     """A JSON list of cells, in file order (the model checks them and names the index)."""
-    return tuple(_cell(item, f"{where}/{k}") for k, item in enumerate(_list(value, where)))
+    out: list[Cell] = []
+    for k, item in enumerate(_list(value, where)):
+        # the common case at once: [int, int] (bool is not int by type); anything else by _cell
+        if type(item) is list and len(item) == 2 and type(item[0]) is int and type(
+                item[1]) is int:
+            out.append((item[0], item[1]))
+        else:
+            out.append(_cell(item, f"{where}/{k}"))
+    return tuple(out)
 
 
 def _obstacle(value: Any, where: str) -> GridObstacle:
