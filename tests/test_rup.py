@@ -7,7 +7,7 @@ import itertools
 
 import pytest
 from datapaths import SATLIB
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from pysat.examples.genhard import PHP
 from pysat.formula import CNF
@@ -212,3 +212,40 @@ def test_long_steps_and_literals_are_shortened_in_messages() -> None:
 def test_a_step_without_its_zero_is_unreadable(step: str) -> None:
     res = check_refutation(_all_signs(2), [step, "1 0", "0"])
     assert not res.valid and res.reason.endswith("does not end with 0")
+
+
+def test_deleting_a_long_clause_is_honoured() -> None:
+    """A clause of three literals (watched, not listed as binary) deleted is gone: the lemma
+    that needed it is refused; kept, the same lemma passes."""
+    cnf = _all_signs(3)
+    assert check_refutation(cnf, ["1 2 0", "1 0", "2 0", "0"]).valid
+    res = check_refutation(cnf, ["d 1 2 3 0", "1 2 0", "1 0", "2 0", "0"])
+    assert not res.valid and res.reason.startswith("step 1:")
+
+
+wide_literal = st.integers(1, 7).flatmap(lambda v: st.sampled_from([v, -v]))
+
+
+#: found by a random search: a checker whose watch lists kept stale entries passed its last step
+STALE_WATCHES = (
+    [[3, 6, -1, 4], [1, 2, -6, 5], [3, -3, 6, 4], [-5, -4, 6], [6, -6, -5, -3], [1, -3, 3], [6, 1],
+     [-3, 5], [1, -5], [-6, -6, -4, -1], [4, -1, 6], [-5, -5, -2, 5], [1, -4, 4], [-4, 3, -6],
+     [5, 6], [-4, 6, 1], [5, -1], [3, 4], [-2, 3, 3], [1, -3, 3, -5], [-5, -1, -6, 5],
+     [-6, 2, -1, 2, 2]],
+    [[-1, 2, -1, -5], [3, -5], [5, -2, 6], [3]],
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.lists(wide_literal, min_size=1, max_size=5), min_size=1, max_size=30),
+       st.lists(st.lists(wide_literal, max_size=4), max_size=25))
+@example(*STALE_WATCHES)
+def test_lemma_checks_agree_with_the_naive_checker(
+    clauses: list[list[int]], lemmas: list[list[int]],
+) -> None:
+    """Without deletions RUP is one fixpoint, so the watched-literal checker and the naive one
+    (full scans) must give the same verdict on every proof prefix, clauses of up to 5 literals
+    moving their watches many times."""
+    for k in range(len(lemmas) + 1):
+        steps = [(False, lits) for lits in lemmas[:k]] + [(False, [])]
+        assert check_refutation(clauses, steps).valid == _naive_refutes(clauses, steps), k

@@ -181,8 +181,10 @@ class _Db:
     ``true[-v]`` is the entry ``2 nv + 1 - v``, Python's negative index) says "``lit`` is true",
     so a literal is false when ``true[-lit]``; ``watch[lit]`` and ``reason[lit]`` alike. This
     spares the ``abs()`` and sign tests of a table by variable in the propagation loop.
-    Binary clauses are not watched but listed: ``bins[a]`` holds ``(b, cid)`` for each live
+    Binary clauses are not watched but listed: ``bins[a]`` holds ``(b, clause)`` for each live
     clause ``a b`` (``b`` is implied once ``a`` is false), visited before the long clauses.
+    Watch lists hold the clause lists themselves; a deleted clause gets ``0`` (never a literal)
+    as its first literal, and its watches are dropped when next visited.
     """
 
     def __init__(self, num_vars: int, clock: Clock | None = None) -> None:
@@ -190,13 +192,11 @@ class _Db:
         self.nv = num_vars
         size = 2 * num_vars + 1
         self.true = [False] * size
-        self.reason = [-1] * size  # root-level reason clause id, by the true literal
-        self.watch: list[list[int]] = [[] for _ in range(size)]
-        self.bins: list[list[tuple[int, int]]] = [[] for _ in range(size)]
+        self.reason: list[list[int] | None] = [None] * size  # root-level reason, by true literal
+        self.watch: list[list[list[int]]] = [[] for _ in range(size)]
+        self.bins: list[list[tuple[int, list[int]]]] = [[] for _ in range(size)]
         self.trail: list[int] = []
-        self.clauses: list[list[int]] = []
-        self.alive: list[bool] = []
-        self.by_key: dict[tuple[int, ...], list[int]] = {}
+        self.by_key: dict[tuple[int, ...], list[list[int]]] = {}  # live copies, by literals
         self.root_conflict = False
         self.ignored_deletions = 0
 
@@ -208,7 +208,7 @@ class _Db:
         true, reason, watch, bins = self.true, self.reason, self.watch, self.bins
         size = 2 * m + 1
         self.true = [False] * size
-        self.reason = [-1] * size
+        self.reason = [None] * size
         self.watch = [[] for _ in range(size)]
         self.bins = [[] for _ in range(size)]
         for v in range(1, old + 1):
@@ -216,15 +216,6 @@ class _Db:
                 self.true[lit], self.reason[lit] = true[lit], reason[lit]
                 self.watch[lit], self.bins[lit] = watch[lit], bins[lit]
         self.nv = m
-
-    def _value(self, lit: int) -> int:
-        return 1 if self.true[lit] else -1 if self.true[-lit] else 0
-
-    def _assign(self, lit: int, cid: int, root: bool) -> None:
-        self.true[lit] = True
-        if root:
-            self.reason[lit] = cid
-        self.trail.append(lit)
 
     def add(self, lits: list[int]) -> None:
         clause = list(dict.fromkeys(lits))  # drop repeated literals, keep order
@@ -239,43 +230,43 @@ class _Db:
         if same:  # a live copy: the database is unchanged, count the copy (for its deletion)
             same.append(same[-1])
             return
-        cid = len(self.clauses)
         true = self.true
         clause.sort(key=lambda v: true[-v])  # non-false literals first
-        self.clauses.append(clause)
-        self.alive.append(True)
-        self.by_key.setdefault(key, []).append(cid)
+        self.by_key[key] = [clause]
         if len(clause) == 2:
-            self.bins[clause[0]].append((clause[1], cid))
-            self.bins[clause[1]].append((clause[0], cid))
+            self.bins[clause[0]].append((clause[1], clause))
+            self.bins[clause[1]].append((clause[0], clause))
         elif len(clause) > 2:
-            self.watch[clause[0]].append(cid)
-            self.watch[clause[1]].append(cid)
+            self.watch[clause[0]].append(clause)
+            self.watch[clause[1]].append(clause)
         if not clause or true[-clause[0]]:
             self.root_conflict = True
             return
         if not true[clause[0]] and (len(clause) == 1 or true[-clause[1]]):
             mark = len(self.trail)
-            self._assign(clause[0], cid, True)
+            true[clause[0]] = True
+            self.reason[clause[0]] = clause
+            self.trail.append(clause[0])
             if self._propagate(mark, True):
                 self.root_conflict = True
 
     def delete(self, lits: list[int]) -> bool:
         key = tuple(sorted(dict.fromkeys(lits)))
-        ids = self.by_key.get(key)
-        if not ids:
+        copies = self.by_key.get(key)
+        if not copies:
             return False
-        cid = ids[-1]
-        c = self.clauses[cid]
-        if any(self.reason[v] == cid and self.true[v] for v in c):
+        c = copies[-1]
+        if any(self.reason[v] is c and self.true[v] for v in c):
             self.ignored_deletions += 1
             return False
-        ids.pop()
-        if not ids or ids[-1] != cid:  # the last copy of this clause went
-            self.alive[cid] = False
+        copies.pop()
+        if not copies:  # the last copy of this clause went
+            del self.by_key[key]
             if len(c) == 2:
-                self.bins[c[0]].remove((c[1], cid))
-                self.bins[c[1]].remove((c[0], cid))
+                self.bins[c[0]].remove((c[1], c))
+                self.bins[c[1]].remove((c[0], c))
+            elif c:
+                c[0] = 0  # its watches go when next visited
         return True
 
     def refutes(self, assume: list[int]) -> bool:
@@ -300,8 +291,7 @@ class _Db:
             del trail[mark:]
 
     def _propagate(self, head: int, root: bool) -> bool:
-        true, clauses, alive, watch = self.true, self.clauses, self.alive, self.watch
-        bins, reason = self.bins, self.reason
+        true, watch, bins, reason = self.true, self.watch, self.bins, self.reason
         trail = self.trail
         clock = self.clock
         timed = clock.deadline is not None
@@ -310,57 +300,54 @@ class _Db:
             head += 1
             bl = bins[false_lit]
             wl = watch[false_lit]
+            n = len(wl)
             if timed:  # the watch visits are the propagation's work
-                clock.spend(len(bl) + len(wl), "propagating")
-            for b, cid in bl:
+                clock.spend(len(bl) + n, "propagating")
+            for b, bc in bl:
                 if true[b]:
                     continue
                 if true[-b]:
                     return True
                 true[b] = True
                 if root:
-                    reason[b] = cid
+                    reason[b] = bc
                 trail.append(b)
-            if not wl:
+            if not n:
                 continue
-            keep: list[int] = []
-            conflict = False
-            i = 0
-            n = len(wl)
+            i = j = 0  # wl[:j]: the watches kept, compacted in place
             while i < n:
-                cid = wl[i]
+                c = wl[i]
                 i += 1
-                if not alive[cid]:
-                    continue  # drop the watch of a deleted clause
-                c = clauses[cid]
                 other = c[0]
+                if other == 0:
+                    continue  # drop the watch of a deleted clause
                 if other == false_lit:
                     other = c[1]
                     c[0] = other
                     c[1] = false_lit
                 if true[other]:
-                    keep.append(cid)  # satisfied by the other watch
+                    wl[j] = c  # satisfied by the other watch
+                    j += 1
                     continue
                 for k in range(2, len(c)):
                     lk = c[k]
                     if not true[-lk]:  # not false: watch it instead
                         c[1] = lk
                         c[k] = false_lit
-                        watch[lk].append(cid)
+                        watch[lk].append(c)
                         break
                 else:
-                    keep.append(cid)
-                    if true[-other]:
-                        conflict = True
-                        keep.extend(wl[i:])
-                        break
+                    wl[j] = c
+                    j += 1
+                    if true[-other]:  # a conflict: keep the watches not visited
+                        wl[j:j + n - i] = wl[i:n]
+                        del wl[j + n - i:]
+                        return True
                     true[other] = True  # the clause is unit
                     if root:
-                        reason[other] = cid
+                        reason[other] = c
                     trail.append(other)
-            watch[false_lit] = keep
-            if conflict:
-                return True
+            del wl[j:]
         return False
 
 
