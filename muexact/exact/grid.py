@@ -20,9 +20,46 @@ from typing import Any
 from muexact import jsonio
 from muexact.errors import InputError, PathError
 from muexact.model import Map, check_probability
-from muexact.probability import p_coll_from_hits
 
 Cell = tuple[int, int]
+
+#: immutable leaves that a copy may share (what :func:`copy.deepcopy` returns as they are)
+_LEAVES = (str, int, float, bool, type(None), Fraction)
+
+
+class _Deep(Exception):
+    """Nesting deeper than :func:`copy_json` walks (perhaps a cycle): deepcopy does it."""
+
+
+def copy_json(value: Any) -> Any:
+    """A deep copy of JSON-shaped data (dicts, lists, tuples, scalars), about 3x faster than
+    :func:`copy.deepcopy` (no memo); anything else, or nesting past 200 levels, goes to
+    deepcopy (a reduction's record of thousands of clauses is copied per problem built).
+
+    >>> a = {"k": [1, [2]], "t": (3,)}
+    >>> b = copy_json(a)
+    >>> b == a and b["k"] is not a["k"] and b["k"][1] is not a["k"][1]
+    True
+    """
+    try:
+        return _copy(value, 0)
+    except _Deep:
+        return copy.deepcopy(value)
+
+
+def _copy(value: Any, depth: int) -> Any:
+    if isinstance(value, _LEAVES):
+        return value
+    if depth > 200:
+        raise _Deep
+    t = type(value)
+    if t is list:
+        return [v if isinstance(v, _LEAVES) else _copy(v, depth + 1) for v in value]
+    if t is dict:
+        return {k: v if isinstance(v, _LEAVES) else _copy(v, depth + 1) for k, v in value.items()}
+    if t is tuple:
+        return tuple(_copy(v, depth + 1) for v in value)
+    raise _Deep
 
 #: Largest accepted width or height, and largest accepted number of cells (width * height).
 MAX_SIDE = 1_000_000
@@ -148,7 +185,7 @@ class GridProblem:
                 raise InputError(f"/goal/{k}", f"goal {list(g)} is not a legal placement")
         object.__setattr__(self, "p_max", check_probability(self.p_max, "/p_max"))
         # a deep copy: nested metadata must not change under the problem when a caller edits it
-        object.__setattr__(self, "extra", MappingProxyType(copy.deepcopy(dict(self.extra))))
+        object.__setattr__(self, "extra", MappingProxyType(copy_json(dict(self.extra))))
 
     # ---------------------------------------------------------------- placements and moves
     def placement(self, anchor: Cell) -> list[Cell]:
@@ -203,8 +240,15 @@ class GridProblem:
 
     def p_coll_of_hits(self, hits: Iterable[tuple[int, int]]) -> Fraction:
         """Exact ``p_coll`` of any path that hits exactly the scenarios ``hits``."""
-        result: Fraction = p_coll_from_hits(self.scenario_probs, frozenset(hits))
-        return result
+        probs = self.scenario_probs
+        touched: dict[int, Fraction] = {}  # a map none of whose scenarios is hit has factor 1
+        for i, j in set(hits):
+            if 0 <= i < len(probs) and 0 <= j < len(probs[i]):
+                touched[i] = touched.get(i, Fraction(0)) + probs[i][j]
+        safe = Fraction(1)
+        for mass in touched.values():
+            safe *= 1 - mass
+        return 1 - safe
 
     @property
     def num_scenarios(self) -> int:
@@ -241,18 +285,26 @@ def evaluate_path(problem: GridProblem, path: Sequence[Sequence[int]]) -> PathEv
         )
     hits: set[tuple[int, int]] = set()
     prev: Cell | None = None
+    w, h, static, cs = problem.width, problem.height, problem.static, problem.cell_scenarios
+    fp = problem.footprint
     for k, a in enumerate(anchors):
-        if not problem.is_legal(a):
-            return PathEvaluation(
-                False, f"step {k}: placement {list(a)} is not legal", None, empty, None
-            )
-        if prev is not None and abs(a[0] - prev[0]) + abs(a[1] - prev[1]) != 1:
+        x, y = a
+        for dx, dy in fp:  # is_legal and placement_hits, inlined (a path has thousands of steps)
+            c = (x + dx, y + dy)
+            if not (0 <= c[0] < w and 0 <= c[1] < h) or c in static:
+                return PathEvaluation(
+                    False, f"step {k}: placement {list(a)} is not legal", None, empty, None
+                )
+        if prev is not None and abs(x - prev[0]) + abs(y - prev[1]) != 1:
             return PathEvaluation(
                 False,
                 f"step {k}: {list(prev)} -> {list(a)} is not a move to a 4-neighbour",
                 None, empty, None,
             )
-        hits.update(problem.placement_hits(a))
+        for dx, dy in fp:
+            hs = cs.get((x + dx, y + dy))
+            if hs:
+                hits.update(hs)
         prev = a
     if anchors[-1] not in problem.goal_set:
         return PathEvaluation(

@@ -7,7 +7,7 @@ The maps part is :mod:`muexact.mapsio`'s (shared with scenes); the rules are
 from __future__ import annotations
 
 import os
-from typing import Any
+from typing import Any, cast
 
 from muexact import jsonio, mapsio
 from muexact.errors import InputError
@@ -27,7 +27,15 @@ def _cell(value: Any, where: str) -> Cell:
 
 def _cells(value: Any, where: str) -> tuple[Cell, ...]:
     """A JSON list of cells, in file order (the model checks them and names the index)."""
-    return tuple(_cell(item, f"{where}/{k}") for k, item in enumerate(_list(value, where)))
+    out: list[Cell] = []
+    for k, item in enumerate(_list(value, where)):
+        # the common case at once: [int, int] (bool is not int by type); anything else by _cell
+        if type(item) is list and len(item) == 2 and type(item[0]) is int and type(
+                item[1]) is int:
+            out.append((item[0], item[1]))
+        else:
+            out.append(_cell(item, f"{where}/{k}"))
+    return tuple(out)
 
 
 def _obstacle(value: Any, where: str) -> GridObstacle:
@@ -68,7 +76,10 @@ def parse_grid(data: Any) -> GridProblem:
     p_max = mapsio.read_number(mapsio.required(doc, "p_max", ""), "/p_max")
     try:
         return GridProblem(
-            width=w, height=h, start=start, goal=goal, maps=maps, static=static,
+            # a tuple of cells: the problem checks them in order (errors name the index) and
+            # keeps a frozenset
+            width=w, height=h, start=start, goal=goal, maps=maps,
+            static=cast(frozenset[Cell], static),
             footprint=footprint, p_max=p_max, extra=mapsio.extra_fields(doc, _KNOWN),
         )
     except InputError as exc:
