@@ -24,6 +24,7 @@ share of each planner and the paper's SPRT shares (``benchmarks/data/anchors``),
 from __future__ import annotations
 
 import argparse
+import collections
 import csv
 import random
 import statistics
@@ -69,20 +70,26 @@ def reduced(args: argparse.Namespace) -> None:
     from reductions.sat_to_scene import decode_scene_path, reduce_cnf_to_scene
 
     sat, unsat = formulas(args.sat, args.unsat)
+    if args.pick:  # only these satisfiable formulas (indices into the 40), no unsatisfiable
+        sat, unsat = [sat[int(i)] for i in args.pick.split(",")], []
     rows = []
     for name in args.settings.split(","):
         for planner in args.planners.split(","):
-            got = {"sat": 0, "unsat_err": 0, "bad": 0, "t_sat": [], "t_unsat": [], "it": []}
+            got = {"sat": 0, "unsat_err": 0, "bad": 0, "t_sat": [], "t_unsat": [], "it": [],
+                   "stops": collections.Counter()}
             for verdict, fs in (("sat", sat), ("unsat", unsat)):
                 for cnf in fs:
                     red = reduce_cnf_to_scene(cnf)
-                    opts = ({"labels_per_cell": args.labels_per_cell}
+                    opts = ({"labels_per_cell": args.labels_per_cell,
+                             "max_labels": args.max_labels}
                             if planner == "hybrid-astar-labels" else None)
                     r = plan(red.scene, planner=planner, seed=0, max_iterations=args.iterations,
                              planner_options=opts, **SETTINGS[name])
                     got["t_" + verdict].append(r.time_s)
+                    got["stops"][f"{verdict} {r.stop_reason}"] += 1
                     print(f"{name} {planner} {verdict} n={cnf.num_vars} m={len(cnf.clauses)}: "
-                          f"solved={r.solved} iterations={r.iterations} time={r.time_s:.2f} s",
+                          f"solved={r.solved} stop={r.stop_reason} iterations={r.iterations} "
+                          f"time={r.time_s:.2f} s",
                           file=sys.stderr, flush=True)
                     if verdict == "sat":
                         got["it"].append(r.iterations)
@@ -102,13 +109,15 @@ def reduced(args: argparse.Namespace) -> None:
                   f"{got['unsat_err']}/{len(unsat)} unsat returned", file=sys.stderr)
     print(f"| settings | planner | satisfiable solved (of {len(sat)}) | bad decodes | "
           f"unsatisfiable with a path (of {len(unsat)}) | median time, sat (s) | max (s) | "
-          "median time, unsat (s) | median iterations, sat |")
-    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+          "median time, unsat (s) | median iterations, sat | stop reasons |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
     for name, planner, g in rows:
         print(f"| {name} | {planner} | {g['sat']} | {g['bad']} | {g['unsat_err']} | "
-              f"{statistics.median(g['t_sat']):.2f} | {max(g['t_sat']):.2f} | "
+              f"{statistics.median(g['t_sat']) if g['t_sat'] else 0:.2f} | "
+              f"{max(g['t_sat'], default=0):.2f} | "
               f"{statistics.median(g['t_unsat']) if g['t_unsat'] else 0:.2f} | "
-              f"{statistics.median(g['it']):.0f} |")
+              f"{statistics.median(g['it']) if g['it'] else 0:.0f} | "
+              + ", ".join(f"{k}: {v}" for k, v in sorted(g["stops"].items())) + " |")
 
 
 def _anchors() -> dict[tuple[str, str, str], float]:
@@ -192,6 +201,10 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--iterations", type=int, default=200_000)
     r.add_argument("--labels-per-cell", type=int, default=64,
                    help="the label planner's labels_per_cell (default 64 here)")
+    r.add_argument("--max-labels", type=int, default=200_000,
+                   help="the label planner's max_labels (default 200 000, the planner's)")
+    r.add_argument("--pick", default="",
+                   help="comma-separated indices of satisfiable formulas to plan alone")
     p = sub.add_parser("problems")
     p.add_argument("--seeds", type=int, default=30)
     p.add_argument("--worlds", type=int, default=20_000)

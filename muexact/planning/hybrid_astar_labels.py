@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import heapq
 import math
-from collections.abc import Callable
 
 import numpy as np
 
@@ -64,33 +63,16 @@ HEURISTICS = ("centre", "zero")
 
 
 class _Label:
-    """One label: a node, its bin, its hit set and whether it is still live."""
+    """One label: a node, its cost, its bin, its hit set and whether it is still live."""
 
-    __slots__ = ("node", "cell", "bits", "alive")
+    __slots__ = ("node", "cost", "cell", "bits", "alive")
 
     def __init__(self, node: Node, cell: tuple[int, int, int], bits: int | None) -> None:
         self.node = node
+        self.cost = node.cost
         self.cell = cell
         self.bits = bits
         self.alive = True
-
-
-def _dominated(labels: list[_Label], g: float, bits: int,
-               bits_of: Callable[[_Label], int]) -> bool:
-    """Whether a label of ``labels`` costs at most ``g`` and has hit a subset of ``bits``."""
-    for lab in labels:
-        if lab.node.cost <= g and (bits_of(lab) | bits) == bits:
-            return True
-    return False
-
-
-def _pre_dominated(labels: list[_Label], g: float, parent: _Label,
-                   bits_of: Callable[[_Label], int]) -> bool:
-    """Whether a child of ``parent`` costing ``g`` is dominated before its test: a label costs
-    at most ``g`` and has hit a subset of the parent's hits (the child hits at least those)."""
-    if not labels:
-        return False
-    return _dominated(labels, g, bits_of(parent), bits_of)
 
 
 def warm_up() -> None:
@@ -153,6 +135,31 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
     dropped = False  # a label refused for want of room: exhaustion is then the limit's doing
     pop, push = heapq.heappop, heapq.heappush
     requested = interrupt.requested
+    goal_reached, in_goal = checker.goal_reached, checker.in_goal
+    successors, extend_many = checker.successors, checker.extend_many
+    no_labels: list[_Label] = []
+
+    def undominated(kcs: list[tuple[int, tuple[int, int, int]]], g: float, parent: _Label,
+                    pbits: int | None) -> tuple[list[tuple[int, tuple[int, int, int]]],
+                                                int | None]:
+        """The children ``(k, bin)`` of ``parent`` (cost ``g``) that no label of their bin
+        dominates before their test (a label costs at most ``g`` and has hit a subset of the
+        parent's hits ``pbits``, asked for the first time one is needed)."""
+        out = []
+        for kc in kcs:
+            for old in bins.get(kc[1], no_labels):
+                if old.cost <= g:
+                    if pbits is None:
+                        pbits = bits_of(parent)
+                    ob = old.bits
+                    if ob is None:
+                        ob = bits_of(old)
+                    if ob | pbits == pbits:
+                        break
+            else:
+                out.append(kc)
+        return out, pbits
+
     while heap and iterations < max_iterations:
         if requested():
             return SearchResult(False, None, iterations, interrupted=True,
@@ -162,53 +169,66 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
             continue
         iterations += 1
         node = lab.node
-        if checker.goal_reached(node):
+        if goal_reached(node):
             return SearchResult(True, node, iterations, stop_reason="goal")
-        if checker.in_goal(node.pose):  # refused by the gate: a dead end that frees its bin
+        if in_goal(node.pose):  # refused by the gate: a dead end that frees its bin
             lab.alive = False
             bins[lab.cell].remove(lab)
             continue
         g = node.cost + step
-        cells, xy = end_cells(checker.successors(node), xy_cell, theta_cell, nth, 0)
-        xy = xy.tolist()
-        waiting = [(k, c) for k, c in enumerate(map(tuple, cells.tolist()))
-                   if not _pre_dominated(bins.get(c, []), g, lab, bits_of)]
+        cells, xy = end_cells(successors(node), xy_cell, theta_cell, nth, 0)
+        waiting, pbits = undominated(list(enumerate(map(tuple, cells.tolist()))), g, lab,
+                                     lab.bits)
+        xyl = None
         while waiting:
             batch, rest, taken = [], [], set()
             for kc in waiting:
                 (rest if kc[1] in taken else batch).append(kc)
                 taken.add(kc[1])
-            children = checker.extend_many(node, [k for k, _ in batch])
+            children = extend_many(node, [k for k, _ in batch])
             for (k, c), child in zip(batch, children, strict=True):
                 if child is None:
                     continue
                 accepted += 1
-                here = bins.setdefault(c, [])
+                here = bins.get(c)
+                if here is None:
+                    here = bins[c] = []
                 bits = None
                 if here:  # compared with the bin's labels: its hit set is needed now
                     bits = hit_set(child)
-                    if _dominated(here, g, bits, bits_of):
-                        continue
-                keep = []
-                for old in here:  # the new label evicts those it dominates
-                    if g <= old.node.cost and (bits_of(old) | bits) == old.bits:
-                        old.alive = False
+                    keep, gone = [], []
+                    for old in here:
+                        ob = old.bits
+                        if ob is None:
+                            ob = bits_of(old)
+                        if old.cost <= g and ob | bits == bits:
+                            break  # dominated: the bin is unchanged
+                        (gone if g <= old.cost and ob | bits == ob else keep).append(old)
                     else:
-                        keep.append(old)
-                if len(keep) >= labels_per_cell:
-                    here[:] = keep
-                    dropped = True
+                        for old in gone:  # the new label evicts those it dominates
+                            old.alive = False
+                        here[:] = keep
+                        if len(keep) >= labels_per_cell:
+                            dropped = True
+                            continue
+                        new = _Label(child, c, bits)
+                        here.append(new)
+                        if xyl is None:
+                            xyl = xy.tolist()
+                        h = distance(xyl[k][0] - gx, xyl[k][1] - gy) if use_h else 0.0
+                        counter += 1
+                        push(heap, (g + h, h, counter, new))
                     continue
-                new = _Label(child, c, bits)
-                keep.append(new)
-                here[:] = keep
-                h = distance(xy[k][0] - gx, xy[k][1] - gy) if use_h else 0.0
+                new = _Label(child, c, None)
+                here.append(new)
+                if xyl is None:
+                    xyl = xy.tolist()
+                h = distance(xyl[k][0] - gx, xyl[k][1] - gy) if use_h else 0.0
                 counter += 1
                 push(heap, (g + h, h, counter, new))
             if accepted >= max_labels:
                 return SearchResult(False, None, iterations, stop_reason="limit")
-            waiting = [kc for kc in rest
-                       if not _pre_dominated(bins.get(kc[1], []), g, lab, bits_of)]
+            waiting, pbits = undominated(rest, g, lab, pbits)
     if heap and iterations >= max_iterations and any(e[3].alive for e in heap):
         return SearchResult(False, None, iterations, stop_reason="iteration-limit")
     return SearchResult(False, None, iterations, stop_reason="limit" if dropped else "exhausted")
