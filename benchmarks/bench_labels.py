@@ -3,6 +3,7 @@
 Run (from the repository root)::
 
     python benchmarks/bench_labels.py reduced [--sat 40] [--unsat 20] [--settings paper,fine]
+        [--planners hybrid-astar-labels] [--weight 2] [--pick 7]
     python benchmarks/bench_labels.py problems [--seeds 30] [--worlds 20000] [--tests sprt]
 
 ``reduced``: random 3-CNF formulas of 3-6 variables (satisfiable and not, by python-sat; seed 0),
@@ -18,7 +19,9 @@ at 0.25; end poses, pool 1000, 5000 iterations), the certified guarantee, ``--se
 cell and planner on the same seeds, each returned path's true ``p_coll`` from the calibration
 benchmark's independent shapely truth (``tests/shapely_truth.py``). Prints per cell: solved
 share of each planner and the paper's SPRT shares (``benchmarks/data/anchors``), paths above
-``p_max`` by the truth, the median cost ratio on instances both solved, and the median time.
+``p_max`` by the truth, the median cost ratio on instances both solved, the median time per
+plan of each (seed by seed, the planners in turn) and their ratio. ``--no-truth`` skips the
+truth (a timing run).
 """
 
 from __future__ import annotations
@@ -81,7 +84,8 @@ def reduced(args: argparse.Namespace) -> None:
                 for cnf in fs:
                     red = reduce_cnf_to_scene(cnf)
                     opts = ({"labels_per_cell": args.labels_per_cell,
-                             "max_labels": args.max_labels}
+                             "max_labels": args.max_labels, "weight": args.weight,
+                             "ties": args.ties}
                             if planner == "hybrid-astar-labels" else None)
                     r = plan(red.scene, planner=planner, seed=0, max_iterations=args.iterations,
                              planner_options=opts, **SETTINGS[name])
@@ -128,7 +132,7 @@ def _anchors() -> dict[tuple[str, str, str], float]:
 
 
 def run_one(cell: tuple[str, str, str, str], seed: int, worlds: int,
-            labels_per_cell: int | None = None) -> dict:
+            labels_per_cell: int | None = None, truth: bool = True) -> dict:
     """One certified plan of a cell and, if solved, its truth (as ``bench_calibration``'s)."""
     import zlib
 
@@ -144,7 +148,7 @@ def run_one(cell: tuple[str, str, str, str], seed: int, worlds: int,
              guarantee="certified", confidence=0.99, planner_options=opts)
     row = {"solved": int(r.solved), "time_s": r.time_s, "cost": r.cost, "violation": 0,
            "truth": None, "se": None}
-    if r.solved:
+    if r.solved and truth:
         key = zlib.crc32(f"{p_max}|{problem}|{planner}|{test}|certified|{seed}".encode())
         t = true_p_coll(r.scene, r.poses, worlds, seed=key)
         row.update(truth=t.estimate, se=t.stderr, violation=int(t.estimate > float(p_max)))
@@ -160,15 +164,18 @@ def problems(args: argparse.Namespace) -> None:
     for p_max in args.p_max.split(","):
         for problem in PROBLEMS[p_max]:
             for test in args.tests.split(","):
-                res = {pl: [run_one((p_max, problem, pl, test), s, args.worlds,
-                                    args.labels_per_cell) for s in range(args.seeds)]
-                       for pl in PLANNERS}
+                res: dict = {pl: [] for pl in PLANNERS}
+                for s in range(args.seeds):  # the planners in turn, so load drifts hit both
+                    for pl in PLANNERS:
+                        res[pl].append(run_one((p_max, problem, pl, test), s, args.worlds,
+                                               args.labels_per_cell, not args.no_truth))
                 out.append(_cell_row(p_max, problem, test, res, paper))
                 print(out[-1], f"({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
     print("| p_max | problem | test | labels solved | HA* solved | paper HA* SPRT | paper RRT "
           "SPRT | labels above p_max | HA* above p_max | cost labels / HA* (median, both "
-          "solved) | time labels (median s) | time HA* (median s) |")
-    print("| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+          "solved) | time labels (median s) | time HA* (median s) | time ratio |")
+    print("| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: "
+          "| ---: |")
     for row in out:
         print(row)
 
@@ -180,14 +187,15 @@ def _cell_row(p_max: str, problem: str, test: str, res: dict, paper: dict) -> st
     ratios = [a["cost"] / b["cost"] for a, b in zip(lab, ha, strict=True)
               if a["solved"] and b["solved"]]
     ratio = f"{statistics.median(ratios):.3f} ({len(ratios)})" if ratios else "-"
+    t_lab = statistics.median(r["time_s"] for r in lab)
+    t_ha = statistics.median(r["time_s"] for r in ha)
     return (f"| {p_max} | {problem} | {test} | "
             f"{100 * sum(r['solved'] for r in lab) / n:.0f} % "
             f"| {100 * sum(r['solved'] for r in ha) / n:.0f} % | "
             f"{paper.get((p_max, problem, 'HA*'), float('nan')):.0f} % | "
             f"{paper.get((p_max, problem, 'RRT'), float('nan')):.0f} % | "
             f"{sum(r['violation'] for r in lab)} | {sum(r['violation'] for r in ha)} | "
-            f"{ratio} | {statistics.median(r['time_s'] for r in lab):.3f} | "
-            f"{statistics.median(r['time_s'] for r in ha):.3f} |")
+            f"{ratio} | {t_lab:.3f} | {t_ha:.3f} | {t_lab / t_ha:.1f} |")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -203,6 +211,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="the label planner's labels_per_cell (default 64 here)")
     r.add_argument("--max-labels", type=int, default=200_000,
                    help="the label planner's max_labels (default 200 000, the planner's)")
+    r.add_argument("--weight", type=float, default=1.0,
+                   help="the label planner's weight on h (default 1: optimal on its lattice)")
+    r.add_argument("--ties", default="first", help="the label planner's ties (first, last)")
     r.add_argument("--pick", default="",
                    help="comma-separated indices of satisfiable formulas to plan alone")
     p = sub.add_parser("problems")
@@ -212,6 +223,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--p-max", default="0.01,0.1,0.25", help="the cells' p_max, in this order")
     p.add_argument("--labels-per-cell", type=int, default=None,
                    help="the label planner's labels_per_cell (default: the planner's)")
+    p.add_argument("--no-truth", action="store_true",
+                   help="skip the independent truth (the above-p_max columns then read 0)")
     args = ap.parse_args(argv)
     (reduced if args.part == "reduced" else problems)(args)
     return 0

@@ -165,17 +165,20 @@ def _path_ok(c: LatticeChecker, goal: Node) -> bool:
     return (chain[-1][0], chain[-1][1]) == c.goal and risk(mask, c.probs) <= c.p_max
 
 
-def _check_exact(scene: tuple, heuristic: str) -> None:
+def _check_exact(scene: tuple, heuristic: str, ties: str = "first", weight: float = 1.0) -> None:
+    """Complete (a path iff the exhaustive search finds one) whatever the order; optimal when
+    the heuristic is not inflated (``weight`` 1)."""
     cells, probs, p_max, start, goal = scene
     best = exhaustive(cells, probs, p_max, start, goal)
     c = LatticeChecker(cells, probs, p_max, start, goal)
-    r = hybrid_astar_labels(c, 100_000, xy_cell=1.0, heuristic=heuristic, labels_per_cell=64)
+    r = hybrid_astar_labels(c, 100_000, xy_cell=1.0, heuristic=heuristic, labels_per_cell=64,
+                            ties=ties, weight=weight)
     assert r.solved == (best is not None), (best, r)
     if best is None:
         assert r.stop_reason == "exhausted"
         return
     assert r.stop_reason == "goal" and r.goal is not None
-    assert r.goal.cost == best
+    assert r.goal.cost == best if weight == 1 else r.goal.cost >= best
     assert _path_ok(c, r.goal)
 
 
@@ -183,6 +186,12 @@ def _check_exact(scene: tuple, heuristic: str) -> None:
 @given(lattice_scenes(), st.sampled_from(["centre", "zero"]))
 def test_complete_and_optimal_on_the_lattice(scene: tuple, heuristic: str) -> None:
     _check_exact(scene, heuristic)
+
+
+@settings(max_examples=60, deadline=None)
+@given(lattice_scenes(), st.sampled_from(["first", "last"]), st.sampled_from([1.0, 2.0, 5.0]))
+def test_complete_whatever_the_ties_and_weight(scene: tuple, ties: str, weight: float) -> None:
+    _check_exact(scene, "centre", ties, weight)
 
 
 @pytest.mark.slow
@@ -226,7 +235,7 @@ def test_limits_and_stop_reasons() -> None:
                             xy_cell=1.0)
     assert (r.solved, r.stop_reason) == (False, "exhausted")
     for bad in ({"labels_per_cell": 0}, {"max_labels": True}, {"heuristic": "manhattan"},
-                {"xy_cell": 0.0}):
+                {"xy_cell": 0.0}, {"ties": "random"}, {"weight": 0.5}, {"weight": True}):
         with pytest.raises(ParameterError, match=next(iter(bad)).split("_")[0]):
             hybrid_astar_labels(one, 10, **bad)  # type: ignore[arg-type]
 

@@ -48,7 +48,7 @@ from muexact.planning.contract import Node, PlannerChecker, SearchResult
 from muexact.planning.hybrid_astar_loop import cell_of, distance, end_cells
 
 __all__ = ["hybrid_astar_labels", "search", "warm_up", "LABELS_PER_CELL", "MAX_LABELS",
-           "HEURISTICS", "XY_CELL", "THETA_CELL"]
+           "HEURISTICS", "TIES", "XY_CELL", "THETA_CELL"]
 
 XY_CELL = 0.25
 THETA_CELL = math.pi / 2
@@ -60,6 +60,9 @@ LABELS_PER_CELL = 4
 MAX_LABELS = 200_000
 #: ``h``: Euclidean distance to the goal box centre, or none (Dijkstra)
 HEURISTICS = ("centre", "zero")
+#: among labels of equal ``g + h`` and ``h``: the first made first (breadth over hit sets) or the
+#: last made first (one hit set followed to its end before the next: depth first over them)
+TIES = ("first", "last")
 
 
 class _Label:
@@ -91,7 +94,8 @@ def warm_up() -> None:
 def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
                         xy_cell: float = XY_CELL, theta_cell: float = THETA_CELL,
                         labels_per_cell: int = LABELS_PER_CELL, max_labels: int = MAX_LABELS,
-                        heuristic: str = "centre") -> SearchResult:
+                        heuristic: str = "centre", ties: str = "first",
+                        weight: float = 1.0) -> SearchResult:
     """Label-setting best-first search on (bin, hit set) from ``checker.root`` to the goal box.
 
     See the module docstring; ``stop_reason`` is always set.
@@ -111,13 +115,18 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
     if heuristic not in HEURISTICS:
         raise ParameterError("heuristic", f"expected one of {', '.join(HEURISTICS)}, got "
                                           f"{heuristic!r}")
+    if ties not in TIES:
+        raise ParameterError("ties", f"expected one of {', '.join(TIES)}, got {ties!r}")
+    tick = 1 if ties == "first" else -1
+    if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not weight >= 1:
+        raise ParameterError("weight", f"must be a number >= 1, got {weight!r}")
     nth = max(1, round(2 * math.pi / theta_cell))
     gx, gy, _ = checker.goal_centre
     use_h = heuristic == "centre"
     step = checker.step_cost
     root = checker.root
     x, y, t = root.pose
-    h0 = distance(x - gx, y - gy) if use_h else 0.0
+    h0 = weight * distance(x - gx, y - gy) if use_h else 0.0
     c0 = cell_of(x, y, t, xy_cell, theta_cell, nth)
     hit_set = checker.hit_set
 
@@ -215,16 +224,16 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
                         here.append(new)
                         if xyl is None:
                             xyl = xy.tolist()
-                        h = distance(xyl[k][0] - gx, xyl[k][1] - gy) if use_h else 0.0
-                        counter += 1
+                        h = weight * distance(xyl[k][0] - gx, xyl[k][1] - gy) if use_h else 0.0
+                        counter += tick
                         push(heap, (g + h, h, counter, new))
                     continue
                 new = _Label(child, c, None)
                 here.append(new)
                 if xyl is None:
                     xyl = xy.tolist()
-                h = distance(xyl[k][0] - gx, xyl[k][1] - gy) if use_h else 0.0
-                counter += 1
+                h = weight * distance(xyl[k][0] - gx, xyl[k][1] - gy) if use_h else 0.0
+                counter += tick
                 push(heap, (g + h, h, counter, new))
             if accepted >= max_labels:
                 return SearchResult(False, None, iterations, stop_reason="limit")
@@ -237,7 +246,8 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
 def search(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int,
            labels_per_cell: int = LABELS_PER_CELL, max_labels: int = MAX_LABELS,
            heuristic: str = "centre", xy_cell: float = XY_CELL,
-           theta_cell: float = THETA_CELL) -> SearchResult:
+           theta_cell: float = THETA_CELL, ties: str = "first",
+           weight: float = 1.0) -> SearchResult:
     """:func:`hybrid_astar_labels` in the registry's shape (deterministic: ``rng`` is unused)."""
     return hybrid_astar_labels(checker, max_iterations, xy_cell, theta_cell, labels_per_cell,
-                               max_labels, heuristic)
+                               max_labels, heuristic, ties, weight)

@@ -39,7 +39,7 @@ _BUILTIN: dict[str, tuple[str, str, str, tuple[str, ...]]] = {
                                ("loop",)),
     "hybrid-astar-labels": ("muexact.planning.hybrid_astar_labels", "search", "warm_up",
                             ("labels_per_cell", "max_labels", "heuristic", "xy_cell",
-                             "theta_cell")),
+                             "theta_cell", "ties", "weight")),
 }
 
 
