@@ -37,13 +37,13 @@ class LatticeChecker:
     """
 
     def __init__(self, cells: list[list[int]], probs: list[Fraction], p_max: Fraction,
-                 start: tuple[int, int, int], goal: tuple[int, int]) -> None:
+                 start: tuple[int, int, int], goal: tuple[int, int], jump: bool = False) -> None:
         self.cells, self.probs, self.p_max = cells, probs, p_max
         self.h, self.w = len(cells), len(cells[0])
         self.goal = goal
         self.region = (0.0, 0.0, float(self.w), float(self.h))
         self.goal_centre = (goal[0] + 0.5, goal[1] + 0.5, math.pi / 2)
-        self.n_primitives = 3
+        self.n_primitives = 4 if jump else 3
         self.step_cost = 1.0
         self.states: list[tuple[int, int, int, int]] = []  # node -> (x, y, heading, hit mask)
         self.nodes: list[Node] = []
@@ -58,26 +58,32 @@ class LatticeChecker:
         self.states.append((x, y, d, mask))
         return node
 
-    def _move(self, node: Node, k: int) -> tuple[int, int, int]:
+    def _cells(self, node: Node, k: int) -> list[tuple[int, int, int]]:
+        """The cells primitive ``k`` passes, its end last (k 3, with ``jump``: two ahead)."""
         x, y, d, _ = self.states[node.index]
-        nd = (d + (0, 1, -1)[k]) % 4
-        return x + DIRS[nd][0], y + DIRS[nd][1], nd
+        nd = (d + (0, 1, -1, 0)[k]) % 4
+        return [(x + i * DIRS[nd][0], y + i * DIRS[nd][1], nd) for i in range(1, 2 + (k == 3))]
 
     def successors(self, node: Node) -> np.ndarray:
         return np.asarray([(x + 0.5, y + 0.5, (d + 0.5) * math.pi / 2)
-                           for x, y, d in (self._move(node, k) for k in range(3))])
+                           for x, y, d in (self._cells(node, k)[-1]
+                                           for k in range(self.n_primitives))])
 
     def extend(self, node: Node, k: int) -> Node | None:
         key = (node.index, k)
         if key not in self._asked:
             self.tests += 1
-            x, y, d = self._move(node, k)
             child = None
-            if 0 <= x < self.w and 0 <= y < self.h and self.cells[y][x] != STATIC:
-                mask = self.states[node.index][3]
+            mask = self.states[node.index][3]
+            passed = self._cells(node, k)
+            for x, y, _ in passed:
+                if not (0 <= x < self.w and 0 <= y < self.h) or self.cells[y][x] == STATIC:
+                    break
                 if self.cells[y][x] >= 0:
                     mask |= 1 << self.cells[y][x]
+            else:
                 if risk(mask, self.probs) <= self.p_max:
+                    x, y, d = passed[-1]
                     child = self._node(x, y, d, mask, node.index, k, node.depth + 1)
             self._asked[key] = child
         return self._asked[key]
@@ -105,11 +111,13 @@ def risk(mask: int, probs: list[Fraction]) -> Fraction:
 
 
 def exhaustive(cells: list[list[int]], probs: list[Fraction], p_max: Fraction,
-               start: tuple[int, int, int], goal: tuple[int, int]) -> int | None:
+               start: tuple[int, int, int], goal: tuple[int, int],
+               jump: bool = False) -> int | None:
     """Fewest steps of a lattice path from ``start`` into ``goal`` with risk <= p_max, or None.
 
     Breadth first over every (x, y, heading, obstacles hit): all paths of the lattice up to
-    what they hit, so nothing is pruned but exact repeats.
+    what they hit, so nothing is pruned but exact repeats. ``jump``: also two cells straight
+    ahead in one step (hitting both).
     """
     h, w = len(cells), len(cells[0])
     first = (start[0], start[1], start[2], 0)
@@ -119,16 +127,18 @@ def exhaustive(cells: list[list[int]], probs: list[Fraction], p_max: Fraction,
         (x, y, d, mask), n = todo.popleft()
         if (x, y) == goal:
             return n
-        for turn in (0, 1, -1):
+        for turn, far in ((0, 1), (1, 1), (-1, 1), *(((0, 2),) if jump else ())):
             nd = (d + turn) % 4
-            nx, ny = x + DIRS[nd][0], y + DIRS[nd][1]
-            if not (0 <= nx < w and 0 <= ny < h) or cells[ny][nx] == STATIC:
-                continue
-            nm = mask | (1 << cells[ny][nx] if cells[ny][nx] >= 0 else 0)
-            if risk(nm, probs) > p_max or (nx, ny, nd, nm) in seen:
-                continue
-            seen.add((nx, ny, nd, nm))
-            todo.append(((nx, ny, nd, nm), n + 1))
+            nm = mask
+            for n_ahead in range(1, far + 1):
+                nx, ny = x + n_ahead * DIRS[nd][0], y + n_ahead * DIRS[nd][1]
+                if not (0 <= nx < w and 0 <= ny < h) or cells[ny][nx] == STATIC:
+                    break
+                nm |= 1 << cells[ny][nx] if cells[ny][nx] >= 0 else 0
+            else:
+                if risk(nm, probs) <= p_max and (nx, ny, nd, nm) not in seen:
+                    seen.add((nx, ny, nd, nm))
+                    todo.append(((nx, ny, nd, nm), n + 1))
     return None
 
 
@@ -159,18 +169,25 @@ def _path_ok(c: LatticeChecker, goal: Node) -> bool:
     mask = 0
     for (x, y, d, _), (nx, ny, nd, _) in zip(chain, chain[1:], strict=False):
         turn = (nd - d) % 4
-        if turn not in (0, 1, 3) or (nx - x, ny - y) != DIRS[nd] or c.cells[ny][nx] == STATIC:
+        far = 2 if c.n_primitives == 4 and turn == 0 and (nx - x, ny - y) == (
+            2 * DIRS[nd][0], 2 * DIRS[nd][1]) else 1
+        if turn not in (0, 1, 3) or (nx - x, ny - y) != (far * DIRS[nd][0], far * DIRS[nd][1]):
             return False
-        mask |= 1 << c.cells[ny][nx] if c.cells[ny][nx] >= 0 else 0
+        for i in range(1, far + 1):  # the cells passed, the end last
+            cx, cy = x + i * DIRS[nd][0], y + i * DIRS[nd][1]
+            if c.cells[cy][cx] == STATIC:
+                return False
+            mask |= 1 << c.cells[cy][cx] if c.cells[cy][cx] >= 0 else 0
     return (chain[-1][0], chain[-1][1]) == c.goal and risk(mask, c.probs) <= c.p_max
 
 
-def _check_exact(scene: tuple, heuristic: str, ties: str = "first", weight: float = 1.0) -> None:
+def _check_exact(scene: tuple, heuristic: str, ties: str = "first", weight: float = 1.0,
+                 jump: bool = False) -> None:
     """Complete (a path iff the exhaustive search finds one) whatever the order; optimal when
     the heuristic is not inflated (``weight`` 1)."""
     cells, probs, p_max, start, goal = scene
-    best = exhaustive(cells, probs, p_max, start, goal)
-    c = LatticeChecker(cells, probs, p_max, start, goal)
+    best = exhaustive(cells, probs, p_max, start, goal, jump)
+    c = LatticeChecker(cells, probs, p_max, start, goal, jump)
     r = hybrid_astar_labels(c, 100_000, xy_cell=1.0, heuristic=heuristic, labels_per_cell=64,
                             ties=ties, weight=weight)
     assert r.solved == (best is not None), (best, r)
@@ -186,6 +203,14 @@ def _check_exact(scene: tuple, heuristic: str, ties: str = "first", weight: floa
 @given(lattice_scenes(), st.sampled_from(["centre", "zero"]))
 def test_complete_and_optimal_on_the_lattice(scene: tuple, heuristic: str) -> None:
     _check_exact(scene, heuristic)
+
+
+@settings(max_examples=150, deadline=None)
+@given(lattice_scenes(), st.sampled_from(["centre", "zero"]))
+def test_optimal_when_a_bin_is_reached_from_two_cells(scene: tuple, heuristic: str) -> None:
+    # with a two-cell jump the parents of a bin lie in different cells, so a cheaper label
+    # can come after a costlier one with the same hits: it must evict it, not lose to it
+    _check_exact(scene, heuristic, jump=True)
 
 
 @settings(max_examples=60, deadline=None)

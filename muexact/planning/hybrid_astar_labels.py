@@ -13,9 +13,11 @@ bin equal, e.g. the exactness tests' scenes) no path within ``p_max`` is lost.
 This is the label setting of the exact grid solver (:mod:`muexact.exact.solvers.labels`) on the
 continuous planner.
 
-Search. Best first on ``g + h`` (ties: ``h``, then insertion order); ``h`` is the Euclidean
-distance to the goal box centre (``heuristic="centre"``, Hybrid A*'s) or 0 (``"zero"``:
-Dijkstra, optimal on a lattice whatever the goal box). An iteration is one expansion of a live
+Search. Best first on ``g + h`` (ties: ``h``, then insertion order, the first made first or,
+``ties="last"``, the last); ``h`` is the Euclidean distance to the goal box centre
+(``heuristic="centre"``, Hybrid A*'s) times ``weight`` (1 by default; more finds a path in fewer
+expansions and gives up optimality, not completeness: pruning stays dominance only) or 0
+(``"zero"``: Dijkstra, optimal on a lattice whatever the goal box). An iteration is one expansion of a live
 label; the search stops when an expanded label ends it (``checker.goal_reached``; a goal
 candidate the gate refused is dropped, and its bin takes other labels again), when no live
 label is left (``exhausted``), after ``max_iterations`` expansions, or on a Ctrl-C. A child is
