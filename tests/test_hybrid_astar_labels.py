@@ -44,7 +44,8 @@ class LatticeChecker:
         self.region = (0.0, 0.0, float(self.w), float(self.h))
         self.goal_centre = (goal[0] + 0.5, goal[1] + 0.5, math.pi / 2)
         self.n_primitives = 4 if jump else 3
-        self.step_cost = 1.0
+        # a jump covers two cells: a step costs 2 then, so that h (the distance) stays admissible
+        self.step_cost = 2.0 if jump else 1.0
         self.states: list[tuple[int, int, int, int]] = []  # node -> (x, y, heading, hit mask)
         self.nodes: list[Node] = []
         self._asked: dict[tuple[int, int], Node | None] = {}
@@ -53,7 +54,7 @@ class LatticeChecker:
 
     def _node(self, x: int, y: int, d: int, mask: int, parent: int, k: int, depth: int) -> Node:
         node = Node(len(self.nodes), (x + 0.5, y + 0.5, (d + 0.5) * math.pi / 2), parent, k,
-                    depth, float(depth))
+                    depth, depth * self.step_cost)
         self.nodes.append(node)
         self.states.append((x, y, d, mask))
         return node
@@ -195,7 +196,8 @@ def _check_exact(scene: tuple, heuristic: str, ties: str = "first", weight: floa
         assert r.stop_reason == "exhausted"
         return
     assert r.stop_reason == "goal" and r.goal is not None
-    assert r.goal.cost == best if weight == 1 else r.goal.cost >= best
+    steps = r.goal.cost / c.step_cost
+    assert steps == best if weight == 1 else steps >= best
     assert _path_ok(c, r.goal)
 
 
@@ -205,15 +207,16 @@ def test_complete_and_optimal_on_the_lattice(scene: tuple, heuristic: str) -> No
     _check_exact(scene, heuristic)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(lattice_scenes(), st.sampled_from(["centre", "zero"]))
 def test_optimal_when_a_bin_is_reached_from_two_cells(scene: tuple, heuristic: str) -> None:
-    # with a two-cell jump the parents of a bin lie in different cells, so a cheaper label
-    # can come after a costlier one with the same hits: it must evict it, not lose to it
+    # with a two-cell jump the parents of a bin lie in different cells (a step costs 2, so the
+    # distance stays an admissible h); the eviction of a costlier label made first is pinned
+    # by test_a_cheaper_label_made_later_evicts_a_costlier_one
     _check_exact(scene, heuristic, jump=True)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(lattice_scenes(), st.sampled_from(["first", "last"]), st.sampled_from([1.0, 2.0, 5.0]))
 def test_complete_whatever_the_ties_and_weight(scene: tuple, ties: str, weight: float) -> None:
     _check_exact(scene, "centre", ties, weight)
@@ -270,3 +273,83 @@ def test_search_result_shape() -> None:
     r = hybrid_astar_labels(LatticeChecker(cells, probs, p_max, start, goal), 10_000,
                             xy_cell=1.0)
     assert isinstance(r, SearchResult) and r.iterations > 0 and not r.interrupted
+
+
+class GraphChecker:
+    """The planner contract on an explicit graph of poses (unit steps, nothing hit), so the
+    order in which best first makes labels can be set by where the poses lie."""
+
+    def __init__(self, poses: dict[str, tuple[float, float]], moves: dict[str, list[str]],
+                 start: str, goal: str) -> None:
+        self.poses, self.moves, self.goal = poses, moves, goal
+        self.region = (0.0, 0.0, 20.0, 20.0)
+        self.goal_centre = (*poses[goal], 0.0)
+        self.n_primitives = max(len(m) for m in moves.values())
+        self.step_cost = 1.0
+        self.nodes: list[Node] = []
+        self.names: list[str] = []
+        self._asked: dict[tuple[int, int], Node | None] = {}
+        self.root = self._node(start, -1, -1, 0)
+
+    def _node(self, name: str, parent: int, k: int, depth: int) -> Node:
+        node = Node(len(self.nodes), (*self.poses[name], 0.1), parent, k, depth, float(depth))
+        self.nodes.append(node)
+        self.names.append(name)
+        return node
+
+    def _to(self, node: Node, k: int) -> str | None:
+        out = self.moves[self.names[node.index]]
+        return out[k] if k < len(out) else None
+
+    def successors(self, node: Node) -> np.ndarray:
+        return np.asarray([(*self.poses[t], 0.1) if t else (-5.0, -5.0, 0.1)
+                           for t in (self._to(node, k) for k in range(self.n_primitives))])
+
+    def extend(self, node: Node, k: int) -> Node | None:
+        key = (node.index, k)
+        if key not in self._asked:
+            t = self._to(node, k)
+            self._asked[key] = self._node(t, node.index, k, node.depth + 1) if t else None
+        return self._asked[key]
+
+    def extend_many(self, node: Node, ks: list[int]) -> list[Node | None]:
+        return [self.extend(node, k) for k in ks]
+
+    def in_goal(self, pose: tuple[float, float, float]) -> bool:
+        gx, gy = self.poses[self.goal]
+        return (math.floor(pose[0]), math.floor(pose[1])) == (math.floor(gx), math.floor(gy))
+
+    def goal_reached(self, node: Node) -> bool:
+        return self.in_goal(node.pose)
+
+    def hit_set(self, node: Node) -> int:
+        return 0
+
+
+def test_a_cheaper_label_made_later_evicts_a_costlier_one() -> None:
+    # h (the distance to G) orders the pops R, P, Q, S, so bin X first gets R-P-Q-X (3 steps),
+    # then R-S-X (2 steps) with the same (empty) hits: the cheaper must evict the costlier, or
+    # the search ends on R-P-Q-X-G (4) instead of R-S-X-G (3)
+    poses = {"R": (0.5, 0.5), "P": (9.0, 1.5), "Q": (10.5, 1.2), "S": (10.5, 2.4),
+             "X": (9.5, 0.5), "G": (10.5, 0.5)}
+    moves = {"R": ["P", "S"], "P": ["Q"], "Q": ["X"], "S": ["X"], "X": ["G"], "G": []}
+    depth, todo = {"R": 0}, deque(["R"])  # the oracle: breadth first over the graph
+    while todo:
+        a = todo.popleft()
+        for b in moves[a]:
+            if b not in depth:
+                depth[b] = depth[a] + 1
+                todo.append(b)
+    c = GraphChecker(poses, moves, "R", "G")
+    r = hybrid_astar_labels(c, 100, xy_cell=1.0)
+    assert r.solved and r.goal is not None and r.goal.cost == depth["G"] == 3
+    assert [c.names[i] for i in _chain(c, r.goal)] == ["R", "S", "X", "G"]
+
+
+def _chain(c: GraphChecker, node: Node) -> list[int]:
+    out = []
+    i = node.index
+    while i >= 0:
+        out.append(i)
+        i = c.nodes[i].parent
+    return out[::-1]

@@ -17,13 +17,13 @@ Search. Best first on ``g + h`` (ties: ``h``, then insertion order, the first ma
 ``ties="last"``, the last); ``h`` is the Euclidean distance to the goal box centre
 (``heuristic="centre"``, Hybrid A*'s) times ``weight`` (1 by default; more finds a path in fewer
 expansions and gives up optimality, not completeness: pruning stays dominance only) or 0
-(``"zero"``: Dijkstra, optimal on a lattice whatever the goal box). An iteration is one expansion of a live
-label; the search stops when an expanded label ends it (``checker.goal_reached``; a goal
-candidate the gate refused is dropped, and its bin takes other labels again), when no live
-label is left (``exhausted``), after ``max_iterations`` expansions, or on a Ctrl-C. A child is
-not tested when a label of its bin already costs no more and has hit a subset of the *parent's*
-hits (the child hits at least those); children of one node into one bin are tested one per
-round, the next only if the earlier ones left it undominated.
+(``"zero"``: Dijkstra, optimal on a lattice whatever the goal box). An iteration is one
+expansion of a live label; the search stops when an expanded label ends it
+(``checker.goal_reached``; a goal candidate the gate refused is dropped, and its bin takes other
+labels again), when no live label is left (``exhausted``), after ``max_iterations`` expansions,
+or on a Ctrl-C. A child is not tested when a label of its bin already costs no more and has hit
+a subset of the *parent's* hits (the child hits at least those); children of one node into one
+bin are tested one per round, the next only if the earlier ones left it undominated.
 
 Limits (``stop_reason="limit"``): at most ``labels_per_cell`` live labels per bin (a further
 undominated label is dropped, and a search that then runs out of labels reports ``limit``,
