@@ -15,8 +15,8 @@ continuous planner.
 
 Search. Best first on ``g + h`` (ties: ``h``, then insertion order, the first made first or,
 ``ties="last"``, the last); ``h`` is the Euclidean distance to the goal box centre
-(``heuristic="centre"``, Hybrid A*'s) times ``weight`` (1 by default; more finds a path in fewer
-expansions and gives up optimality, not completeness: pruning stays dominance only) or 0
+(``heuristic="centre"``, Hybrid A*'s) times ``weight`` (1 by default; more often finds a path in
+fewer expansions and gives up optimality, not completeness: pruning stays dominance only) or 0
 (``"zero"``: Dijkstra, optimal on a lattice whatever the goal box). An iteration is one
 expansion of a live label; the search stops when an expanded label ends it
 (``checker.goal_reached``; a goal candidate the gate refused is dropped, and its bin takes other
