@@ -13,15 +13,17 @@ bin equal, e.g. the exactness tests' scenes) no path within ``p_max`` is lost.
 This is the label setting of the exact grid solver (:mod:`muexact.exact.solvers.labels`) on the
 continuous planner.
 
-Search. Best first on ``g + h`` (ties: ``h``, then insertion order); ``h`` is the Euclidean
-distance to the goal box centre (``heuristic="centre"``, Hybrid A*'s) or 0 (``"zero"``:
-Dijkstra, optimal on a lattice whatever the goal box). An iteration is one expansion of a live
-label; the search stops when an expanded label ends it (``checker.goal_reached``; a goal
-candidate the gate refused is dropped, and its bin takes other labels again), when no live
-label is left (``exhausted``), after ``max_iterations`` expansions, or on a Ctrl-C. A child is
-not tested when a label of its bin already costs no more and has hit a subset of the *parent's*
-hits (the child hits at least those); children of one node into one bin are tested one per
-round, the next only if the earlier ones left it undominated.
+Search. Best first on ``g + h`` (ties: ``h``, then insertion order, the first made first or,
+``ties="last"``, the last); ``h`` is the Euclidean distance to the goal box centre
+(``heuristic="centre"``, Hybrid A*'s) times ``weight`` (1 by default; more often finds a path in
+fewer expansions and gives up optimality, not completeness: pruning stays dominance only) or 0
+(``"zero"``: Dijkstra, optimal on a lattice whatever the goal box). An iteration is one
+expansion of a live label; the search stops when an expanded label ends it
+(``checker.goal_reached``; a goal candidate the gate refused is dropped, and its bin takes other
+labels again), when no live label is left (``exhausted``), after ``max_iterations`` expansions,
+or on a Ctrl-C. A child is not tested when a label of its bin already costs no more and has hit
+a subset of the *parent's* hits (the child hits at least those); children of one node into one
+bin are tested one per round, the next only if the earlier ones left it undominated.
 
 Limits (``stop_reason="limit"``): at most ``labels_per_cell`` live labels per bin (a further
 undominated label is dropped, and a search that then runs out of labels reports ``limit``,
@@ -39,7 +41,6 @@ from __future__ import annotations
 
 import heapq
 import math
-from collections.abc import Callable
 
 import numpy as np
 
@@ -49,7 +50,7 @@ from muexact.planning.contract import Node, PlannerChecker, SearchResult
 from muexact.planning.hybrid_astar_loop import cell_of, distance, end_cells
 
 __all__ = ["hybrid_astar_labels", "search", "warm_up", "LABELS_PER_CELL", "MAX_LABELS",
-           "HEURISTICS", "XY_CELL", "THETA_CELL"]
+           "HEURISTICS", "TIES", "XY_CELL", "THETA_CELL"]
 
 XY_CELL = 0.25
 THETA_CELL = math.pi / 2
@@ -61,36 +62,22 @@ LABELS_PER_CELL = 4
 MAX_LABELS = 200_000
 #: ``h``: Euclidean distance to the goal box centre, or none (Dijkstra)
 HEURISTICS = ("centre", "zero")
+#: among labels of equal ``g + h`` and ``h``: the first made first (breadth over hit sets) or the
+#: last made first (one hit set followed to its end before the next: depth first over them)
+TIES = ("first", "last")
 
 
 class _Label:
-    """One label: a node, its bin, its hit set and whether it is still live."""
+    """One label: a node, its cost, its bin, its hit set and whether it is still live."""
 
-    __slots__ = ("node", "cell", "bits", "alive")
+    __slots__ = ("node", "cost", "cell", "bits", "alive")
 
     def __init__(self, node: Node, cell: tuple[int, int, int], bits: int | None) -> None:
         self.node = node
+        self.cost = node.cost
         self.cell = cell
         self.bits = bits
         self.alive = True
-
-
-def _dominated(labels: list[_Label], g: float, bits: int,
-               bits_of: Callable[[_Label], int]) -> bool:
-    """Whether a label of ``labels`` costs at most ``g`` and has hit a subset of ``bits``."""
-    for lab in labels:
-        if lab.node.cost <= g and (bits_of(lab) | bits) == bits:
-            return True
-    return False
-
-
-def _pre_dominated(labels: list[_Label], g: float, parent: _Label,
-                   bits_of: Callable[[_Label], int]) -> bool:
-    """Whether a child of ``parent`` costing ``g`` is dominated before its test: a label costs
-    at most ``g`` and has hit a subset of the parent's hits (the child hits at least those)."""
-    if not labels:
-        return False
-    return _dominated(labels, g, bits_of(parent), bits_of)
 
 
 def warm_up() -> None:
@@ -109,7 +96,8 @@ def warm_up() -> None:
 def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
                         xy_cell: float = XY_CELL, theta_cell: float = THETA_CELL,
                         labels_per_cell: int = LABELS_PER_CELL, max_labels: int = MAX_LABELS,
-                        heuristic: str = "centre") -> SearchResult:
+                        heuristic: str = "centre", ties: str = "first",
+                        weight: float = 1.0) -> SearchResult:
     """Label-setting best-first search on (bin, hit set) from ``checker.root`` to the goal box.
 
     See the module docstring; ``stop_reason`` is always set.
@@ -129,13 +117,18 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
     if heuristic not in HEURISTICS:
         raise ParameterError("heuristic", f"expected one of {', '.join(HEURISTICS)}, got "
                                           f"{heuristic!r}")
+    if ties not in TIES:
+        raise ParameterError("ties", f"expected one of {', '.join(TIES)}, got {ties!r}")
+    tick = 1 if ties == "first" else -1
+    if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not weight >= 1:
+        raise ParameterError("weight", f"must be a number >= 1, got {weight!r}")
     nth = max(1, round(2 * math.pi / theta_cell))
     gx, gy, _ = checker.goal_centre
     use_h = heuristic == "centre"
     step = checker.step_cost
     root = checker.root
     x, y, t = root.pose
-    h0 = distance(x - gx, y - gy) if use_h else 0.0
+    h0 = weight * distance(x - gx, y - gy) if use_h else 0.0
     c0 = cell_of(x, y, t, xy_cell, theta_cell, nth)
     hit_set = checker.hit_set
 
@@ -153,6 +146,31 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
     dropped = False  # a label refused for want of room: exhaustion is then the limit's doing
     pop, push = heapq.heappop, heapq.heappush
     requested = interrupt.requested
+    goal_reached, in_goal = checker.goal_reached, checker.in_goal
+    successors, extend_many = checker.successors, checker.extend_many
+    no_labels: list[_Label] = []
+
+    def undominated(kcs: list[tuple[int, tuple[int, int, int]]], g: float, parent: _Label,
+                    pbits: int | None) -> tuple[list[tuple[int, tuple[int, int, int]]],
+                                                int | None]:
+        """The children ``(k, bin)`` of ``parent`` (cost ``g``) that no label of their bin
+        dominates before their test (a label costs at most ``g`` and has hit a subset of the
+        parent's hits ``pbits``, asked for the first time one is needed)."""
+        out = []
+        for kc in kcs:
+            for old in bins.get(kc[1], no_labels):
+                if old.cost <= g:
+                    if pbits is None:
+                        pbits = bits_of(parent)
+                    ob = old.bits
+                    if ob is None:
+                        ob = bits_of(old)
+                    if ob | pbits == pbits:
+                        break
+            else:
+                out.append(kc)
+        return out, pbits
+
     while heap and iterations < max_iterations:
         if requested():
             return SearchResult(False, None, iterations, interrupted=True,
@@ -162,53 +180,66 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
             continue
         iterations += 1
         node = lab.node
-        if checker.goal_reached(node):
+        if goal_reached(node):
             return SearchResult(True, node, iterations, stop_reason="goal")
-        if checker.in_goal(node.pose):  # refused by the gate: a dead end that frees its bin
+        if in_goal(node.pose):  # refused by the gate: a dead end that frees its bin
             lab.alive = False
             bins[lab.cell].remove(lab)
             continue
         g = node.cost + step
-        cells, xy = end_cells(checker.successors(node), xy_cell, theta_cell, nth, 0)
-        xy = xy.tolist()
-        waiting = [(k, c) for k, c in enumerate(map(tuple, cells.tolist()))
-                   if not _pre_dominated(bins.get(c, []), g, lab, bits_of)]
+        cells, xy = end_cells(successors(node), xy_cell, theta_cell, nth, 0)
+        waiting, pbits = undominated(list(enumerate(map(tuple, cells.tolist()))), g, lab,
+                                     lab.bits)
+        xyl = None
         while waiting:
             batch, rest, taken = [], [], set()
             for kc in waiting:
                 (rest if kc[1] in taken else batch).append(kc)
                 taken.add(kc[1])
-            children = checker.extend_many(node, [k for k, _ in batch])
+            children = extend_many(node, [k for k, _ in batch])
             for (k, c), child in zip(batch, children, strict=True):
                 if child is None:
                     continue
                 accepted += 1
-                here = bins.setdefault(c, [])
+                here = bins.get(c)
+                if here is None:
+                    here = bins[c] = []
                 bits = None
                 if here:  # compared with the bin's labels: its hit set is needed now
                     bits = hit_set(child)
-                    if _dominated(here, g, bits, bits_of):
-                        continue
-                keep = []
-                for old in here:  # the new label evicts those it dominates
-                    if g <= old.node.cost and (bits_of(old) | bits) == old.bits:
-                        old.alive = False
+                    keep, gone = [], []
+                    for old in here:
+                        ob = old.bits
+                        if ob is None:
+                            ob = bits_of(old)
+                        if old.cost <= g and ob | bits == bits:
+                            break  # dominated: the bin is unchanged
+                        (gone if g <= old.cost and ob | bits == ob else keep).append(old)
                     else:
-                        keep.append(old)
-                if len(keep) >= labels_per_cell:
-                    here[:] = keep
-                    dropped = True
+                        for old in gone:  # the new label evicts those it dominates
+                            old.alive = False
+                        here[:] = keep
+                        if len(keep) >= labels_per_cell:
+                            dropped = True
+                            continue
+                        new = _Label(child, c, bits)
+                        here.append(new)
+                        if xyl is None:
+                            xyl = xy.tolist()
+                        h = weight * distance(xyl[k][0] - gx, xyl[k][1] - gy) if use_h else 0.0
+                        counter += tick
+                        push(heap, (g + h, h, counter, new))
                     continue
-                new = _Label(child, c, bits)
-                keep.append(new)
-                here[:] = keep
-                h = distance(xy[k][0] - gx, xy[k][1] - gy) if use_h else 0.0
-                counter += 1
+                new = _Label(child, c, None)
+                here.append(new)
+                if xyl is None:
+                    xyl = xy.tolist()
+                h = weight * distance(xyl[k][0] - gx, xyl[k][1] - gy) if use_h else 0.0
+                counter += tick
                 push(heap, (g + h, h, counter, new))
             if accepted >= max_labels:
                 return SearchResult(False, None, iterations, stop_reason="limit")
-            waiting = [kc for kc in rest
-                       if not _pre_dominated(bins.get(kc[1], []), g, lab, bits_of)]
+            waiting, pbits = undominated(rest, g, lab, pbits)
     if heap and iterations >= max_iterations and any(e[3].alive for e in heap):
         return SearchResult(False, None, iterations, stop_reason="iteration-limit")
     return SearchResult(False, None, iterations, stop_reason="limit" if dropped else "exhausted")
@@ -217,7 +248,8 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
 def search(checker: PlannerChecker, rng: np.random.Generator, max_iterations: int,
            labels_per_cell: int = LABELS_PER_CELL, max_labels: int = MAX_LABELS,
            heuristic: str = "centre", xy_cell: float = XY_CELL,
-           theta_cell: float = THETA_CELL) -> SearchResult:
+           theta_cell: float = THETA_CELL, ties: str = "first",
+           weight: float = 1.0) -> SearchResult:
     """:func:`hybrid_astar_labels` in the registry's shape (deterministic: ``rng`` is unused)."""
     return hybrid_astar_labels(checker, max_iterations, xy_cell, theta_cell, labels_per_cell,
-                               max_labels, heuristic)
+                               max_labels, heuristic, ties, weight)

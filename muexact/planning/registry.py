@@ -71,7 +71,8 @@ BUILTIN_PLANNERS = (
     BuiltinPlanner("hybrid-astar-published", _P + "hybrid_astar", "search_published", "warm_up",
                    ("loop",), _HASTAR_KERNELS),
     BuiltinPlanner("hybrid-astar-labels", _P + "hybrid_astar_labels", "search", "warm_up",
-                   ("labels_per_cell", "max_labels", "heuristic", "xy_cell", "theta_cell"),
+                   ("labels_per_cell", "max_labels", "heuristic", "xy_cell", "theta_cell",
+                    "ties", "weight"),
                    (_P + "hybrid_astar_loop:end_cells", _P + "hit_rows:fill_rows"), ({},),
                    "HA*-labels"),
 )
