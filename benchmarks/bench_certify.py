@@ -27,8 +27,8 @@ from tqdm import tqdm
 
 def greedy_path(scene: Any, steps: int = 40) -> np.ndarray:
     """Primitives chosen greedily towards the goal centre (obstacles ignored), in the region."""
-    from muexact.planning.geometry import footprint_in_region
-    from muexact.planning.primitives import apply_primitives
+    from muexact.planning.scenes.geometry import footprint_in_region
+    from muexact.planning.scenes.primitives import apply_primitives
 
     gx, gy = scene.goal_centre
     path = [np.asarray(scene.start, dtype=np.float64)]
@@ -48,9 +48,9 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=4)
     args = ap.parse_args()
 
-    from muexact.planning.certify import certify_path, checked_poses
-    from muexact.planning.sceneio import BUILTIN, builtin_scene
-    from muexact.planning.worlds import WorldPool
+    from muexact.planning.check.certify import certify_path, checked_poses
+    from muexact.planning.check.worlds import WorldPool
+    from muexact.planning.scenes.sceneio import BUILTIN, builtin_scene
 
     scene0 = builtin_scene("BL")
     t = time.perf_counter()
@@ -87,7 +87,7 @@ def main() -> None:
 
 def planned_paths(name: str, seeds: int) -> tuple[list[np.ndarray], str]:
     """Solved paths of RRT and Hybrid A* on a problem, or greedy stand-ins without planners."""
-    from muexact.planning.sceneio import builtin_scene
+    from muexact.planning.scenes.sceneio import builtin_scene
 
     try:
         from muexact.planning.planner_api import plan

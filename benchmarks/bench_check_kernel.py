@@ -25,8 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from muexact.planning import kernels
-from muexact.planning.kernel_arrays import MemoArrays
+from muexact.planning.native import kernels
+from muexact.planning.native.kernel_arrays import MemoArrays
 from muexact.planning.planner_api import plan
 
 #: cell name -> (problem, planner, p_max)
@@ -34,8 +34,9 @@ CELLS = {"HG-HU": ("HG-HU", "hybrid-astar", "0.01"), "MG-SU": ("MG-SU", "rrt", "
          "BL": ("BL", "hybrid-astar", "0.25"), "MG-HU": ("MG-HU", "hybrid-astar", "0.1")}
 def record(problem: str, planner: str, p_max: str, seed: int) -> tuple[list[Any], int]:
     """The calls of one plan: (arguments with the store's arrays left out, outputs), checks."""
-    from muexact.planning import hybrid_astar_loop, rrt_loop  # noqa: F401  (bound to the real
-    # kernel before it is patched: their compiled loops call it, and may compile now)
+    # the loops bound to the real kernel before it is patched: their compiled loops call it,
+    # and may compile now
+    from muexact.planning.native import hybrid_astar_loop, rrt_loop  # noqa: F401
     inner = kernels.test_batch
     calls: list[Any] = []
 
@@ -94,7 +95,9 @@ def other_kernels(checkout: str) -> Any:
     """``test_batch`` of another checkout's ``kernels.py``, loaded from a temporary copy."""
     tmp = Path(tempfile.mkdtemp(prefix="bench-kernels-"))
     src = tmp / "kernels_against.py"
-    shutil.copy(Path(checkout) / "muexact" / "planning" / "kernels.py", src)
+    old, new = (Path(checkout) / "muexact" / "planning" / p for p in ("kernels.py",
+                                                                        "native/kernels.py"))
+    shutil.copy(new if new.exists() else old, src)  # either layout of muexact/planning
     spec = importlib.util.spec_from_file_location("kernels_against", src)
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)

@@ -62,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from pysat.solvers import Solver
 
-    from muexact.planning.certify import certify_path
+    from muexact.planning.check.certify import certify_path
     from muexact.planning.planner_api import plan
     from reductions.sat_to_scene import decode_scene_path, reduce_cnf_to_scene, scene_witness
 

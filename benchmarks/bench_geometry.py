@@ -39,7 +39,7 @@ def _sat_pairs(a: np.ndarray, b: np.ndarray, bn: np.ndarray) -> int:
 def _compile_pairs():  # type: ignore[no-untyped-def]
     from numba import njit
 
-    from muexact.planning.kernels import convex_hit as _convex_hit
+    from muexact.planning.native.kernels import convex_hit as _convex_hit
 
     @njit(cache=False)
     def pairs(a, b, bn):  # type: ignore[no-untyped-def]
@@ -61,7 +61,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=7)
     args = ap.parse_args()
 
-    from muexact.planning.sceneio import BUILTIN
+    from muexact.planning.scenes.sceneio import BUILTIN
 
     rows = [_bench_problem(name, args.repeats) for name in tqdm(BUILTIN, desc="problems")]
     print("\n| problem | typical call us (1 pose, 250 worlds) | overhead us (0 worlds) | "
@@ -77,9 +77,9 @@ def _bench_problem(name: str, repeats: int) -> tuple[Any, ...]:
     """All figures of one problem (see the module docstring)."""
     import shapely
 
-    from muexact.planning.geometry import Footprint
-    from muexact.planning.sceneio import builtin_scene
-    from muexact.planning.worlds import WorldPool
+    from muexact.planning.check.worlds import WorldPool
+    from muexact.planning.scenes.geometry import Footprint
+    from muexact.planning.scenes.sceneio import builtin_scene
 
     scene = builtin_scene(name)
     pool = WorldPool(scene, 1000, 0)

@@ -48,7 +48,7 @@ from tqdm import tqdm
 
 from muexact.planning.planner_api import plan
 from muexact.planning.registry import planner_names, register_planner
-from muexact.planning.sceneio import builtin_scene
+from muexact.planning.scenes.sceneio import builtin_scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from hastar_variants import VARIANTS, variant_hastar  # noqa: E402  (the search, shared with its test)
@@ -103,8 +103,8 @@ def plot_paths(path: str, scene, runs: dict[str, list], split: float) -> None:
     """One panel per variant: the returned paths (footprint centroids) over the scene."""
     from matplotlib.figure import Figure
 
-    from muexact.planning.scene_plot import plot_scene
-    from muexact.planning.worlds import WorldPool
+    from muexact.planning.check.worlds import WorldPool
+    from muexact.planning.scenes.scene_plot import plot_scene
 
     fig = Figure(figsize=(4.2 * len(runs), 4.6))
     off = np.mean(np.asarray(scene.footprint, dtype=float), axis=0)

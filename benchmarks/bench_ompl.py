@@ -33,11 +33,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from shapely_truth import true_p_coll  # noqa: E402
 
 import muexact.ompl as mo  # noqa: E402
-from muexact.planning.certify import checked_poses  # noqa: E402
+from muexact.planning.check.certify import checked_poses  # noqa: E402
+from muexact.planning.check.worlds import WorldPool  # noqa: E402
 from muexact.planning.planner_api import plan  # noqa: E402
 from muexact.planning.registry import register_planner  # noqa: E402
-from muexact.planning.sceneio import builtin_scene  # noqa: E402
-from muexact.planning.worlds import WorldPool  # noqa: E402
+from muexact.planning.scenes.sceneio import builtin_scene  # noqa: E402
 from muexact.sequential.binomial import clopper_pearson  # noqa: E402
 
 PROBLEMS = {"0.01": ("MG-HU", "MG-SU", "HG-HU"), "0.1": ("MG-HU", "MG-SU", "HG-HU"),

@@ -6,7 +6,7 @@ Three RRTs on the same cells, seeds and worlds, end poses, ``--guarantee none``,
   untried one nearest the target);
 - ``all``: the built-in RRT, ``expand="all"`` (the published code's expansion: every primitive
   of the nearest node tested once, the passing child nearest the target joins the tree as a new
-  entry, repeats included; see :mod:`muexact.planning.rrt`);
+  entry, repeats included; see :mod:`muexact.planning.planners.rrt`);
 - ``retest``: ``all`` plus the re-test of the published code, written here as a contract-level
   planner. There each tree entry, a repeat of a node included, caches the result of its *own*
   expansion, so when a node is exhausted (no passing child) each repeat of it, once picked, tests

@@ -50,7 +50,7 @@ def _cells(which: str) -> dict[tuple[str, str, str, str], float]:
 def run_cell(cell: tuple[str, str, str, str], seeds: int, kernel: bool) -> dict[str, Any]:
     """Plan ``seeds`` seeds of one cell: per seed the search's wall and CPU seconds and checks;
     with ``kernel``, also the seconds spent in the compiled test (wall and CPU)."""
-    from muexact.planning import kernels
+    from muexact.planning.native import kernels
     from muexact.planning.planner_api import plan
     from muexact.planning.registry import get_planner, register_planner
 

@@ -47,7 +47,8 @@ FLOORS = {
     "python -c pass": "pass",
     "python: import numpy": "import numpy",
     "python: import numba": "import numba",
-    "python: one cached kernel": ("import numpy as np; from muexact.planning import kernels; "
+    "python: one cached kernel": ("import numpy as np; from muexact.planning.native import "
+                                  "kernels; "
                                   "kernels.convex_hit_pair(np.zeros((3, 2)), np.zeros((3, 2)))"),
 }
 

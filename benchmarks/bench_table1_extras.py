@@ -107,7 +107,7 @@ def swept(seeds: int, bar: tqdm) -> str:
 
 def profile(rows: list[dict[str, str]], out: Path) -> None:
     """Where the search time goes: compiled tests vs Python, per cell; and a cProfile summary."""
-    from muexact.planning import kernels
+    from muexact.planning.native import kernels
 
     spent = [0.0]
     kernel = kernels.test_batch  # the checker calls it through the module: patch it there

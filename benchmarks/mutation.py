@@ -52,8 +52,8 @@ TESTS: dict[str, list[str]] = {
     "muexact/probability.py": ["tests/test_probability.py"],
     "muexact/sequential/oc.py": ["tests/test_oc.py", "tests/test_pool_oc.py"],
     "muexact/sequential/pool.py": ["tests/test_pool_oc.py"],
-    "muexact/planning/gate.py": ["tests/test_gate.py", "tests/test_guarantee.py"],
-    "muexact/planning/certify.py": ["tests/test_certify_bounds.py", "tests/test_certify.py",
+    "muexact/planning/check/gate.py": ["tests/test_gate.py", "tests/test_guarantee.py"],
+    "muexact/planning/check/certify.py": ["tests/test_certify_bounds.py", "tests/test_certify.py",
                                     "tests/test_certify_exact.py"],
     "reductions/sat_to_grid.py": ["tests/test_reduction.py"],
 }

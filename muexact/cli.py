@@ -129,13 +129,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     are written and closed by then, and the interpreter's teardown of numba and LLVM is skipped
     (what it cost is measured in docs/planning.md, "Speed"). Run as the process, a command that
     loaded the kernels with numba's JIT starts their ahead-of-time build in the background,
-    once (:func:`muexact.planning.aot.make_build_later`).
+    once (:func:`muexact.planning.native.aot.make_build_later`).
     """
     command = ["muexact"]
     code = _main(argv, command)
-    if (argv is None and "muexact.planning.kernels" in sys.modules
+    if (argv is None and "muexact.planning.native.kernels" in sys.modules
             and command[0] != "muexact warmup"):
-        from muexact.planning import aot  # a run that used numba's JIT: build ahead of time, once
+        # a run that used numba's JIT: build ahead of time, once
+        from muexact.planning.native import aot
 
         aot.make_build_later()
     if (argv is None and command[0].removeprefix("muexact ") in FAST_EXIT

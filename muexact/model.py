@@ -8,7 +8,7 @@ obstacle type is generic: :class:`Obstacle` (a polygon with a Gaussian pose) in 
 Each rule on these objects is checked once, in their constructors; the file readers
 (``muexact.mapsio`` and the grid and scene codecs) only read the JSON shape and put the JSON path
 in front of the field an error names. The numeric bounds of continuous inputs live here too
-(``MAX_COORDINATE`` and friends; ``muexact.planning.scene`` re-exports them).
+(``MAX_COORDINATE`` and friends; ``muexact.planning.scenes.scene`` re-exports them).
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ shape: give it to :func:`muexact.planning.registry.register_planner` (or ``muexa
 the scene's region (the bounds), towards the goal box (a ``GoalState`` at its centre, heading
 up, with a threshold inside the box), on an SE2, Dubins or Reeds-Shepp space at the robot's
 turning radius, with a state-validity checker and a motion validator backed by muexact's
-checks on the run's world pool (:mod:`muexact.planning.motions`): legal footprint, and a risk
+checks on the run's world pool (:mod:`muexact.planning.scenes.motions`): legal footprint, and a risk
 rule (the fraction of pool worlds hit by the pose, or by the motion's checked poses, at most a
 threshold, first ``p_max``).
 
@@ -20,7 +20,7 @@ The guarantee. No per-state or per-motion rule bounds a path's risk. A path OMPL
 resampled (poses at most 0.05 m apart along OMPL's
 own interpolation), checked legal, tested by the paper's path-level test on the pool, and then
 offered to the run's certification gate (``checker.goal_reached``: fresh samples, see
-:mod:`muexact.planning.gate`). Refused, the planner re-plans from scratch with 0.7 times the
+:mod:`muexact.planning.check.gate`). Refused, the planner re-plans from scratch with 0.7 times the
 threshold, until the iteration budget (motion checks) or ``time_limit`` is spent. So every
 returned path is certified ``p_coll <= p_max`` at the gate's confidence, as ours are.
 
@@ -199,8 +199,8 @@ class OmplPlanner:
     def _solve(self, ob: Any, og: Any, scene: Any, pool: Any, threshold: float,
                budget: dict[str, int], deadline: float) -> np.ndarray | None:
         """One OMPL solve; the path as dense poses (n, 3) along OMPL's interpolation, or None."""
-        from muexact.planning import motions
-        from muexact.planning.geometry import footprint_in_region
+        from muexact.planning.scenes import motions
+        from muexact.planning.scenes.geometry import footprint_in_region
 
         space = _space(ob, self.space, scene)
         setup = og.SimpleSetup(space)
@@ -276,7 +276,7 @@ class OmplPlanner:
     def _judge(self, checker: Any, scene: Any, pool: Any, dense: np.ndarray, table: Any,
                rng: np.random.Generator) -> tuple[str, Node | None]:
         """Legal, the path-level test on the pool, then the gate: (outcome, goal node or None)."""
-        from muexact.planning import motions
+        from muexact.planning.scenes import motions
 
         if not checker.in_goal(dense[-1]):
             return "not in the goal box", None
@@ -301,7 +301,7 @@ class OmplPlanner:
 
 def state_valid(scene: Any, pool: Any, pose: Any, threshold: float) -> bool:
     """The state-validity rule: legal footprint, at most ``threshold`` of the pool's worlds hit."""
-    from muexact.planning.geometry import footprint_in_region
+    from muexact.planning.scenes.geometry import footprint_in_region
 
     p = np.array([[float(pose[0]), float(pose[1]), float(pose[2])]])
     if not footprint_in_region(scene, p)[0]:
@@ -344,7 +344,7 @@ def _seed(ou: Any, rng: np.random.Generator) -> None:
 
 
 def _space(ob: Any, kind: str, scene: Any) -> Any:
-    from muexact.planning import motions
+    from muexact.planning.scenes import motions
 
     if kind == "se2":
         space = ob.SE2StateSpace()
@@ -367,7 +367,7 @@ def _interpolate(space: Any, a: Any, b: Any, reach: float, rho: float, spacing: 
     """Poses along OMPL's motion a -> b (both included), no footprint point moving more than
     ``spacing`` between two: SE2 by the travel bound, Dubins / Reeds-Shepp by length (1 + r/rho).
     """
-    from muexact.planning import motions
+    from muexact.planning.scenes import motions
 
     pa = (a.getX(), a.getY(), a.getYaw())
     pb = (b.getX(), b.getY(), b.getYaw())

@@ -38,7 +38,7 @@ from muexact.model import Map, Obstacle, Scenario
 if TYPE_CHECKING:
     import numpy as np
 
-    from muexact.planning.scene import Scene
+    from muexact.planning.scenes.scene import Scene
 
 
 def probabilities(max_denominator: int = 20) -> st.SearchStrategy[Fraction]:
@@ -174,7 +174,7 @@ def scenes(draw: st.DrawFn, max_maps: int = 2, max_scenarios: int = 2, max_obsta
     """
     import dataclasses
 
-    from muexact.planning.sceneio import builtin_scene
+    from muexact.planning.scenes.sceneio import builtin_scene
 
     robot = builtin_scene("BL")
     w = draw(st.integers(4, 12))
@@ -216,7 +216,7 @@ def pose_paths(draw: st.DrawFn, scene: Scene, min_steps: int = 0,
     (``n - 1`` primitives drawn uniformly, ``min_steps <= n - 1 <= max_steps``)."""
     import numpy as np
 
-    from muexact.planning.primitives import apply_primitives
+    from muexact.planning.scenes.primitives import apply_primitives
 
     steps = draw(st.lists(st.integers(0, len(scene.angular_speeds) - 1), min_size=min_steps,
                           max_size=max_steps))

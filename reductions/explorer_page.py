@@ -160,7 +160,7 @@ def _grid_svg(ex: Explorer, problem: Any, info: Any) -> tuple[str, list[str]]:
 
 # ---------------------------------------------------------------------------- scene drawing
 def _scene_svg(ex: Explorer, reduced: Any, seg_poses: Sequence[np.ndarray]) -> str:
-    from muexact.planning.polygons import Footprint
+    from muexact.planning.scenes.polygons import Footprint
     from reductions.sat_to_scene import WALL
 
     scene = reduced.scene

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from muexact.errors import InputError
-from muexact.planning.scene import Scene
+from muexact.planning.scenes.scene import Scene
 from reductions.dimacs import CNF
 from reductions.explorer import (
     MAX_STRIPS,
@@ -59,8 +59,8 @@ def _hits(scene: Scene, pts: np.ndarray, near: float,
     (``certify.fixed_hit_band``, its upper bound). Only obstacles whose x-range comes within
     ``near`` (the footprint's reach from its pose, plus a margin) of some pose are tested: a
     farther one cannot meet the footprint."""
-    from muexact.planning.certify import fixed_hit_band
-    from muexact.planning.worlds import PreparedObstacle
+    from muexact.planning.check.certify import fixed_hit_band
+    from muexact.planning.check.worlds import PreparedObstacle
 
     lo, hi = float(pts[:, 0].min()) - near, float(pts[:, 0].max()) + near
     out = set()
@@ -88,7 +88,7 @@ def scene_explorer(cnf: CNF, progress: Callable[[int], None] | None = None
                    ) -> tuple[Explorer, ReducedScene, tuple[np.ndarray, ...]]:
     """The explorer data of ``reduce_cnf_to_scene(cnf)``, the reduced scene, and each segment's
     poses ``(k, 3)`` (the page draws footprints along them)."""
-    from muexact.planning.certify import checked_poses
+    from muexact.planning.check.certify import checked_poses
     from reductions.sat_to_scene import decode_scene_path
 
     walls = cnf.num_vars + cnf.num_clauses  # one per variable and per clause

@@ -31,9 +31,9 @@ import numpy as np
 from muexact import jsonio
 from muexact.errors import InputError, ParameterError
 from muexact.model import Map, Obstacle, Scenario
-from muexact.planning.primitives import apply_primitives
-from muexact.planning.scene import Scene
-from muexact.planning.sceneio import builtin_scene, parse_scene, scene_to_json
+from muexact.planning.scenes.primitives import apply_primitives
+from muexact.planning.scenes.scene import Scene
+from muexact.planning.scenes.sceneio import builtin_scene, parse_scene, scene_to_json
 from muexact.rationals import fraction_to_str
 from reductions.dimacs import CNF, check_size
 from reductions.sat_to_grid import Assignment, Decoding, as_assignment, distinct_literals
@@ -184,8 +184,8 @@ class _Geometry:
 
 
 def _geometry(robot: Scene) -> _Geometry:
-    from muexact.planning.polygons import Footprint
-    from muexact.planning.primitives import swept_poses
+    from muexact.planning.scenes.polygons import Footprint
+    from muexact.planning.scenes.primitives import swept_poses
 
     pose = np.zeros(3)
     sweep = []
@@ -379,7 +379,7 @@ def decode_scene_path(reduced: ReducedScene, poses: Any) -> Decoding:
     The path must start at the start pose and end in the goal box; its sweep must stay legal.
     Variable ``v`` is true when the path hits the scenario ``x_v`` (checked against every clause).
     """
-    from muexact.planning.certify import checked_poses, fixed_hits
+    from muexact.planning.check.certify import checked_poses, fixed_hits
     from muexact.probability import p_coll_from_hits
 
     scene, cnf = reduced.scene, reduced.cnf

@@ -18,8 +18,8 @@ def render_scene(reduced: ReducedScene, path: str | os.PathLike[str], poses: Any
     from matplotlib.figure import Figure
 
     from muexact import files
-    from muexact.planning.scene_plot import plot_scene
-    from muexact.planning.worlds import WorldPool
+    from muexact.planning.check.worlds import WorldPool
+    from muexact.planning.scenes.scene_plot import plot_scene
 
     p = os.fspath(path)
     suffix = os.path.splitext(p)[1].lower()

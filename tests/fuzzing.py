@@ -139,7 +139,7 @@ def corpus() -> Corpus:
     from muexact.exact.gridio import grid_to_json
     from muexact.exact.solvers import solve
     from muexact.planning.planner_api import plan
-    from muexact.planning.sceneio import builtin_scene, scene_to_json
+    from muexact.planning.scenes.sceneio import builtin_scene, scene_to_json
     from reductions import parse_dimacs, reduce_cnf
 
     c = Corpus()
@@ -161,7 +161,7 @@ def corpus() -> Corpus:
                                       ("boxes.scene.json", "boxes.scene.json", "endpoints")):
         src: Any = builtin_scene(problem) if problem == "MG-SU" else None
         if src is None:
-            from muexact.planning.sceneio import parse_scene
+            from muexact.planning.scenes.sceneio import parse_scene
             src = parse_scene(TWO_BOXES)
         r = plan(src, planner="hybrid-astar", test="sprt", p_max="0.25", seed=1, mode=mode,
                  certify=False)

@@ -1,4 +1,4 @@
-"""The ahead-of-time build of the kernels (muexact.planning.compiled / aot) against numba's JIT.
+"""The ahead-of-time build of the kernels (``native.compiled`` / ``aot``) against numba's JIT.
 
 The slow test makes a real build the way a user's first run does (a ``muexact plan`` process
 starts it in the background), then runs the same plans and certifications with the kernels from
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from muexact.planning import aot, compiled
+from muexact.planning.native import aot, compiled
 
 TIMINGS = {"time_s", "setup_s", "certify_s", "gate_s"}
 
@@ -53,7 +53,7 @@ def test_a_first_run_builds_ahead_of_time_and_the_build_gives_the_jit_s_answers(
     built = sorted((cache / "aot").glob("_muexact_kernels_*"))
     assert any(p.name.endswith(".attempt") for p in built), built  # the build was started
     deadline = time.monotonic() + 240
-    probe = ("import sys; from muexact.planning import compiled, kernels; "
+    probe = ("import sys; from muexact.planning.native import compiled, kernels; "
              "print(compiled.active(), 'numba' in sys.modules, compiled.build_path().name)")
     while True:
         out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,

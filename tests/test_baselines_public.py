@@ -1,4 +1,4 @@
-"""The paper's naive checks as public functions (muexact.planning.baselines), against shapely."""
+"""The paper's naive checks as public functions (``check.baselines``), against shapely."""
 
 from __future__ import annotations
 

@@ -196,7 +196,7 @@ def test_rrt_expand_is_in_the_manifest_and_reaches_the_planner(
     import dataclasses
     import json
 
-    from muexact.planning.sceneio import builtin_scene
+    from muexact.planning.scenes.sceneio import builtin_scene
 
     assert json.loads((reference / "manifest.json").read_text())["arguments"]["rrt_expand"] \
         == "one"
@@ -228,7 +228,7 @@ def test_the_paper_preset_runs_hybrid_astar_as_the_paper_s_code(tmp_path: Path) 
     import dataclasses
     import json
 
-    from muexact.planning.sceneio import builtin_scene
+    from muexact.planning.scenes.sceneio import builtin_scene
 
     out = tmp_path / "paper"
     assert main(["bench", "table1", "--out", str(out), "--preset", "paper", "--instances", "1",

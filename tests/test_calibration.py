@@ -52,8 +52,8 @@ def test_guaranteed_paths_keep_their_budget_against_an_independent_truth() -> No
 def test_the_truth_agrees_with_muexacts_certification() -> None:
     # two implementations that share nothing but the scene: the shapely truth must fall in
     # certify_path's 0.99 interval (widened by four of the truth's standard errors)
-    from muexact.planning.certify import certify_path
-    from muexact.planning.sceneio import builtin_scene
+    from muexact.planning.check.certify import certify_path
+    from muexact.planning.scenes.sceneio import builtin_scene
 
     s = builtin_scene("BL")
     assert true_p_coll(s, [s.start], 5000, seed=3).hits == 0  # nothing near the start

@@ -14,11 +14,11 @@ import pytest
 from muexact.cli import main
 from muexact.errors import InputError, ParameterError
 from muexact.model import Map, Obstacle, Scenario
-from muexact.planning.certify import certify_path, checked_poses, clopper_pearson
-from muexact.planning.primitives import apply_primitives
-from muexact.planning.scene import Scene
-from muexact.planning.sceneio import builtin_scene
-from muexact.planning.worlds import WorldPool
+from muexact.planning.check.certify import certify_path, checked_poses, clopper_pearson
+from muexact.planning.check.worlds import WorldPool
+from muexact.planning.scenes.primitives import apply_primitives
+from muexact.planning.scenes.scene import Scene
+from muexact.planning.scenes.sceneio import builtin_scene
 
 
 def chain(scene: Scene, start: tuple[float, float, float], turns: list[int]) -> np.ndarray:
@@ -155,9 +155,9 @@ def test_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_fused_sample_kernel_matches_shapely() -> None:
-    from muexact.planning.certify import obstacle_hits
-    from muexact.planning.scene import placed_polygon
-    from muexact.planning.worlds import PreparedObstacle
+    from muexact.planning.check.certify import obstacle_hits
+    from muexact.planning.check.worlds import PreparedObstacle
+    from muexact.planning.scenes.scene import placed_polygon
 
     scene = builtin_scene("HG-HU")
     poses = checked_poses(scene, chain(scene, (1.0, 4.3, 0.0), [0] * 6 + [1, 0, 5]), "swept")

@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from scipy.stats import beta, binom
 
 from muexact.model import Map, Obstacle, Scenario
-from muexact.planning.certify import certify_path, clopper_pearson
-from muexact.planning.scene import Scene
+from muexact.planning.check.certify import certify_path, clopper_pearson
+from muexact.planning.scenes.scene import Scene
 
 
 def _reference(h: int, n: int, alpha: float) -> tuple[float, float]:
@@ -108,7 +108,7 @@ def test_a_confidence_outside_the_open_unit_interval_is_refused(confidence: floa
 def test_fixed_hits_are_the_fixed_obstacles_only() -> None:
     """A fixed box under the robot (hit, far from its edges: (1, 1)), a fixed box far away
     (missed: (0, 0)), and a random obstacle (not a fixed one: absent)."""
-    from muexact.planning.certify import fixed_hits
+    from muexact.planning.check.certify import fixed_hits
 
     box = ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0))
     under = Obstacle.with_diagonal(box, (0.6, 0.6, 0.0), (0.0, 0.0, 0.0))

@@ -16,9 +16,9 @@ from scipy.stats import binom
 from shapely.geometry import Polygon
 
 from muexact.model import Map, Obstacle, Scenario
-from muexact.planning.certify import BAND, certify_path
-from muexact.planning.primitives import swept_poses
-from muexact.planning.scene import Scene, placed_polygon
+from muexact.planning.check.certify import BAND, certify_path
+from muexact.planning.scenes.primitives import swept_poses
+from muexact.planning.scenes.scene import Scene, placed_polygon
 
 FOOT = ((0.0, 0.0), (0.628, 0.0), (0.628, 0.3), (0.0, 0.3))
 OMEGAS = tuple(math.radians(w) for w in (0, 22.5, 45, 67.5, 90, -22.5, -45, -67.5, -90))

@@ -12,8 +12,8 @@ import pytest
 
 from muexact.cli import main
 from muexact.planning.planner_api import plan
-from muexact.planning.primitives import STEP_TOLERANCE, apply_primitives, primitive_steps
-from muexact.planning.sceneio import builtin_scene
+from muexact.planning.scenes.primitives import STEP_TOLERANCE, apply_primitives, primitive_steps
+from muexact.planning.scenes.sceneio import builtin_scene
 
 CHEAP = ["--samples", "300", "--mc-samples", "200"]
 

@@ -2,7 +2,7 @@
 
 ``kernels.test_batch`` was made cheaper (the broad phase written out in the tree walk instead of
 a call, a branch-free walk up, the kernel's arguments cached between calls, end poses kept as
-Python floats). The oracle is ``engine="python"``: :func:`muexact.planning.memo.python_test`
+Python floats). The oracle is ``engine="python"``: :func:`muexact.planning.check.memo.python_test`
 walks the tree with numpy and asks :meth:`WorldPool.collides` (``kernels.collide_worlds``, its
 own loops and grid), so it runs none of the changed code. Equal plans for the same seed (the
 tree, the path's poses, every count, iterations, the estimated ``p_coll``) on all four built-in
@@ -81,10 +81,10 @@ def test_compiled_equals_python_engine_paper_sizes(problem: str, planner: str,
 def test_child_poses_are_the_successor_rows() -> None:
     """A child's pose is its parent's successor row, float for float (the checker now reads
     it from a cached list instead of converting the array's entries one by one)."""
-    from muexact.planning.checker import ChanceConstraintChecker
-    from muexact.planning.hybrid_astar import hybrid_astar
-    from muexact.planning.sceneio import builtin_scene
-    from muexact.planning.worlds import WorldPool
+    from muexact.planning.check.checker import ChanceConstraintChecker
+    from muexact.planning.check.worlds import WorldPool
+    from muexact.planning.planners.hybrid_astar import hybrid_astar
+    from muexact.planning.scenes.sceneio import builtin_scene
     from muexact.sequential import decision_table
 
     scene = builtin_scene("MG-HU")

@@ -11,12 +11,12 @@ from hypothesis import strategies as st
 
 from muexact.errors import InputError, ParameterError
 from muexact.model import Map, Obstacle, Scenario
-from muexact.planning.checker import ChanceConstraintChecker
-from muexact.planning.hybrid_astar import hybrid_astar
-from muexact.planning.rrt import rrt
-from muexact.planning.scene import Scene
-from muexact.planning.sceneio import builtin_scene
-from muexact.planning.worlds import WorldPool
+from muexact.planning.check.checker import ChanceConstraintChecker
+from muexact.planning.check.worlds import WorldPool
+from muexact.planning.planners.hybrid_astar import hybrid_astar
+from muexact.planning.planners.rrt import rrt
+from muexact.planning.scenes.scene import Scene
+from muexact.planning.scenes.sceneio import builtin_scene
 from muexact.sequential import decision_table
 from muexact.sequential.table import DecisionTable
 

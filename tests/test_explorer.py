@@ -134,7 +134,7 @@ def test_the_page_is_self_contained_and_carries_the_contract(scene: bool) -> Non
 
 
 def test_scene_states_against_the_combinatorial_risk() -> None:
-    from muexact.planning.certify import certify_path
+    from muexact.planning.check.certify import certify_path
     from reductions.explorer_scene import scene_explorer
     from reductions.sat_to_scene import scene_witness
 

@@ -160,7 +160,7 @@ def test_grid_page_in_chromium(browser: Any, tmp_path: Path, name: str) -> None:
 
 @pytest.mark.parametrize("name", sorted(SCENE_FORMULAS))
 def test_scene_page_in_chromium(browser: Any, tmp_path: Path, name: str) -> None:
-    from muexact.planning.certify import certify_path
+    from muexact.planning.check.certify import certify_path
     from reductions.sat_to_scene import reduce_cnf_to_scene, scene_witness
 
     cnf = SCENE_FORMULAS[name]

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from muexact import interrupt
-from muexact.planning import certify
-from muexact.planning.gate import CertificationGate, try_confidence
+from muexact.planning.check import certify
+from muexact.planning.check.gate import CertificationGate, try_confidence
 from muexact.planning.planner_api import plan
-from muexact.planning.sceneio import builtin_scene
+from muexact.planning.scenes.sceneio import builtin_scene
 
 
 @pytest.fixture(autouse=True)

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from shapely.geometry import MultiPoint, Polygon, box
 
 from muexact.errors import ParameterError
-from muexact.planning.geometry import (
+from muexact.planning.scenes.geometry import (
     EPSILON,
     Footprint,
     PieceSet,
@@ -23,8 +23,8 @@ from muexact.planning.geometry import (
     polygon_centroid,
     polygons_intersect,
 )
-from muexact.planning.scene import Scene, placed_polygon
-from muexact.planning.sceneio import builtin_scene
+from muexact.planning.scenes.scene import Scene, placed_polygon
+from muexact.planning.scenes.sceneio import builtin_scene
 
 coord = st.floats(-3, 3, allow_nan=False, allow_infinity=False)
 

@@ -9,9 +9,9 @@ import pytest
 
 from muexact.errors import ParameterError
 from muexact.planning import plan
-from muexact.planning.certify import certify_path
-from muexact.planning.gate import CertificationGate, try_confidence
-from muexact.planning.sceneio import builtin_scene
+from muexact.planning.check.certify import certify_path
+from muexact.planning.check.gate import CertificationGate, try_confidence
+from muexact.planning.scenes.sceneio import builtin_scene
 
 
 def test_the_tries_spend_at_most_one_minus_c_in_all() -> None:
@@ -87,8 +87,8 @@ def test_none_mode_is_the_paper_protocol_unchanged() -> None:
 
 
 def _checker(gate):
-    from muexact.planning.checker import ChanceConstraintChecker
-    from muexact.planning.worlds import WorldPool
+    from muexact.planning.check.checker import ChanceConstraintChecker
+    from muexact.planning.check.worlds import WorldPool
     from muexact.sequential import decision_table
 
     scene = builtin_scene("MG-SU")

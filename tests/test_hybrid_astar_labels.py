@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 from muexact.errors import ParameterError
 from muexact.planning.contract import Node, SearchResult
-from muexact.planning.hybrid_astar_labels import hybrid_astar_labels
+from muexact.planning.planners.hybrid_astar_labels import hybrid_astar_labels
 
 #: headings 0..3 (east, north, west, south) as unit steps
 DIRS = ((1, 0), (0, 1), (-1, 0), (0, -1))

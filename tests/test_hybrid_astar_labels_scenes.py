@@ -13,11 +13,11 @@ from pysat.solvers import Solver
 
 from muexact.cli import main
 from muexact.planning import plan
-from muexact.planning.checker import ChanceConstraintChecker
-from muexact.planning.hybrid_astar import hybrid_astar
-from muexact.planning.hybrid_astar_labels import hybrid_astar_labels
-from muexact.planning.sceneio import builtin_scene
-from muexact.planning.worlds import WorldPool
+from muexact.planning.check.checker import ChanceConstraintChecker
+from muexact.planning.check.worlds import WorldPool
+from muexact.planning.planners.hybrid_astar import hybrid_astar
+from muexact.planning.planners.hybrid_astar_labels import hybrid_astar_labels
+from muexact.planning.scenes.sceneio import builtin_scene
 from muexact.sequential import decision_table
 from reductions import CNF
 from reductions.sat_to_scene import decode_scene_path, reduce_cnf_to_scene

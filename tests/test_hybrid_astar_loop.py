@@ -1,10 +1,10 @@
 """Hybrid A*'s compiled loop against its Python loop: the same search, tree, answers and draws.
 
-The Python loop (``loop="python"``) drives the checker through its public calls; the compiled
-one (:mod:`muexact.planning.hybrid_astar_loop`) runs on the checker's arrays. Two checkers built
-alike must end in the same state, node for node and draw for draw, also when the compiled loop
-has to come back to Python at every turn (a budget of one pop, tiny draw blocks, a store that
-grows from two rows) and when a goal gate refuses candidates.
+The Python loop (``loop="python"``) drives the checker through its public calls; the compiled one
+(:mod:`muexact.planning.native.hybrid_astar_loop`) runs on the checker's arrays. Two checkers built
+alike must end in the same state, node for node and draw for draw, also when the compiled loop has
+to come back to Python at every turn (a budget of one pop, tiny draw blocks, a store that grows from
+two rows) and when a goal gate refuses candidates.
 """
 
 from __future__ import annotations
@@ -17,15 +17,15 @@ from typing import Any
 import numpy as np
 import pytest
 
-from muexact.planning import checker as checker_mod
-from muexact.planning import hybrid_astar_loop
-from muexact.planning.checker import ChanceConstraintChecker
-from muexact.planning.hybrid_astar import hybrid_astar, published_hybrid_astar
-from muexact.planning.kernel_arrays import leaves as _leaves
-from muexact.planning.memo import NodeStore
+from muexact.planning.check import checker as checker_mod
+from muexact.planning.check.checker import ChanceConstraintChecker
+from muexact.planning.check.memo import NodeStore
+from muexact.planning.check.worlds import WorldPool
+from muexact.planning.native import hybrid_astar_loop
+from muexact.planning.native.kernel_arrays import leaves as _leaves
 from muexact.planning.planner_api import plan
-from muexact.planning.sceneio import builtin_scene
-from muexact.planning.worlds import WorldPool
+from muexact.planning.planners.hybrid_astar import hybrid_astar, published_hybrid_astar
+from muexact.planning.scenes.sceneio import builtin_scene
 from muexact.sequential import decision_table
 
 

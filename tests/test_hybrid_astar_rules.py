@@ -17,11 +17,11 @@ import numpy as np
 import pytest
 
 from muexact.errors import ParameterError
-from muexact.planning.checker import ChanceConstraintChecker
-from muexact.planning.hybrid_astar import hybrid_astar, published_hybrid_astar
+from muexact.planning.check.checker import ChanceConstraintChecker
+from muexact.planning.check.worlds import WorldPool
 from muexact.planning.planner_api import plan
-from muexact.planning.sceneio import builtin_scene
-from muexact.planning.worlds import WorldPool
+from muexact.planning.planners.hybrid_astar import hybrid_astar, published_hybrid_astar
+from muexact.planning.scenes.sceneio import builtin_scene
 from muexact.sequential import decision_table
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

@@ -46,8 +46,8 @@ def _documents(tmp: Path) -> dict[str, tuple[Any, Callable[[Any], object]]]:
     from muexact.exact.solution import parse_solution
     from muexact.exact.solvers import solve
     from muexact.oracle.suite import load_suite
-    from muexact.planning.posesio import parse_poses
-    from muexact.planning.sceneio import parse_scene
+    from muexact.planning.scenes.posesio import parse_poses
+    from muexact.planning.scenes.sceneio import parse_scene
     from reductions import CNF, reduce_cnf
     from reductions.sat_to_grid import decode_path, reduction_info
     from reductions.sat_to_scene import reduce_cnf_to_scene, scene_reduction

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from muexact.planning import jitcache, kernels
+from muexact.planning.native import jitcache, kernels
 
-PLANNING = Path(kernels.__file__).resolve().parent
+PLANNING = Path(kernels.__file__).resolve().parent.parent  # muexact/planning
 
 
 def _named_kernels() -> list[str]:
@@ -52,7 +52,7 @@ def _private_imports(path: Path) -> list[str]:
 
 
 def test_no_private_names_imported_across_planning_modules() -> None:
-    files = [*PLANNING.glob("*.py"), PLANNING.parents[0] / "commands" / "plan.py",
+    files = [*PLANNING.rglob("*.py"), PLANNING.parents[0] / "commands" / "plan.py",
              PLANNING.parents[0] / "commands" / "certify.py"]
     assert len(files) > 15
     assert [b for f in files for b in _private_imports(f)] == []
@@ -65,11 +65,11 @@ def test_a_checker_s_arrays_have_the_declared_types(mode: str) -> None:
     import numba
     import numpy as np
 
-    from muexact.planning.checker import ChanceConstraintChecker
-    from muexact.planning.kernel_arrays import LoopArrays, leaves, placeholder
-    from muexact.planning.kernel_binding import binding_for
-    from muexact.planning.sceneio import builtin_scene
-    from muexact.planning.worlds import WorldPool
+    from muexact.planning.check.checker import ChanceConstraintChecker
+    from muexact.planning.check.worlds import WorldPool
+    from muexact.planning.native.kernel_arrays import LoopArrays, leaves, placeholder
+    from muexact.planning.native.kernel_binding import binding_for
+    from muexact.planning.scenes.sceneio import builtin_scene
     from muexact.sequential import decision_table
 
     rng = np.random.default_rng(0)

@@ -87,7 +87,8 @@ FORBIDDEN = {
     # a reduction builds on the models it reduces to (grids; scenes and primitives), never on
     # the samplers or the command line
     "reductions": ("muexact.sequential", "muexact.commands", "muexact.cli",
-                   "muexact.planning.checker", "muexact.planning.planner_api", "muexact.oracle",
+                   "muexact.planning.check.checker", "muexact.planning.planner_api",
+                   "muexact.oracle",
                    EXPERIMENTS),
     "muexact.planning": ("muexact.commands", "muexact.cli", "reductions", "muexact.oracle",
                          EXPERIMENTS),
@@ -178,12 +179,13 @@ def _private_uses(source: str, me: str, modules: set[str]) -> set[str]:
 
 def test_the_private_check_sees_both_spellings() -> None:
     text = ("from muexact.exact.solvers.sat import _Sat\nfrom muexact.exact.solvers import sat\n"
-            "import muexact.planning.kernels as k\nsat._x(); k._separates; k.UNKNOWN\n")
+            "import muexact.planning.native.kernels as k\nsat._x(); k._separates; k.UNKNOWN\n")
     found = _private_uses(text, "muexact.probe", set(_sources()))
     assert found == {"muexact.exact.solvers.sat._Sat", "muexact.exact.solvers.sat._x",
-                     "muexact.planning.kernels._separates"}
+                     "muexact.planning.native.kernels._separates"}
+    # a file's own private names are its business
     assert _private_uses(text, "muexact.exact.solvers.sat", set(_sources())) == \
-        {"muexact.planning.kernels._separates"}  # a file's own private names are its business
+        {"muexact.planning.native.kernels._separates"}
 
 
 def test_no_private_names_used_across_files() -> None:
@@ -214,9 +216,9 @@ PRIVATE_READS_ALLOWED = {
     # an argparse namespace field the command line sets itself (set_defaults(_run=...))
     ("muexact.cli", "args._run"),
     # numba's cache internals (a third party's, read defensively: see jitcache.is_cold)
-    ("muexact.planning.jitcache", "dispatcher._cache"),
-    ("muexact.planning.jitcache", "dispatcher._cache._cache_file"),
-    ("muexact.planning.jitcache", "dispatcher._cache._cache_file._load_index"),
+    ("muexact.planning.native.jitcache", "dispatcher._cache"),
+    ("muexact.planning.native.jitcache", "dispatcher._cache._cache_file"),
+    ("muexact.planning.native.jitcache", "dispatcher._cache._cache_file._load_index"),
 }
 #: a NamedTuple's public API is spelt with a leading underscore
 NAMEDTUPLE_API = {"_fields", "_replace", "_asdict", "_make", "_field_defaults"}

@@ -18,7 +18,7 @@ from muexact.errors import FormatError, InputError
 from muexact.exact.grid import GridObstacle, GridProblem
 from muexact.exact.gridio import grid_to_json, parse_grid
 from muexact.model import Map, Obstacle, Scenario
-from muexact.planning.sceneio import builtin_scene, parse_scene, scene_to_json
+from muexact.planning.scenes.sceneio import builtin_scene, parse_scene, scene_to_json
 
 GRID: dict[str, Any] = {"format": "muexact-grid/1", "width": 4, "height": 2, "start": [0, 0],
                         "goal": [[3, 0]], "p_max": "1/2"}

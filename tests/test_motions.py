@@ -1,5 +1,5 @@
-"""Motions of any model (muexact.planning.motions): Dubins curves, the checked poses' spacing,
-certify's motion option and the path-level test, against oracles of their own."""
+"""Motions of any model (muexact.planning.scenes.motions): Dubins curves, the checked poses'
+spacing, certify's motion option and the path-level test, against oracles of their own."""
 
 from __future__ import annotations
 
@@ -12,12 +12,12 @@ from shapely_truth import place
 
 from muexact.errors import InputError, ParameterError
 from muexact.model import Map, Obstacle, Scenario
-from muexact.planning import motions
-from muexact.planning.certify import certify_path, checked_poses
-from muexact.planning.primitives import unicycle
-from muexact.planning.scene import Scene
-from muexact.planning.sceneio import builtin_scene
-from muexact.planning.worlds import WorldPool
+from muexact.planning.check.certify import certify_path, checked_poses
+from muexact.planning.check.worlds import WorldPool
+from muexact.planning.scenes import motions
+from muexact.planning.scenes.primitives import unicycle
+from muexact.planning.scenes.scene import Scene
+from muexact.planning.scenes.sceneio import builtin_scene
 from muexact.sequential import decision_table
 
 
@@ -167,7 +167,7 @@ def test_certify_command_reads_the_motion_of_a_poses_file(tmp_path, capsys) -> N
     import json
 
     from muexact.cli import main
-    from muexact.planning import posesio
+    from muexact.planning.scenes import posesio
 
     assert posesio.MOTIONS == motions.MOTIONS
     way = [[5.0, 0.2, math.pi / 2], [5.0, 2.0, 1.2], [4.0, 3.0, 2.0]]  # no robot arc joins these

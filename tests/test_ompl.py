@@ -16,9 +16,10 @@ from shapely_truth import true_p_coll
 
 import muexact.ompl as mo
 from muexact.errors import ParameterError
-from muexact.planning import motions, plan
+from muexact.planning import plan
 from muexact.planning.registry import register_planner
-from muexact.planning.sceneio import builtin_scene
+from muexact.planning.scenes import motions
+from muexact.planning.scenes.sceneio import builtin_scene
 from muexact.sequential.binomial import clopper_pearson
 
 
@@ -132,7 +133,7 @@ def test_the_poses_document_of_an_ompl_plan_certifies_as_poses(tmp_path) -> None
     import json
 
     from muexact.cli import main
-    from muexact.planning.posesio import poses_document
+    from muexact.planning.scenes.posesio import poses_document
 
     r = _run("RRTConnect", "MG-SU", "1/10", 3)
     doc = poses_document(r, "MG-SU")

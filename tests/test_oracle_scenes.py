@@ -201,7 +201,7 @@ def test_a_command_s_poses_documents(tmp_path: Path, reduced: list[SceneInstance
     seen = CommandPlanner(f"cp {{instance}} {tmp_path / 'seen.json'}; cp {tmp_path / 'w.json'} "
                           "{solution}").run(inst.scene, inst.p_max, 0)
     assert seen.outcome == "path"
-    from muexact.planning.sceneio import load_scene, scene_to_json
+    from muexact.planning.scenes.sceneio import load_scene, scene_to_json
     assert scene_to_json(load_scene(tmp_path / "seen.json")) == scene_to_json(inst.scene)
 
 

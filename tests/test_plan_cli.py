@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from muexact.cli import main
-from muexact.planning.sceneio import builtin_scene, dump_scene
+from muexact.planning.scenes.sceneio import builtin_scene, dump_scene
 
 FAST = ["--mode", "endpoints", "--planner", "hybrid-astar"]
 

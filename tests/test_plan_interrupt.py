@@ -17,12 +17,12 @@ import pytest
 
 from muexact import interrupt
 from muexact.cli import main
-from muexact.planning import jitcache
-from muexact.planning.checker import ChanceConstraintChecker
-from muexact.planning.hybrid_astar import hybrid_astar
-from muexact.planning.rrt import rrt
-from muexact.planning.sceneio import builtin_scene
-from muexact.planning.worlds import WorldPool
+from muexact.planning.check.checker import ChanceConstraintChecker
+from muexact.planning.check.worlds import WorldPool
+from muexact.planning.native import jitcache
+from muexact.planning.planners.hybrid_astar import hybrid_astar
+from muexact.planning.planners.rrt import rrt
+from muexact.planning.scenes.sceneio import builtin_scene
 from muexact.schemas import load_schema
 from muexact.sequential import decision_table
 
@@ -81,7 +81,7 @@ def test_a_request_stops_the_compiled_hybrid_astar_loop_at_its_next_return(
         monkeypatch: pytest.MonkeyPatch) -> None:
     """The compiled loop returns to Python every POP_BUDGET pops; a request is seen there and
     the loop is not entered again."""
-    from muexact.planning import hybrid_astar_loop as loop
+    from muexact.planning.native import hybrid_astar_loop as loop
 
     monkeypatch.setattr(loop, "POP_BUDGET", 3)
     original = loop._search
@@ -109,7 +109,7 @@ def test_a_request_stops_the_compiled_hybrid_astar_loop_at_its_next_return(
 
 
 def test_certify_path_stops_between_kernels_on_a_request() -> None:
-    from muexact.planning.certify import certify_path
+    from muexact.planning.check.certify import certify_path
 
     s = builtin_scene("MG-SU")
     with interrupt.deferred():
@@ -220,7 +220,7 @@ def test_cold_detection_reads_numba_s_cache_index(tmp_path: Path) -> None:
     from muexact.planning.planner_api import plan
 
     plan("MG-SU", planner="hybrid-astar", p_max="0.1", mode="endpoints", seed=2)  # fills it
-    code = ("from muexact.planning import jitcache as j; "
+    code = ("from muexact.planning.native import jitcache as j; "
             "ks = j.search_kernels('hybrid-astar') + j.CERTIFY_KERNELS; "
             "print([j.is_cold(k) for k in ks])")
     n = len(jitcache.search_kernels("hybrid-astar") + jitcache.CERTIFY_KERNELS)

@@ -12,8 +12,9 @@ import pytest
 
 from muexact.cli import main
 from muexact.errors import ParameterError
-from muexact.planning import hybrid_astar_loop, plan, register_planner, rrt_loop
-from muexact.planning.checker import ChanceConstraintChecker
+from muexact.planning import plan, register_planner
+from muexact.planning.check.checker import ChanceConstraintChecker
+from muexact.planning.check.worlds import WorldPool
 from muexact.planning.contract import (
     COMPILED_CHECKER_MEMBERS,
     PLANNER_CHECKER_MEMBERS,
@@ -21,9 +22,9 @@ from muexact.planning.contract import (
     PlannerChecker,
     SearchResult,
 )
+from muexact.planning.native import hybrid_astar_loop, rrt_loop
 from muexact.planning.registry import PLANNERS, get_planner, planner_names
-from muexact.planning.sceneio import builtin_scene
-from muexact.planning.worlds import WorldPool
+from muexact.planning.scenes.sceneio import builtin_scene
 from muexact.sequential import decision_table
 
 
@@ -93,7 +94,7 @@ def test_a_user_planner_joins_in_one_line() -> None:
 
 
 def test_greedy_through_plan_matches_the_function() -> None:
-    from muexact.planning.examples_greedy import greedy_best_first
+    from muexact.planning.planners.examples_greedy import greedy_best_first
 
     r = plan("MG-SU", planner="greedy", p_max="0.1", mode="endpoints", seed=3, certify=False)
     assert r.solved and r.planner == "greedy"
@@ -187,7 +188,7 @@ def test_the_planner_lists_agree_with_the_records() -> None:
     """One record per built-in planner: every list of planners elsewhere is that list."""
     from muexact.experiments.table1 import tables as table1
     from muexact.experiments.table1.names import SWEEP_PLANNERS
-    from muexact.planning import jitcache
+    from muexact.planning.native import jitcache
     from muexact.planning.registry import BUILTIN_PLANNERS, sweep_planners
 
     names = [b.name for b in BUILTIN_PLANNERS]

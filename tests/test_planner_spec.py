@@ -14,12 +14,12 @@ from muexact.cli import main
 from muexact.errors import ParameterError
 from muexact.experiments.table1.sweep import SweepSpec
 from muexact.planning import plan
-from muexact.planning.examples_greedy import search as greedy_search
 from muexact.planning.planner_spec import ENTRY_POINT_GROUP, resolve_planner, spec_kind
+from muexact.planning.planners.examples_greedy import search as greedy_search
 
 #: a planner file of the user's own: the docs' greedy search, delegated to
 GREEDY_FILE = '''
-from muexact.planning.examples_greedy import greedy_best_first
+from muexact.planning.planners.examples_greedy import greedy_best_first
 
 
 def search(checker, rng, max_iterations):

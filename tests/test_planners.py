@@ -10,15 +10,15 @@ import pytest
 
 from muexact.errors import InputError, ParameterError
 from muexact.model import Map, Obstacle, Scenario
-from muexact.planning.baselines import baseline_scene
-from muexact.planning.checker import ChanceConstraintChecker
-from muexact.planning.examples_greedy import greedy_best_first
-from muexact.planning.hybrid_astar import hybrid_astar
+from muexact.planning.check.baselines import baseline_scene
+from muexact.planning.check.checker import ChanceConstraintChecker
+from muexact.planning.check.worlds import WorldPool
 from muexact.planning.planner_api import plan
-from muexact.planning.rrt import nearest_node, rrt
-from muexact.planning.scene import Scene
-from muexact.planning.sceneio import builtin_scene
-from muexact.planning.worlds import WorldPool
+from muexact.planning.planners.examples_greedy import greedy_best_first
+from muexact.planning.planners.hybrid_astar import hybrid_astar
+from muexact.planning.planners.rrt import nearest_node, rrt
+from muexact.planning.scenes.scene import Scene
+from muexact.planning.scenes.sceneio import builtin_scene
 from muexact.sequential import decision_table
 
 FOOT = ((0.0, 0.0), (0.628, 0.0), (0.628, 0.3), (0.0, 0.3))
@@ -170,7 +170,7 @@ def test_every_test_runs_through_plan(test: str) -> None:
 
 
 def test_primitive_pick_rules() -> None:
-    from muexact.planning.rrt import pick_primitive
+    from muexact.planning.planners.rrt import pick_primitive
 
     ends = np.array([[1.0, 0.0, 0.0], [1.1, 0.0, np.pi], [0.0, 5.0, 0.0]])
     # in the plane, the second end is nearest to (1.1, 0); with headings, the first one

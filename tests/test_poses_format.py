@@ -13,8 +13,8 @@ import pytest
 from muexact import jsonio
 from muexact.cli import main
 from muexact.errors import FormatError, InputError
-from muexact.planning.posesio import parse_poses, read_poses
-from muexact.planning.sceneio import builtin_scene, dump_scene
+from muexact.planning.scenes.posesio import parse_poses, read_poses
+from muexact.planning.scenes.sceneio import builtin_scene, dump_scene
 from muexact.schemas import load_schema
 
 SCHEMA = load_schema("muexact-poses-1")
@@ -60,7 +60,7 @@ def test_certify_uses_the_mode_the_file_records(endpoints_path: Path,
 
 def test_a_file_without_a_mode_is_certified_swept(tmp_path: Path,
                                                   capsys: pytest.CaptureFixture[str]) -> None:
-    from muexact.planning.primitives import apply_primitives
+    from muexact.planning.scenes.primitives import apply_primitives
 
     s = builtin_scene("MG-HU")
     p0 = (3.0, 5.0, 0.0)
@@ -171,8 +171,8 @@ def test_certify_refuses_extreme_poses_in_one_line(tmp_path: Path,
 
 
 def test_too_many_checked_poses_are_refused(monkeypatch: pytest.MonkeyPatch) -> None:
-    from muexact.planning import certify
-    from muexact.planning.primitives import apply_primitives
+    from muexact.planning.check import certify
+    from muexact.planning.scenes.primitives import apply_primitives
 
     s = builtin_scene("MG-HU")
     path = [(3.0, 5.0, 0.0)]

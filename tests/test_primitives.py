@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from muexact.errors import InputError
-from muexact.planning.geometry import Footprint
-from muexact.planning.primitives import (
+from muexact.planning.scenes.geometry import Footprint
+from muexact.planning.scenes.primitives import (
     SWEPT_RESOLUTION,
     apply_primitives,
     apply_primitives_many,
@@ -22,7 +22,7 @@ from muexact.planning.primitives import (
     swept_poses_many,
     unicycle,
 )
-from muexact.planning.sceneio import builtin_scene
+from muexact.planning.scenes.sceneio import builtin_scene
 
 SCENE = builtin_scene("MG-SU")
 
@@ -105,7 +105,7 @@ def test_arc_between_refuses_poses_no_arc_joins() -> None:
 
 def test_a_sweep_beyond_the_pose_limit_is_refused_not_allocated() -> None:
     from muexact.errors import InputError
-    from muexact.planning.primitives import MAX_SWEEP_POSES, arc_between, sweep_count
+    from muexact.planning.scenes.primitives import MAX_SWEEP_POSES, arc_between, sweep_count
 
     s = dataclasses.replace(builtin_scene("BL"), duration=1e6, forward_speed=1e6)
     with pytest.raises(InputError, match="above the limit") as exc:

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from pysat.solvers import Solver
 
 from muexact.cli import main
-from muexact.planning.certify import certify_path
+from muexact.planning.check.certify import certify_path
 from reductions import CNF
 from reductions.sat_to_scene import (
     decode_scene_path,

@@ -169,8 +169,8 @@ def test_picture_through_a_link_and_no_temporary_left(tmp_path: Path) -> None:
 
 def test_render_a_scene_with_a_poses_path(tmp_path: Path) -> None:
     from muexact.cli import main
-    from muexact.planning.primitives import apply_primitives
-    from muexact.planning.sceneio import builtin_scene, dump_scene
+    from muexact.planning.scenes.primitives import apply_primitives
+    from muexact.planning.scenes.sceneio import builtin_scene, dump_scene
 
     scene = builtin_scene("BL")
     path = [list(scene.start)]
@@ -191,7 +191,7 @@ def test_render_a_reduced_scene_as_the_reduction_draws_it(tmp_path: Path) -> Non
     import re
 
     from muexact.cli import main
-    from muexact.planning.sceneio import dump_scene
+    from muexact.planning.scenes.sceneio import dump_scene
     from reductions.sat_to_scene import reduce_cnf_to_scene
 
     reduced = reduce_cnf_to_scene(PAPER)

@@ -21,8 +21,8 @@ from hypothesis import strategies as st
 from muexact.errors import ParameterError
 from muexact.planning.contract import Node, PlannerChecker, SearchResult
 from muexact.planning.planner_api import plan
+from muexact.planning.planners.rrt import nearest_entry
 from muexact.planning.registry import register_planner
-from muexact.planning.rrt import nearest_entry
 
 GOAL_BIAS = 0.3
 
@@ -181,10 +181,10 @@ class _Spy:
 
 
 def test_expand_all_asks_all_primitives_of_a_node_once() -> None:
-    from muexact.planning.checker import ChanceConstraintChecker
-    from muexact.planning.rrt import rrt
-    from muexact.planning.sceneio import builtin_scene
-    from muexact.planning.worlds import WorldPool
+    from muexact.planning.check.checker import ChanceConstraintChecker
+    from muexact.planning.check.worlds import WorldPool
+    from muexact.planning.planners.rrt import rrt
+    from muexact.planning.scenes.sceneio import builtin_scene
     from muexact.sequential import decision_table
 
     scene = builtin_scene("MG-SU")
@@ -240,9 +240,9 @@ def test_cli_option_errors_are_one_line_exit_2(argv: list[str], tmp_path) -> Non
 def test_a_retest_makes_new_children_but_no_second_gate_try() -> None:
     import dataclasses
 
-    from muexact.planning.checker import ChanceConstraintChecker
-    from muexact.planning.sceneio import builtin_scene
-    from muexact.planning.worlds import WorldPool
+    from muexact.planning.check.checker import ChanceConstraintChecker
+    from muexact.planning.check.worlds import WorldPool
+    from muexact.planning.scenes.sceneio import builtin_scene
     from muexact.sequential import decision_table
 
     base = builtin_scene("BL")  # every pose of the region is in this goal box

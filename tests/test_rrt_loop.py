@@ -1,7 +1,7 @@
 """The RRT's compiled loop against its Python loop: the same tree, answers, draws and targets.
 
 The Python loop (``loop="python"``) drives the checker through its public calls; the compiled
-one (:mod:`muexact.planning.rrt_loop`) runs on the checker's arrays. Two checkers and two
+one (:mod:`muexact.planning.native.rrt_loop`) runs on the checker's arrays. Two checkers and two
 planner generators built alike must end in the same state, node for node and draw for draw,
 also when the compiled loop comes back to Python at every turn (one iteration per call, small
 blocks of targets and of world draws, a store that grows from two rows) and when a goal gate
@@ -18,15 +18,15 @@ import numpy as np
 import pytest
 
 from muexact import interrupt
-from muexact.planning import checker as checker_mod
-from muexact.planning import rrt_loop
-from muexact.planning.checker import ChanceConstraintChecker
-from muexact.planning.kernel_arrays import leaves as _leaves
-from muexact.planning.memo import NodeStore
+from muexact.planning.check import checker as checker_mod
+from muexact.planning.check.checker import ChanceConstraintChecker
+from muexact.planning.check.memo import NodeStore
+from muexact.planning.check.worlds import WorldPool
+from muexact.planning.native import rrt_loop
+from muexact.planning.native.kernel_arrays import leaves as _leaves
 from muexact.planning.planner_api import plan
-from muexact.planning.rrt import rrt
-from muexact.planning.sceneio import builtin_scene
-from muexact.planning.worlds import WorldPool
+from muexact.planning.planners.rrt import rrt
+from muexact.planning.scenes.sceneio import builtin_scene
 from muexact.sequential import decision_table
 
 

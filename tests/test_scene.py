@@ -14,8 +14,8 @@ import pytest
 from datapaths import PAPER_SCENARIOS
 
 from muexact.errors import FormatError, InputError
-from muexact.planning.scene import Scene, placed_polygon
-from muexact.planning.sceneio import (
+from muexact.planning.scenes.scene import Scene, placed_polygon
+from muexact.planning.scenes.sceneio import (
     BUILTIN,
     builtin_scene,
     dump_scene,
@@ -133,7 +133,7 @@ def test_bad_input_names_the_field() -> None:
 def test_non_finite_numbers_in_text_and_in_python() -> None:
     text = json.dumps(doc()).replace('"start": [8', '"start": [NaN')
     with pytest.raises(FormatError):
-        from muexact.planning.sceneio import loads_scene
+        from muexact.planning.scenes.sceneio import loads_scene
 
         loads_scene(text)
     base = builtin_scene("BL")
@@ -162,7 +162,7 @@ def test_file_errors_name_the_file(tmp_path: Path) -> None:
 def test_the_documented_example_parses() -> None:
     import re
 
-    from muexact.planning.sceneio import loads_scene
+    from muexact.planning.scenes.sceneio import loads_scene
 
     text = (Path(__file__).parents[1] / "docs/formats.md").read_text()
     section = text[text.index("## `muexact-scene/1`"):]

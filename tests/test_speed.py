@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.stats import beta
 
-from muexact.planning.certify import clopper_pearson
+from muexact.planning.check.certify import clopper_pearson
 
 
 def _scipy_bounds(hits: int, n: int, alpha: float) -> tuple[float, float]:
@@ -39,7 +39,7 @@ def test_clopper_pearson_large_n(hits: int, n: int) -> None:
 def test_warmup_loads_every_kernel_and_says_so_on_stderr_when_cold(
         monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
     from muexact import cli
-    from muexact.planning import jitcache
+    from muexact.planning.native import jitcache
 
     monkeypatch.setattr(jitcache, "is_cold", lambda spec: True)
     assert cli.main(["warmup"]) == 0
@@ -54,7 +54,7 @@ def test_warmup_loads_every_kernel_and_says_so_on_stderr_when_cold(
 def test_warmup_names_only_real_kernels() -> None:
     import importlib
 
-    from muexact.planning import jitcache
+    from muexact.planning.native import jitcache
 
     for spec in jitcache.ALL_KERNELS:
         modname, _, name = spec.partition(":")
@@ -112,7 +112,7 @@ def test_kernels_load_without_scipy_linalg_and_scipy_linalg_still_works() -> Non
     root = Path(__file__).resolve().parent.parent
     code = ("import sys\n"
             "import numpy as np\n"
-            "from muexact.planning import kernels\n"
+            "from muexact.planning.native import kernels\n"
             "print(kernels.union_box(np.ones((1, 1, 4))).tolist(), 'scipy.linalg' in sys.modules)\n"
             "import numba\n"
             "f = numba.njit(lambda a, b: np.dot(a, b))\n"  # numba's BLAS path still there

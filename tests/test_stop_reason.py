@@ -14,13 +14,13 @@ import pytest
 
 from muexact.cli import main
 from muexact.errors import ParameterError
-from muexact.planning.checker import ChanceConstraintChecker
+from muexact.planning.check.checker import ChanceConstraintChecker
+from muexact.planning.check.worlds import WorldPool
 from muexact.planning.contract import STOP_REASONS, SearchResult
-from muexact.planning.examples_greedy import greedy_best_first
 from muexact.planning.planner_api import plan
+from muexact.planning.planners.examples_greedy import greedy_best_first
 from muexact.planning.registry import register_planner
-from muexact.planning.sceneio import builtin_scene
-from muexact.planning.worlds import WorldPool
+from muexact.planning.scenes.sceneio import builtin_scene
 from muexact.sequential import decision_table
 
 FAST = ["--mode", "endpoints", "--planner", "hybrid-astar"]
@@ -44,7 +44,7 @@ def test_greedy_says_why_it_stopped() -> None:
 
 @pytest.mark.parametrize("expand", ["all", "published"])
 def test_the_rrt_expansions_say_why_they_stopped(expand: str) -> None:
-    from muexact.planning.rrt import rrt
+    from muexact.planning.planners.rrt import rrt
 
     capped = rrt(_checker("MG-SU", 0.1), np.random.default_rng(1), 30, expand=expand)
     assert not capped.solved and capped.stop_reason == "iteration-limit"

@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 
 from muexact import strategies as mst
 from muexact.oracle.scene_check import judge_path
-from muexact.planning.scene import Scene
-from muexact.planning.sceneio import dump_scene, loads_scene, scene_to_json
+from muexact.planning.scenes.scene import Scene
+from muexact.planning.scenes.sceneio import dump_scene, loads_scene, scene_to_json
 
 SCENE_AND_PATH = mst.scenes().flatmap(lambda s: mst.pose_paths(s, max_steps=12).map(
     lambda p: (s, p)))

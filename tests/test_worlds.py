@@ -9,9 +9,9 @@ import pytest
 from shapely.geometry import Polygon
 
 from muexact.errors import ParameterError
-from muexact.planning.scene import placed_polygon
-from muexact.planning.sceneio import builtin_scene
-from muexact.planning.worlds import WorldPool
+from muexact.planning.check.worlds import WorldPool
+from muexact.planning.scenes.scene import placed_polygon
+from muexact.planning.scenes.sceneio import builtin_scene
 
 N = 40000
 

@@ -93,7 +93,7 @@ def _table1(args: argparse.Namespace) -> int:
     from muexact.experiments.table1.sweep import SweepSpec
     from muexact.experiments.table1.sweep_exec import run_sweep, runs_path
     from muexact.experiments.table1.tables import write_tables
-    from muexact.planning import jitcache
+    from muexact.planning.native import jitcache
 
     preset = args.preset or "none"
     tests = args.tests or ("sprt,ztest,designed" if preset == "paper" else "sprt,ztest")

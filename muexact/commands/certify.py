@@ -73,15 +73,15 @@ def choose_mode(given: str | None, recorded: str | None) -> str:
 
 
 def check_path(scene: Any, poses: Any, where: str, any_steps: bool = False) -> list[str]:
-    """Refuse (InputError naming ``where: /poses/k``) a step no primitive of the robot drives
-    within :data:`~muexact.planning.primitives.STEP_TOLERANCE`, unless ``any_steps``; the notes
-    (one line each) on a path that does not start at the scene's start or end in its goal box."""
+    """Refuse (InputError naming ``where: /poses/k``) a step no primitive of the robot drives within
+    :data:`~muexact.planning.scenes.primitives.STEP_TOLERANCE`, unless ``any_steps``; the notes (one
+    line each) on a path that does not start at the scene's start or end in its goal box."""
     import math
 
     import numpy as np
 
     from muexact.errors import InputError
-    from muexact.planning.primitives import STEP_TOLERANCE, primitive_steps, step_errors
+    from muexact.planning.scenes.primitives import STEP_TOLERANCE, primitive_steps, step_errors
 
     p = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
     if not any_steps and len(p) > 1:
@@ -120,10 +120,10 @@ def _run(args: argparse.Namespace) -> int:
     from muexact import jsonio
     from muexact.commands.plan import named_flags
     from muexact.errors import InputError
-    from muexact.planning import jitcache
-    from muexact.planning.certify import SAMPLES, certify_path
-    from muexact.planning.posesio import read_poses
-    from muexact.planning.sceneio import BUILTIN, load_scene
+    from muexact.planning.check.certify import SAMPLES, certify_path
+    from muexact.planning.native import jitcache
+    from muexact.planning.scenes.posesio import read_poses
+    from muexact.planning.scenes.sceneio import BUILTIN, load_scene
 
     scene = load_scene(args.scene)
     doc = read_poses(args.poses)

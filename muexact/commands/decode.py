@@ -43,8 +43,8 @@ def _report(d: object) -> int:
 def _scene(args: argparse.Namespace, doc: object) -> int:
     from muexact import interrupt
     from muexact.errors import InputError
-    from muexact.planning import jitcache
-    from muexact.planning.posesio import read_poses
+    from muexact.planning.native import jitcache
+    from muexact.planning.scenes.posesio import read_poses
     from reductions.sat_to_scene import decode_scene_path, scene_reduction
 
     try:

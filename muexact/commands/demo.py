@@ -17,7 +17,7 @@ SECTIONS = (
     "reductions.explorer_page:demo_section",
     "muexact.commands.demo:scene_reduction_section",
     "muexact.exact.solvers.demo:section",
-    "muexact.planning.demo:section",
+    "muexact.planning.planners.demo:section",
 )
 
 
@@ -69,7 +69,7 @@ def scene_reduction_section(out: Path, write: Callable[[str], object]) -> int:
     path is exactly within ``p_max`` and decodes to a model.
     """
     from muexact import jsonio
-    from muexact.planning.certify import certify_path
+    from muexact.planning.check.certify import certify_path
     from muexact.planning.planner_api import plan
     from reductions import CNF
     from reductions.sat_to_scene import decode_scene_path, reduce_cnf_to_scene, scene_witness
@@ -107,7 +107,7 @@ def scene_reduction_section(out: Path, write: Callable[[str], object]) -> int:
 
 def run(args: argparse.Namespace) -> int:
     from muexact import files
-    from muexact.planning import jitcache
+    from muexact.planning.native import jitcache
 
     # the rule of every output folder: a user's non-empty folder is refused without --force
     out = Path(files.output_folder(args.out, "demo", force=args.force))

@@ -142,10 +142,10 @@ def _run(args: argparse.Namespace) -> int:
 
     from muexact import interrupt, jsonio
     from muexact.errors import InputError
-    from muexact.planning import jitcache
+    from muexact.planning.native import jitcache
     from muexact.planning.planner_api import plan
-    from muexact.planning.posesio import poses_document
-    from muexact.planning.sceneio import BUILTIN
+    from muexact.planning.scenes.posesio import poses_document
+    from muexact.planning.scenes.sceneio import BUILTIN
     from muexact.sequential import store
 
     options = {"alpha": args.alpha, "beta": args.beta, "half_width": args.half_width,
@@ -184,7 +184,7 @@ def _run(args: argparse.Namespace) -> int:
         doc = poses_document(result, args.problem.upper() if builtin else args.problem)
         jsonio.write_text(args.output, jsonio.dumps_pretty(doc), protect=inputs)
     if args.plot is not None:
-        from muexact.planning.plot_plan import write_plan_plot
+        from muexact.planning.scenes.plot_plan import write_plan_plot
 
         write_plan_plot(args.plot, result, protect=inputs)
     if args.json:

@@ -33,7 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def _scene_document(instance: str) -> Any:
     """The instance's JSON when it is a scene (a built-in name: ``True``), else None."""
     from muexact import jsonio
-    from muexact.planning.sceneio import BUILTIN, FORMAT
+    from muexact.planning.scenes.sceneio import BUILTIN, FORMAT
 
     if instance.upper() in BUILTIN:
         return True
@@ -46,9 +46,9 @@ def _scene_document(instance: str) -> Any:
 
 def _render_scene(args: argparse.Namespace, doc: Any) -> None:
     from muexact.errors import InputError
-    from muexact.planning.posesio import read_poses
-    from muexact.planning.scene_plot import write_plot
-    from muexact.planning.sceneio import load_scene
+    from muexact.planning.scenes.posesio import read_poses
+    from muexact.planning.scenes.scene_plot import write_plot
+    from muexact.planning.scenes.sceneio import load_scene
 
     for flag, value in (("--solution", args.solution), ("--panels", args.panels)):
         if value is not None:

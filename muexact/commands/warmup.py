@@ -2,7 +2,7 @@
 
 First numba's JIT compiles each kernel into its on-disk cache (about 20 s on a cold cache), then
 the same kernels are built ahead of time into one extension module (about 15 s more), which later
-processes load without importing numba (:mod:`muexact.planning.compiled`). A CI job runs this
+processes load without importing numba (:mod:`muexact.planning.native.compiled`). A CI job runs this
 once before calling ``muexact plan`` many times; warm, it takes a fraction of a second.
 """
 
@@ -26,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
     import time
 
     from muexact.errors import MuexactError
-    from muexact.planning import aot, compiled, jitcache
+    from muexact.planning.native import aot, compiled, jitcache
 
     t0 = time.perf_counter()
     jitcache.enable()

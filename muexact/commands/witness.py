@@ -81,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
 def _scene(args: argparse.Namespace, doc: object, model: list[int]) -> int:
     from muexact import jsonio
     from muexact.errors import InputError
-    from muexact.planning.posesio import FORMAT
+    from muexact.planning.scenes.posesio import FORMAT
     from reductions.sat_to_scene import scene_reduction, scene_witness
 
     try:

@@ -29,8 +29,8 @@ from muexact.oracle.runner import RunOutcome, invoke, load_planner
 from muexact.oracle.scene_check import scene_row_fields
 from muexact.oracle.scene_suite import SceneInstance
 from muexact.oracle.suite import Answers, SuiteInstance, exact_answers
-from muexact.planning.scene import Scene
-from muexact.planning.sceneio import dump_scene, loads_scene
+from muexact.planning.scenes.scene import Scene
+from muexact.planning.scenes.sceneio import dump_scene, loads_scene
 from muexact.rationals import fraction_to_str
 
 FORMAT = "muexact-oracle/1"

@@ -3,8 +3,8 @@
 A* over placements of a ``GridProblem`` (cost: moves; heuristic: Manhattan distance to the
 nearest goal, admissible). Each extension's whole path from the start is accepted or refused by a
 ``muexact.sequential`` decision table (``sprt``, ``ztest`` or ``designed``) run by the continuous
-checker's own engine, :func:`muexact.planning.memo.python_test`, over the memo rows of a
-:class:`muexact.planning.memo.NodeStore` and a :class:`GridWorldPool` of sampled worlds (one
+checker's own engine, :func:`muexact.planning.check.memo.python_test`, over the memo rows of a
+:class:`muexact.planning.check.memo.NodeStore` and a :class:`GridWorldPool` of sampled worlds (one
 scenario per map, drawn by its exact probability). World indices are drawn uniformly with
 replacement from the pool, a block at a time, as the checker does. Like the continuous planners,
 each (node, move) is tested once and the first accepted prefix to reach a placement closes it.
@@ -30,9 +30,9 @@ import numpy as np
 from muexact.errors import ParameterError
 from muexact.exact.grid import Cell, GridProblem
 from muexact.names import SEQUENTIAL_TESTS
-from muexact.planning.checker import DRAW_BLOCK
-from muexact.planning.memo import UNKNOWN, NodeStore, python_test
-from muexact.planning.polygons import Footprint
+from muexact.planning.check.checker import DRAW_BLOCK
+from muexact.planning.check.memo import UNKNOWN, NodeStore, python_test
+from muexact.planning.scenes.polygons import Footprint
 from muexact.sequential import DecisionTable, decision_table
 
 #: a unit square: the NodeStore places it at each checked pose (the grid pool does not use it)

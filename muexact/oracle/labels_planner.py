@@ -1,10 +1,10 @@
 """``hybrid-astar-labels`` on grid instances, in the oracle's form ``plan(problem, p_max, seed)``.
 
 The oracle (docs/oracle.md) checks planners on grid instances with exact answers. Here the
-label-setting search of :mod:`muexact.planning.hybrid_astar_labels` runs, unchanged, against
-:class:`GridChecker`: the planner contract on a :class:`~muexact.exact.grid.GridProblem`, each
-move's whole path tested by the continuous checker's own engine
-(:func:`muexact.planning.memo.python_test`) over a :class:`GridWorldPool`, as
+label-setting search of :mod:`muexact.planning.planners.hybrid_astar_labels` runs, unchanged,
+against :class:`GridChecker`: the planner contract on a :class:`~muexact.exact.grid.GridProblem`,
+each move's whole path tested by the continuous checker's own engine
+(:func:`muexact.planning.check.memo.python_test`) over a :class:`GridWorldPool`, as
 :func:`~muexact.oracle.grid_planner.plan_grid` tests. Poses are the anchors ``(x, y, 0)``; one
 primitive per move of :data:`muexact.exact.grid.MOVES`; the search runs on 1 x 1 cells with
 ``heuristic="zero"`` and 64 labels per cell. ``hit_set`` is the set of scenarios the path hits
@@ -23,11 +23,11 @@ import numpy as np
 
 from muexact.exact.grid import MOVES, GridProblem
 from muexact.oracle.grid_planner import GridWorldPool, cached_table
-from muexact.planning.checker import DRAW_BLOCK
+from muexact.planning.check.checker import DRAW_BLOCK
+from muexact.planning.check.memo import UNKNOWN, NodeStore, python_test
 from muexact.planning.contract import Node
-from muexact.planning.hybrid_astar_labels import hybrid_astar_labels
-from muexact.planning.memo import UNKNOWN, NodeStore, python_test
-from muexact.planning.polygons import Footprint
+from muexact.planning.planners.hybrid_astar_labels import hybrid_astar_labels
+from muexact.planning.scenes.polygons import Footprint
 
 __all__ = ["GridChecker", "labels_grid_planner"]
 

@@ -28,9 +28,9 @@ from muexact.exact.gridio import dump_grid
 from muexact.exact.solution import Solution, load_solution
 from muexact.loader import load_function
 from muexact.names import RUN_OUTCOMES
-from muexact.planning.posesio import PosesFile, read_poses
-from muexact.planning.scene import Scene
-from muexact.planning.sceneio import dump_scene
+from muexact.planning.scenes.posesio import PosesFile, read_poses
+from muexact.planning.scenes.scene import Scene
+from muexact.planning.scenes.sceneio import dump_scene
 from muexact.rationals import fraction_to_str
 
 #: the planner function's signature: ``plan(problem, p_max, seed) -> path or None`` (a

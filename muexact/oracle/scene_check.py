@@ -3,11 +3,12 @@
 A returned path (poses ``[x, y, theta]``) is judged by the rules ``muexact certify`` applies:
 
 1. *legal motions*: every step is one of the scene's motion primitives (within
-   :data:`~muexact.planning.primitives.STEP_TOLERANCE`), and the whole sweep keeps the footprint
-   in the region and off the static polygons (:func:`~muexact.planning.certify.checked_poses`);
+   :data:`~muexact.planning.scenes.primitives.STEP_TOLERANCE`), and the whole sweep keeps the
+   footprint in the region and off the static polygons
+   (:func:`~muexact.planning.check.certify.checked_poses`);
 2. it starts at the scene's start pose and ends in its goal box;
 3. its collision probability, certified in the swept mode by
-   :func:`~muexact.planning.certify.certify_path` on fresh samples: exactly on a deterministic
+   :func:`~muexact.planning.check.certify.certify_path` on fresh samples: exactly on a deterministic
    scene (the touching band counted in the upper bound), by Clopper-Pearson bounds at the
    oracle's confidence otherwise. ``safe``: upper bound ``<= p_max``; ``unsafe`` (a violation):
    lower bound ``> p_max``; ``undecided``: the interval holds ``p_max`` (reported, not a
@@ -27,7 +28,7 @@ import numpy as np
 from muexact.errors import InputError, MuexactError
 from muexact.oracle.runner import RunOutcome
 from muexact.oracle.scene_suite import SceneInstance
-from muexact.planning.scene import Scene
+from muexact.planning.scenes.scene import Scene
 from muexact.rationals import fraction_to_str
 
 __all__ = ["PathJudgement", "SpecPlanner", "judge_path", "scene_row_fields",
@@ -67,8 +68,8 @@ def _poses(path: Any) -> np.ndarray:
 def judge_path(scene: Scene, path: Any, *, confidence: float = 0.99, rng: Any = 0,
                samples: int = CERTIFY_SAMPLES, mc_samples: int = CERTIFY_MC) -> PathJudgement:
     """Judge ``path`` on ``scene`` at ``scene.p_max`` (see the module docstring)."""
-    from muexact.planning.certify import certify_path
-    from muexact.planning.primitives import STEP_TOLERANCE, primitive_steps
+    from muexact.planning.check.certify import certify_path
+    from muexact.planning.scenes.primitives import STEP_TOLERANCE, primitive_steps
 
     assert scene.p_max is not None
     try:

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 
 from muexact.oracle.scene_suite import SceneInstance
-from muexact.planning.scene import Scene
+from muexact.planning.scenes.scene import Scene
 from reductions.sat_to_scene import reduce_cnf_to_scene, scene_route
 
 __all__ = ["WitnessPlanner", "RiskBlindPlanner", "teleporting_planner", "never_planner"]

@@ -14,7 +14,7 @@ Kinds (``muexact suite --kinds scene-reduced,scene-paper``):
   misses there are not judged, only the paths returned.
 
 Every obstacle of a reduced scene is fixed, so a path's risk there is exact
-(:func:`muexact.planning.certify.certify_path`'s ``exact_lower`` / ``exact_upper``).
+(:func:`muexact.planning.check.certify.certify_path`'s ``exact_lower`` / ``exact_upper``).
 """
 
 from __future__ import annotations
@@ -31,10 +31,10 @@ from muexact import jsonio
 from muexact.errors import InputError, ParameterError
 from muexact.names import SCENE_KINDS
 from muexact.oracle.instances import random_cnf
-from muexact.planning.posesio import FORMAT as POSES_FORMAT
-from muexact.planning.posesio import read_poses
-from muexact.planning.scene import Scene
-from muexact.planning.sceneio import builtin_scene, dump_scene, load_scene
+from muexact.planning.scenes.posesio import FORMAT as POSES_FORMAT
+from muexact.planning.scenes.posesio import read_poses
+from muexact.planning.scenes.scene import Scene
+from muexact.planning.scenes.sceneio import builtin_scene, dump_scene, load_scene
 from muexact.rationals import fraction_to_str
 from reductions import CNF
 from reductions.sat_to_scene import reduce_cnf_to_scene, scene_witness

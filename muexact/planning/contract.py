@@ -3,11 +3,10 @@
 A planner is an ordinary deterministic search (its own random numbers come from the generator
 it is given); all probability stays behind :class:`PlannerChecker`. The protocol lists exactly
 the members the built-in planners (``rrt``, ``hybrid_astar``, ``examples_greedy``,
-``hybrid_astar_labels``) use, and the
-tests run every registered built-in planner against a checker that exposes nothing else.
-:class:`~muexact.planning.checker.ChanceConstraintChecker` satisfies it; the caller of a planner
-(:func:`~muexact.planning.plan`) also reads ``checker.path(node)`` and the counters, which are not
-the planner's business.
+``hybrid_astar_labels``) use, and the tests run every registered built-in planner against a checker
+that exposes nothing else. :class:`~muexact.planning.check.checker.ChanceConstraintChecker`
+satisfies it; the caller of a planner (:func:`~muexact.planning.plan`) also reads
+``checker.path(node)`` and the counters, which are not the planner's business.
 
 A planner has the shape of :class:`Planner` and joins :func:`muexact.planning.plan` (and so
 ``muexact plan --planner``) through :func:`muexact.planning.registry.register_planner`.
@@ -24,7 +23,7 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 if TYPE_CHECKING:
     import numpy as np
 
-    from muexact.planning.kernel_arrays import CheckerArrays
+    from muexact.planning.native.kernel_arrays import CheckerArrays
 
 __all__ = ["Node", "SearchResult", "PlannerChecker", "CompiledChecker", "Planner",
            "STOP_REASONS"]
@@ -82,7 +81,7 @@ class PlannerChecker(Protocol):
       ``extend_many(node, ks)``: the same for several primitives of one node, in order;
     - ``goal_reached(node)``: whether ``node`` ends the search (its pose is in the goal box
       and, in the certified mode, fresh samples certify its path: see
-      :mod:`muexact.planning.gate`); the goal test a planner should use;
+      :mod:`muexact.planning.check.gate`); the goal test a planner should use;
     - ``in_goal(pose)``: whether a pose's (x, y) lies in the goal box (geometry only; a planner
       that stops on it instead of ``goal_reached`` has its goal gated once by ``plan()``);
     - ``hit_set(node)``: what ``node``'s path collides with, as an int bit set (our checker:
@@ -130,7 +129,7 @@ class CompiledChecker(Protocol):
     may grow in place.
 
     The built-in planners run their loops compiled on a checker whose class offers these
-    methods (read through a :class:`~muexact.planning.kernel_binding.KernelBinding`, which
+    methods (read through a :class:`~muexact.planning.native.kernel_binding.KernelBinding`, which
     tests the class, never the instance), and in Python, through :class:`PlannerChecker`
     alone, on any other; both give the same search (tested). The loop must do exactly what
     ``extend_many`` would: the same kernels on the same arrays, the same draws, answers and
@@ -138,7 +137,7 @@ class CompiledChecker(Protocol):
 
     - ``kernel_ready()``: whether a compiled loop may run now (else the planner's calls must be
       made, e.g. a subclass overrides them);
-    - ``kernel_arrays()``: the live arrays (a :class:`~muexact.planning.kernel_arrays
+    - ``kernel_arrays()``: the live arrays (a :class:`~muexact.planning.native.kernel_arrays
       .CheckerArrays`), asked again after each reserve;
     - ``kernel_nodes()``: the accepted nodes, by index;
     - ``kernel_goal()``: the goal box ``(x_min, x_max, y_min, y_max)``, half-open as

@@ -10,7 +10,7 @@ only if the goal was reached before, ``p_coll`` ``None`` if certification had no
 Outside such a region Ctrl-C raises ``KeyboardInterrupt`` as usual.
 
 Guarantee. With ``guarantee="certified"`` (the default) a goal candidate ends the search only if
-a certification on fresh samples admits it (:mod:`muexact.planning.gate`): every solved result
+a certification on fresh samples admits it (:mod:`muexact.planning.check.gate`): every solved result
 then has ``certified_safe`` true, and with probability at least ``confidence`` no admitted path of
 the run has ``p_coll > p_max`` (the repeated tries are counted by a union bound). ``p_coll`` is
 that admitting certification. ``guarantee="none"`` is the paper's protocol: the search's test
@@ -49,13 +49,13 @@ from muexact.names import PLAN_TESTS as TESTS
 from muexact.planning.registry import PLANNERS
 
 if TYPE_CHECKING:  # imported where used, so that importing plan() stays cheap
-    from muexact.planning.certify import CertifiedPCollision
-    from muexact.planning.checker import ChanceConstraintChecker
+    from muexact.planning.check.certify import CertifiedPCollision
+    from muexact.planning.check.checker import ChanceConstraintChecker
+    from muexact.planning.check.gate import CertificationGate
+    from muexact.planning.check.worlds import WorldPool
     from muexact.planning.contract import SearchResult
-    from muexact.planning.gate import CertificationGate
     from muexact.planning.registry import RegisteredPlanner
-    from muexact.planning.scene import Scene
-    from muexact.planning.worlds import WorldPool
+    from muexact.planning.scenes.scene import Scene
 
 __all__ = ["plan", "PlanResult", "Tree", "PLANNERS", "TESTS", "GUARANTEES"]
 
@@ -199,7 +199,7 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     Parameters
     ----------
     problem
-        A :class:`~muexact.planning.scene.Scene`, a built-in problem's name (``MG-HU``,
+        A :class:`~muexact.planning.scenes.scene.Scene`, a built-in problem's name (``MG-HU``,
         ``MG-SU``, ``HG-HU``, ``BL``) or the path of a ``muexact-scene/1`` file.
     planner
         A built-in name (``rrt``, ``hybrid-astar``, ``hybrid-astar-labels``, ``greedy``), one
@@ -208,7 +208,7 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
     test
         The search's sequential test: ``sprt``, ``ztest``, ``designed``, or a baseline
         (``all-real``, ``most-likely``: the SPRT on a collapsed scene, see
-        :mod:`muexact.planning.baselines`).
+        :mod:`muexact.planning.check.baselines`).
     p_max
         The collision bound, an exact number (``"0.1"``, a ``Fraction``; a float is taken
         exactly); default the scene's own ``p_max``.
@@ -238,8 +238,8 @@ def plan(problem: Any, planner: str = "rrt", test: str = "sprt", p_max: Any = No
         defaults for that bound), so that fewer goal candidates fail the gate at ``p_max``.
     planner_options
         Keywords for the search, for example ``{"expand": "all"}`` for the built-in RRT (the
-        paper's expansion, see :mod:`muexact.planning.rrt`); a key the planner does not take is
-        refused.
+        paper's expansion, see :mod:`muexact.planning.planners.rrt`); a key the planner does not
+        take is refused.
     **test_options
         The test's settings (``alpha``, ``beta``, ``half_width``, ``max_samples``, ...),
         default the paper's for ``p_max``.
@@ -318,10 +318,10 @@ def _validate(problem: Any, planner: str, test: str, p_max: Any, seed: Any, pool
               planner_options: Any) -> _Settings:
     """Every argument checked, in the order of the signature's meaning (the first bad one is
     the one named); loads the scene, since a missing ``p_max`` is the scene's."""
-    from muexact.planning.checker import MODES
-    from muexact.planning.scene import Scene
-    from muexact.planning.sceneio import load_scene
-    from muexact.planning.worlds import MAX_DRAWS
+    from muexact.planning.check.checker import MODES
+    from muexact.planning.check.worlds import MAX_DRAWS
+    from muexact.planning.scenes.scene import Scene
+    from muexact.planning.scenes.sceneio import load_scene
     from muexact.sequential.params import as_fraction
 
     if guarantee not in GUARANTEES:
@@ -367,12 +367,12 @@ def _set_up(s: _Settings, *, engine: str, mc_samples: int,
             test_options: dict[str, Any]) -> _Run:
     """The decision table, the world pool, the gate and the checker, and the kernels loaded
     (all timed as ``setup_s``)."""
-    from muexact.planning import checker as checker_mod
-    from muexact.planning import jitcache
-    from muexact.planning.baselines import BASELINES, baseline_scene
-    from muexact.planning.gate import CertificationGate
-    from muexact.planning.sceneio import BUILTIN
-    from muexact.planning.worlds import WorldPool
+    from muexact.planning.check import checker as checker_mod
+    from muexact.planning.check.baselines import BASELINES, baseline_scene
+    from muexact.planning.check.gate import CertificationGate
+    from muexact.planning.check.worlds import WorldPool
+    from muexact.planning.native import jitcache
+    from muexact.planning.scenes.sceneio import BUILTIN
     from muexact.sequential import decision_table
 
     baseline = s.test in BASELINES
@@ -448,7 +448,7 @@ def _certify(s: _Settings, run: _Run, found: SearchResult, *, certify: bool, mc_
         if run.gate is not None:
             p_coll = run.gate.admitted
         elif certify and not interrupt.requested():
-            from muexact.planning.certify import certify_path
+            from muexact.planning.check.certify import certify_path
 
             try:
                 p_coll = certify_path(s.scene, np.asarray(poses), mode=s.mode,

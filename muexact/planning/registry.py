@@ -8,11 +8,11 @@ Example::
     register_planner("my-greedy", lambda checker, rng, n: greedy_best_first(checker, n))
     plan("MG-SU", planner="my-greedy", p_max="0.1", mode="endpoints")
 
-The built-in planners are one record each (:data:`BUILTIN_PLANNERS`: name, search, options,
-kernels, warm-up plans, Table I spelling), from which :data:`PLANNERS`, the kernel lists of
-:mod:`~muexact.planning.jitcache`, the plans of :func:`muexact.planning.aot.warm_up` and the Table
-I spellings are derived; they are loaded on first use, so the command line offers them as
-``--planner`` choices without importing numpy or numba.
+The built-in planners are one record each (:data:`BUILTIN_PLANNERS`: name, search, options, kernels,
+warm-up plans, Table I spelling), from which :data:`PLANNERS`, the kernel lists of
+:mod:`~muexact.planning.native.jitcache`, the plans of :func:`muexact.planning.native.aot.warm_up`
+and the Table I spellings are derived; they are loaded on first use, so the command line offers them
+as ``--planner`` choices without importing numpy or numba.
 """
 
 from __future__ import annotations
@@ -34,9 +34,9 @@ class BuiltinPlanner:
     ``name`` its ``--planner`` name; ``module`` / ``search`` / ``warm_up`` where its search and
     its warm-up live (``warm_up`` "" for none); ``options`` the keyword options its search takes;
     ``kernels`` its own compiled kernels (``"module:function"``; the cold-cache notice and
-    ``muexact warmup``, :mod:`~muexact.planning.jitcache`); ``warm_plans`` the
+    ``muexact warmup``, :mod:`~muexact.planning.native.jitcache`); ``warm_plans`` the
     ``planner_options`` of the small plans the ahead-of-time build runs to reach each of its
-    kernels (:func:`muexact.planning.aot.warm_up`); ``table1`` its spelling in the Table I
+    kernels (:func:`muexact.planning.native.aot.warm_up`); ``table1`` its spelling in the Table I
     outputs, "" when it is not one of ``muexact bench table1``'s planners; ``sweep_options``
     ``(option, SweepSpec field)`` pairs the sweep hands on.
     """
@@ -52,28 +52,30 @@ class BuiltinPlanner:
     sweep_options: tuple[tuple[str, str], ...] = ()
 
 
-_P = "muexact.planning."
-_HASTAR_KERNELS = (_P + "hybrid_astar_loop:end_cells", _P + "hybrid_astar_loop:_search")
+#: where the built-in searches (planners/) and their compiled loops (native/) live
+_S = "muexact.planning.planners."
+_N = "muexact.planning.native."
+_HASTAR_KERNELS = (_N + "hybrid_astar_loop:end_cells", _N + "hybrid_astar_loop:_search")
 
 #: the built-in planners, in the order of the ``--planner`` choices; ``hybrid-astar-published``
-#: is Hybrid A* under the published code's rules (``muexact.planning.hybrid_astar``);
+#: is Hybrid A* under the published code's rules (``muexact.planning.planners.hybrid_astar``);
 #: ``hybrid-astar-labels`` keeps labels by what the path hit
-#: (``muexact.planning.hybrid_astar_labels``)
+#: (``muexact.planning.planners.hybrid_astar_labels``)
 BUILTIN_PLANNERS = (
-    BuiltinPlanner("rrt", _P + "rrt", "rrt", "warm_up", ("expand", "loop"),
-                   tuple(_P + "rrt_loop:" + k for k in ("nearest_kernel", "pick_primitive",
+    BuiltinPlanner("rrt", _S + "rrt", "rrt", "warm_up", ("expand", "loop"),
+                   tuple(_N + "rrt_loop:" + k for k in ("nearest_kernel", "pick_primitive",
                                                         "closest_kernel", "_rrt_search")),
                    ({"expand": "one"}, {"expand": "all"}), "RRT", (("expand", "rrt_expand"),)),
-    BuiltinPlanner("hybrid-astar", _P + "hybrid_astar", "search", "warm_up", ("rules", "loop"),
+    BuiltinPlanner("hybrid-astar", _S + "hybrid_astar", "search", "warm_up", ("rules", "loop"),
                    _HASTAR_KERNELS, ({"rules": "muexact"}, {"rules": "published"}), "HA*",
                    (("rules", "hastar_rules"),)),
-    BuiltinPlanner("greedy", _P + "examples_greedy", "search"),
-    BuiltinPlanner("hybrid-astar-published", _P + "hybrid_astar", "search_published", "warm_up",
+    BuiltinPlanner("greedy", _S + "examples_greedy", "search"),
+    BuiltinPlanner("hybrid-astar-published", _S + "hybrid_astar", "search_published", "warm_up",
                    ("loop",), _HASTAR_KERNELS),
-    BuiltinPlanner("hybrid-astar-labels", _P + "hybrid_astar_labels", "search", "warm_up",
+    BuiltinPlanner("hybrid-astar-labels", _S + "hybrid_astar_labels", "search", "warm_up",
                    ("labels_per_cell", "max_labels", "heuristic", "xy_cell", "theta_cell",
                     "ties", "weight"),
-                   (_P + "hybrid_astar_loop:end_cells", _P + "hit_rows:fill_rows"), ({},),
+                   (_N + "hybrid_astar_loop:end_cells", _N + "hit_rows:fill_rows"), ({},),
                    "HA*-labels"),
 )
 #: the built-in planners' names (the ``--planner`` choices of ``muexact plan``)
@@ -121,7 +123,7 @@ def register_planner(name: str, search: Planner, *, warm_up: Callable[[], None] 
     options
         The keyword arguments ``search`` also takes (``planner_options``).
 
-    >>> from muexact.planning.examples_greedy import greedy_best_first
+    >>> from muexact.planning.planners.examples_greedy import greedy_best_first
     >>> e = register_planner("doc-greedy", lambda c, rng, n: greedy_best_first(c, n))
     >>> "doc-greedy" in planner_names()
     True

@@ -120,7 +120,7 @@ def clopper_pearson(hits: int, n: int, alpha: float) -> tuple[float, float]:
     bracket's outer end returned; the beta quantiles of scipy within about ``1e-12`` relative,
     without importing scipy (that import was half a second of every ``muexact plan``, and most
     of a ``muexact oracle`` run). The certified collision probability
-    (:mod:`muexact.planning.certify`) and the oracle's bounds use it.
+    (:mod:`muexact.planning.check.certify`) and the oracle's bounds use it.
 
     >>> lo, hi = clopper_pearson(0, 100, 0.05); lo, round(hi, 4)
     (0.0, 0.0362)

@@ -260,7 +260,7 @@ def _duration(text: str) -> Fraction:
 
 def scene_for(spec: PlanSpec) -> Any:
     """The built-in scene of the plan, its primitives driven ``primitive_duration`` s if set."""
-    from muexact.planning.sceneio import builtin_scene
+    from muexact.planning.scenes.sceneio import builtin_scene
 
     scene = builtin_scene(spec.problem)
     if spec.primitive_duration:
