@@ -28,7 +28,7 @@ from muexact.exact.gridio import dump_grid
 from muexact.exact.solution import Solution, load_solution
 from muexact.loader import load_function
 from muexact.names import RUN_OUTCOMES
-from muexact.planning.posesio import PosesFile, read_poses
+from muexact.planning.posesio import PosesFile, parse_poses, read_poses
 from muexact.planning.scene import Scene
 from muexact.planning.sceneio import dump_scene
 from muexact.rationals import fraction_to_str
@@ -44,12 +44,14 @@ PLACEHOLDERS = ("instance", "p_max", "seed", "solution")
 
 @dataclass(frozen=True)
 class RunOutcome:
-    """What one planner run returned: ``outcome``, the path (as given), a reason, seconds."""
+    """What one planner run returned: ``outcome``, the path (as given), a reason, seconds, and
+    the path's motion model when its answer named one (a muexact-poses/1 ``"motion"``)."""
 
     outcome: str
     path: Any = None
     reason: str | None = None
     seconds: float = 0.0
+    motion: str | None = None
 
     def __post_init__(self) -> None:
         if self.outcome not in RUN_OUTCOMES:
@@ -57,28 +59,40 @@ class RunOutcome:
                                             f"{self.outcome!r}")
 
 
-def _of_value(value: Any) -> tuple[str, Any, str | None]:
-    """Classify a planner function's return value."""
+#: a classified answer: outcome, path, reason, motion model (None: the default, unicycle)
+Answer = tuple[str, Any, str | None, str | None]
+
+
+def _of_value(value: Any) -> Answer:
+    """Classify a planner function's return value; a :class:`PosesFile` or a dict with
+    ``"poses"`` (a muexact-poses/1 document, its ``"motion"`` kept) is read as a command's."""
     if value is None:
-        return "none", None, None
+        return "none", None, None, None
+    if isinstance(value, PosesFile):
+        return _of_poses(value)
+    if isinstance(value, dict) and "poses" in value:
+        try:
+            return _of_poses(parse_poses(value))
+        except MuexactError as exc:
+            return "failed", None, f"unreadable poses document: {exc}", None
     if isinstance(value, Solution):
         if value.status == "infeasible":
-            return "infeasible", None, None
+            return "infeasible", None, None, None
         if value.status == "feasible":
             if value.path is None:
-                return "failed", None, "a feasible solution without a path"
-            return "path", [list(a) for a in value.path], None
-        return "none", None, None
-    return "path", _normalised(value), None
+                return "failed", None, "a feasible solution without a path", None
+            return "path", [list(a) for a in value.path], None, None
+        return "none", None, None, None
+    return "path", _normalised(value), None, None
 
 
-def _of_poses(doc: PosesFile) -> tuple[str, Any, str | None]:
+def _of_poses(doc: PosesFile) -> Answer:
     """Classify a ``muexact-poses/1`` answer: no poses (``"solved": false``) is no path."""
     if doc.solved is False or not doc.poses:
         if doc.poses:
-            return "failed", None, '"solved": false with poses'
-        return "none", None, None
-    return "path", [list(p) for p in doc.poses], None
+            return "failed", None, '"solved": false with poses', None
+        return "none", None, None, None
+    return "path", [list(p) for p in doc.poses], None, doc.motion
 
 
 def _normalised(path: Any) -> Any:
@@ -103,8 +117,8 @@ def call_function(plan: PlanFunction, problem: GridProblem | Scene, p_max: Fract
     except Exception as exc:  # any fault of the planner is reported, not raised
         return RunOutcome("failed", None, f"raised {type(exc).__name__}: {exc}",
                           time.perf_counter() - t0)
-    outcome, path, reason = _of_value(value)
-    return RunOutcome(outcome, path, reason, time.perf_counter() - t0)
+    outcome, path, reason, motion = _of_value(value)
+    return RunOutcome(outcome, path, reason, time.perf_counter() - t0, motion)
 
 
 def load_planner(spec: str) -> PlanFunction:
@@ -168,12 +182,12 @@ class CommandPlanner:
                 return RunOutcome("failed", None, f"exit code {proc.returncode}{why}", seconds)
             try:
                 if scene:
-                    outcome, path, reason = _of_poses(read_poses(sol))
+                    outcome, path, reason, motion = _of_poses(read_poses(sol))
                 else:
-                    outcome, path, reason = _of_value(load_solution(sol))
+                    outcome, path, reason, motion = _of_value(load_solution(sol))
             except (MuexactError, OSError) as exc:
                 return RunOutcome("failed", None, f"unreadable solution: {exc}{why}", seconds)
-            return RunOutcome(outcome, path, reason, seconds)
+            return RunOutcome(outcome, path, reason, seconds, motion)
 
 
 #: lines of a failed command's standard error kept in its reason, and characters per line

@@ -2,8 +2,11 @@
 
 A returned path (poses ``[x, y, theta]``) is judged by the rules ``muexact certify`` applies:
 
-1. *legal motions*: every step is one of the scene's motion primitives (within
-   :data:`~muexact.planning.primitives.STEP_TOLERANCE`), and the whole sweep keeps the footprint
+1. *legal motions* under the path's motion model (:data:`~muexact.planning.motions.MOTIONS`,
+   a poses file's ``"motion"``; default ``unicycle``): for ``unicycle`` every step is one of the
+   scene's motion primitives (within :data:`~muexact.planning.primitives.STEP_TOLERANCE`); for
+   ``poses`` no step moves the footprint more than 0.05 m (+1e-6); ``se2`` and ``dubins`` steps
+   are joined by straight SE2 segments or Dubins curves; and the whole sweep keeps the footprint
    in the region and off the static polygons (:func:`~muexact.planning.certify.checked_poses`);
 2. it starts at the scene's start pose and ends in its goal box;
 3. its collision probability, certified in the swept mode by
@@ -42,7 +45,8 @@ CERTIFY_MC = 1000
 class PathJudgement:
     """One path's judgement: ``legal`` (with the ``reason`` when not), the certified
     ``[lower, upper]`` of ``p_coll``, whether it is ``exact`` (a deterministic scene), and
-    ``status`` (``safe`` / ``unsafe`` / ``undecided``; ``illegal`` for an illegal path)."""
+    ``status`` (``safe`` / ``unsafe`` / ``undecided``; ``illegal`` for an illegal path), and
+    the ``motion`` model the path was judged by."""
 
     legal: bool
     reason: str | None = None
@@ -50,6 +54,7 @@ class PathJudgement:
     upper: Fraction | None = None
     exact: bool = False
     status: str = "illegal"
+    motion: str = "unicycle"
 
 
 def _poses(path: Any) -> np.ndarray:
@@ -64,43 +69,74 @@ def _poses(path: Any) -> np.ndarray:
     return p
 
 
-def judge_path(scene: Scene, path: Any, *, confidence: float = 0.99, rng: Any = 0,
-               samples: int = CERTIFY_SAMPLES, mc_samples: int = CERTIFY_MC) -> PathJudgement:
-    """Judge ``path`` on ``scene`` at ``scene.p_max`` (see the module docstring)."""
+def _path_and_motion(path: Any, motion: str | None) -> tuple[Any, str]:
+    """The poses and the motion model of ``path``: a :class:`PosesFile` or a poses document
+    (a dict with ``"poses"``) brings its ``"motion"``; ``motion`` (if given) must agree with it;
+    default ``unicycle``. InputError (``motion``/``poses``) otherwise."""
+    from muexact.planning.motions import MOTIONS
+    from muexact.planning.posesio import PosesFile, parse_poses
+
+    recorded = None
+    if isinstance(path, dict) and "poses" in path:
+        path = parse_poses(path)
+    if isinstance(path, PosesFile):
+        path, recorded = list(path.poses), path.motion
+    if motion is not None and recorded is not None and motion != recorded:
+        raise InputError("motion", f"{motion!r} contradicts the path's own motion {recorded!r}")
+    chosen = motion or recorded or "unicycle"
+    if chosen not in MOTIONS:
+        raise InputError("motion", f"unknown motion model {chosen!r}; choose one of "
+                                   f"{', '.join(MOTIONS)}")
+    return path, chosen
+
+
+def judge_path(scene: Scene, path: Any, *, motion: str | None = None, confidence: float = 0.99,
+               rng: Any = 0, samples: int = CERTIFY_SAMPLES,
+               mc_samples: int = CERTIFY_MC) -> PathJudgement:
+    """Judge ``path`` on ``scene`` at ``scene.p_max`` (see the module docstring).
+
+    ``path`` is a list of poses, a :class:`~muexact.planning.posesio.PosesFile` or a poses
+    document (a dict), whose ``"motion"`` says how its poses are joined; ``motion`` names it
+    for bare poses (default ``unicycle``, the robot's primitives), as ``muexact certify``
+    reads a poses file. An unknown or contradicting model is an illegal path (one line).
+    """
     from muexact.planning.certify import certify_path
     from muexact.planning.primitives import STEP_TOLERANCE, primitive_steps
 
     assert scene.p_max is not None
     try:
-        p = _poses(path)
+        raw, model = _path_and_motion(path, motion)
+        p = _poses(raw)
     except InputError as exc:
-        return PathJudgement(False, exc.problem)
-    if len(p) > 1:
+        return PathJudgement(False, str(exc))
+    if model == "unicycle" and len(p) > 1:
         bad = np.flatnonzero(primitive_steps(scene, p) < 0)
         if bad.size:
             k = int(bad[0]) + 1
             jump = math.hypot(*(p[k, :2] - p[k - 1, :2]))
             return PathJudgement(False, f"poses/{k}: the robot cannot drive this step of "
                                         f"{jump:.3g} m (no motion primitive ends within "
-                                        f"{STEP_TOLERANCE:g} of it)")
+                                        f"{STEP_TOLERANCE:g} of it)", motion=model)
     d = np.abs(p[0] - np.asarray(scene.start, dtype=np.float64))
     d[2] = abs((d[2] + math.pi) % (2 * math.pi) - math.pi)
     if float(d.max()) > STEP_TOLERANCE:
-        return PathJudgement(False, f"does not start at the start pose {tuple(scene.start)}")
+        return PathJudgement(False, f"does not start at the start pose {tuple(scene.start)}",
+                             motion=model)
     if not scene.in_goal(float(p[-1, 0]), float(p[-1, 1])):
-        return PathJudgement(False, f"does not end in the goal box {scene.goal_box}")
-    try:
+        return PathJudgement(False, f"does not end in the goal box {scene.goal_box}",
+                             motion=model)
+    try:  # other models' steps are checked here: a poses step above the spacing is refused
         c = certify_path(scene, p, mode="swept", confidence=confidence, rng=rng,
-                         samples=samples, mc_samples=mc_samples)
+                         samples=samples, mc_samples=mc_samples, motion=model)
     except MuexactError as exc:  # the sweep leaves the region or hits a static polygon
-        return PathJudgement(False, str(exc))
+        return PathJudgement(False, str(exc), motion=model)
     if c.exact_lower is not None and c.exact_upper is not None:
         lo, hi, exact = c.exact_lower, c.exact_upper, True
     else:
         lo, hi, exact = Fraction(c.lower), Fraction(c.upper), False
     pm = scene.p_max
     status = "safe" if hi <= pm else "unsafe" if lo > pm else "undecided"
-    return PathJudgement(True, None, lo, hi, exact, status)
+    return PathJudgement(True, None, lo, hi, exact, status, model)
 
 
 def _show(j: PathJudgement) -> str:
@@ -121,7 +157,7 @@ def scene_row_fields(inst: SceneInstance, outcomes: Sequence[RunOutcome],
     for r, (o, s) in enumerate(zip(outcomes, seeds, strict=True)):
         if o.outcome == "path":
             paths += 1
-            j = judge_path(inst.scene, o.path, confidence=float(confidence),
+            j = judge_path(inst.scene, o.path, motion=o.motion, confidence=float(confidence),
                            rng=np.random.SeedSequence([s, 1]))
             if not j.legal:
                 illegal += 1
@@ -169,13 +205,19 @@ class SpecPlanner:
     max_samples: int | None = 2000
     guarantee: str = "certified"
 
-    def __call__(self, scene: Scene, p_max: Fraction, seed: int) -> list[list[float]] | None:
-        """Plan on ``scene`` at ``p_max`` (swept mode); the path's poses, or None."""
+    def __call__(self, scene: Scene, p_max: Fraction, seed: int) -> Any:
+        """Plan on ``scene`` at ``p_max`` (swept mode); the path's poses (its poses document,
+        with its ``"motion"``, when that is not the robot's primitives), or None."""
         from muexact.planning import plan
+        from muexact.planning.posesio import poses_document
 
         options = {} if self.max_samples is None else {"max_samples": self.max_samples}
         r = plan(scene, planner=self.spec, p_max=p_max, seed=int(seed) % (2**31),
                  pool=self.pool, max_iterations=self.max_iterations, mode="swept",
                  guarantee=self.guarantee, certify=False, **options)
-        return [list(p) for p in r.poses] if r.solved else None
+        if not r.solved:
+            return None
+        # a path not of the robot's primitives (OMPL's, resampled) is judged by its motion
+        doc = poses_document(r, scene.name or "scene")
+        return doc if "motion" in doc else [list(p) for p in r.poses]
 
