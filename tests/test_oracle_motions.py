@@ -94,3 +94,19 @@ def _needs_ompl() -> None:
     if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
         pytest.fail("CI: the ompl extra is not installed (.ci/run installs '.[ompl]')")
     pytest.skip("ompl is not installed (pip install '.[ompl]')")
+
+
+@pytest.mark.usefixtures("_needs_ompl")
+def test_an_ompl_planner_through_the_oracle_is_judged_by_its_poses() -> None:
+    # a short time limit (the spec's default is 30 s a run); the same door as --search ompl:NAME
+    register_planner("test-oracle-ompl", mo.planner("RRTConnect", time_limit=4.0), replace=True)
+    spec = SpecPlanner("test-oracle-ompl", max_iterations=3000)
+    insts = [make_scene_instance(i, "scene-paper") for i in (4, 5)]  # MG-SU at 0.1, 0.25
+    insts.append(make_scene_instance(1, "scene-reduced", seed=5))
+    answer = spec(insts[0].scene, insts[0].p_max, 0)
+    assert isinstance(answer, dict) and answer["motion"] == "poses"  # resampled, 0.05 m apart
+    assert not judge_path(insts[0].scene, answer["poses"]).legal  # not the robot's primitives
+    assert judge_path(insts[0].scene, answer).status == "safe"
+    rep = check_planner(spec, insts, runs=1)
+    assert rep.passed and rep.paths >= 1 and rep.illegal == 0 and rep.violations == 0, \
+        rep.summary()
