@@ -25,7 +25,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     who.add_argument("--command", metavar="CMD", dest="shell_command",
                      help="a shell command line; {instance} {p_max} {seed} {solution} are "
                           "replaced; it writes a solution document (a grid) or a "
-                          "muexact-poses/1 file (a scene) to {solution}")
+                          "muexact-poses/1 file (a scene; its \"motion\" says how its poses "
+                          "are joined, as muexact certify reads it) to {solution}")
     on = p.add_mutually_exclusive_group(required=True)
     on.add_argument("--suite", metavar="DIR", help="a folder written by muexact suite")
     on.add_argument("--generate", type=int_arg, metavar="N",

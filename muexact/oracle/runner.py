@@ -133,7 +133,8 @@ class CommandPlanner:
     ``{p_max}``, ``{seed}`` and ``{solution}`` replaced (shell-quoted) per run; other braces are
     left alone, an unknown ``{name}`` is refused. On a grid the instance is a muexact-grid/1
     file answered by a solution document; on a scene a muexact-scene/1 file answered by a
-    muexact-poses/1 file (``"solved": false`` and no poses when no path was found)."""
+    muexact-poses/1 file (``"solved": false`` and no poses when no path was found; its
+    ``"motion"``, kept in the outcome, says how the poses are joined)."""
 
     template: str
     timeout: float = DEFAULT_TIMEOUT
