@@ -147,16 +147,19 @@ def test_plan_command_runs_a_file_planner(tmp_path: Path,
     assert "input" in capsys.readouterr().err and file.read_text() == before
 
 
-def test_bench_takes_specs(tmp_path: Path) -> None:
-    file = tmp_path / "mine.py"
-    file.write_text(GREEDY_FILE)
+def test_bench_takes_specs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # a relative spec: the plans' seeds derive from the spec's text, so a fixed text keeps the
+    # test deterministic (an absolute temporary path gave other seeds, and greedy search misses
+    # some of them)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "mine.py").write_text(GREEDY_FILE)
     with pytest.raises(ParameterError, match="--planners.*'nope.py:f'"):
         SweepSpec(planners=("rrt", "nope.py:f"))
     out = tmp_path / "sweep"
     assert main(["bench", "table1", "--out", str(out), "--instances", "2", "--problems", "MG-SU",
-                 "--planners", f"{file}:search", "--p-max", "0.25", "--tests", "sprt",
+                 "--planners", "mine.py:search", "--p-max", "0.25", "--tests", "sprt",
                  "--no-plots"]) == 0
     with open(out / "runs.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert [r["planner"] for r in rows] == [f"{file}:search"] * 2
+    assert [r["planner"] for r in rows] == ["mine.py:search"] * 2
     assert all(r["solved"] in ("True", "true", "1") for r in rows)
