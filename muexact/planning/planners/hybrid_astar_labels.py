@@ -208,29 +208,24 @@ def hybrid_astar_labels(checker: PlannerChecker, max_iterations: int = 5000,
                 if here:  # compared with the bin's labels: its hit set is needed now
                     bits = hit_set(child)
                     keep, gone = [], []
+                    dominated = False
                     for old in here:
                         ob = old.bits
                         if ob is None:
                             ob = bits_of(old)
                         if old.cost <= g and ob | bits == bits:
-                            break  # dominated: the bin is unchanged
+                            dominated = True  # the bin is unchanged
+                            break
                         (gone if g <= old.cost and ob | bits == ob else keep).append(old)
-                    else:
-                        for old in gone:  # the new label evicts those it dominates
-                            old.alive = False
-                        here[:] = keep
-                        if len(keep) >= labels_per_cell:
-                            dropped = True
-                            continue
-                        new = _Label(child, c, bits)
-                        here.append(new)
-                        if xyl is None:
-                            xyl = xy.tolist()
-                        h = weight * distance(xyl[k][0] - gx, xyl[k][1] - gy) if use_h else 0.0
-                        counter += tick
-                        push(heap, (g + h, h, counter, new))
-                    continue
-                new = _Label(child, c, None)
+                    if dominated:
+                        continue
+                    for old in gone:  # the new label evicts those it dominates
+                        old.alive = False
+                    here[:] = keep
+                    if len(keep) >= labels_per_cell:
+                        dropped = True
+                        continue
+                new = _Label(child, c, bits)  # bits None: the bin was empty, found when needed
                 here.append(new)
                 if xyl is None:
                     xyl = xy.tolist()
